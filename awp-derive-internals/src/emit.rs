@@ -1,0 +1,258 @@
+//! Straight-line programs → Rust tokens.
+
+use std::collections::BTreeSet;
+
+use awp_sym::{Graph, Id, Instr, Operand, Program};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::resolved::Model;
+
+/// The tokens of one compiled function body.
+pub struct Emitted {
+    /// `let` bindings of the inputs the program reads.
+    pub prelude: TokenStream,
+    /// The assignments.
+    pub body: TokenStream,
+    /// One expression per output.
+    pub outputs: Vec<TokenStream>,
+    pub program: Program,
+}
+
+/// Compiles `roots` into straight-line Rust that reads parameters from `p`,
+/// coordinates from `q` and rates from `qd` (only those it needs).
+pub fn emit(model: &Model, roots: &[Id]) -> syn::Result<Emitted> {
+    let g: &Graph = &model.graph;
+    let program = Program::compile(g, roots);
+    let mut used = BTreeSet::new();
+    let mut note = |o: &Operand| {
+        if let Operand::Sym(s) = o {
+            used.insert(*s);
+        }
+    };
+    for i in &program.instrs {
+        match i {
+            Instr::Sum { terms, .. } => terms.iter().for_each(|(o, _)| note(o)),
+            Instr::Product {
+                numerator,
+                denominator,
+                ..
+            } => numerator.iter().chain(denominator).for_each(&mut note),
+            Instr::Power { base, .. } => note(base),
+            Instr::Sin { arg, .. } | Instr::Cos { arg, .. } | Instr::SinCos { arg, .. } => {
+                note(arg)
+            }
+        }
+    }
+    program.outputs.iter().for_each(&mut note);
+
+    let n = model.n();
+    let np = model.n_param_symbols;
+    let mut prelude = TokenStream::new();
+    for &s in &used {
+        let s = s as usize;
+        let name = sym_ident(s);
+        if s < np {
+            let a = &model.param_access[s];
+            let path = &a.path;
+            let index = a.index.iter().map(|i| Literal::usize_unsuffixed(*i));
+            prelude.extend(quote! { let #name: f64 = p.#(#path).* #([#index])*; });
+        } else if s < np + n {
+            let k = Literal::usize_unsuffixed(s - np);
+            prelude.extend(quote! { let #name: f64 = q[#k]; });
+        } else {
+            let k = Literal::usize_unsuffixed(s - np - n);
+            prelude.extend(quote! { let #name: f64 = qd[#k]; });
+        }
+    }
+
+    let mut body = TokenStream::new();
+    for i in &program.instrs {
+        body.extend(instr(i)?);
+    }
+    let outputs = program
+        .outputs
+        .iter()
+        .map(operand)
+        .collect::<syn::Result<Vec<_>>>()?;
+    Ok(Emitted {
+        prelude,
+        body,
+        outputs,
+        program,
+    })
+}
+
+fn sym_ident(s: usize) -> Ident {
+    format_ident!("s{}", s)
+}
+
+fn slot_ident(s: usize) -> Ident {
+    format_ident!("t{}", s)
+}
+
+fn number(c: f64) -> syn::Result<TokenStream> {
+    if !c.is_finite() {
+        return Err(syn::Error::new(
+            Span::call_site(),
+            format!("the derivation produced a non-finite constant ({c}); check for a division by zero in the model"),
+        ));
+    }
+    let lit = Literal::f64_suffixed(c.abs());
+    Ok(if c < 0.0 {
+        quote! { (-#lit) }
+    } else {
+        quote! { #lit }
+    })
+}
+
+fn operand(o: &Operand) -> syn::Result<TokenStream> {
+    Ok(match *o {
+        Operand::Slot(i) => {
+            let t = slot_ident(i);
+            quote! { #t }
+        }
+        Operand::Sym(s) => {
+            let t = sym_ident(s as usize);
+            quote! { #t }
+        }
+        Operand::Const(c) => number(c)?,
+    })
+}
+
+fn product(items: &[Operand]) -> syn::Result<TokenStream> {
+    let items = items.iter().map(operand).collect::<syn::Result<Vec<_>>>()?;
+    Ok(join_mul(&items))
+}
+
+fn join_mul(items: &[TokenStream]) -> TokenStream {
+    let mut it = items.iter();
+    let mut out = match it.next() {
+        Some(first) => first.clone(),
+        None => quote! { 1.0f64 },
+    };
+    for x in it {
+        out = quote! { #out * #x };
+    }
+    out
+}
+
+fn instr(i: &Instr) -> syn::Result<TokenStream> {
+    Ok(match i {
+        Instr::Sum {
+            dest,
+            constant,
+            terms,
+        } => {
+            let d = slot_ident(*dest);
+            let mut expr = TokenStream::new();
+            let mut first = true;
+            for (o, c) in terms {
+                let x = operand(o)?;
+                let mag = c.abs();
+                let term = if mag == 1.0 {
+                    x
+                } else {
+                    let m = number(mag)?;
+                    quote! { #m * #x }
+                };
+                expr = match (first, *c < 0.0) {
+                    (true, false) => term,
+                    (true, true) => quote! { -#term },
+                    (false, false) => quote! { #expr + #term },
+                    (false, true) => quote! { #expr - #term },
+                };
+                first = false;
+            }
+            if *constant != 0.0 {
+                let k = number(constant.abs())?;
+                expr = if *constant > 0.0 {
+                    quote! { #expr + #k }
+                } else {
+                    quote! { #expr - #k }
+                };
+            }
+            quote! { let #d: f64 = #expr; }
+        }
+        Instr::Product {
+            dest,
+            numerator,
+            denominator,
+        } => {
+            let d = slot_ident(*dest);
+            let num = product(numerator)?;
+            if denominator.is_empty() {
+                quote! { let #d: f64 = #num; }
+            } else {
+                let den = product(denominator)?;
+                quote! { let #d: f64 = (#num) / (#den); }
+            }
+        }
+        Instr::Power {
+            dest,
+            base,
+            exponent,
+        } => {
+            let d = slot_ident(*dest);
+            let b = operand(base)?;
+            let expr = power(&b, *exponent);
+            quote! { let #d: f64 = #expr; }
+        }
+        Instr::Sin { dest, arg } => {
+            let d = slot_ident(*dest);
+            let a = operand(arg)?;
+            quote! { let #d: f64 = f64::sin(#a); }
+        }
+        Instr::Cos { dest, arg } => {
+            let d = slot_ident(*dest);
+            let a = operand(arg)?;
+            quote! { let #d: f64 = f64::cos(#a); }
+        }
+        Instr::SinCos {
+            sin_dest,
+            cos_dest,
+            arg,
+        } => {
+            let s = slot_ident(*sin_dest);
+            let c = slot_ident(*cos_dest);
+            let a = operand(arg)?;
+            quote! { let (#s, #c): (f64, f64) = f64::sin_cos(#a); }
+        }
+    })
+}
+
+/// `bⁿ` by repeated squaring, exactly as [`awp_sym::power_by_squaring`].
+fn power(b: &TokenStream, n: u32) -> TokenStream {
+    match n {
+        2 => quote! { #b * #b },
+        3 => quote! { #b * #b * #b },
+        _ => {
+            let mut stmts = TokenStream::new();
+            let mut result: Option<TokenStream> = None;
+            let mut base = quote! { #b };
+            let mut n = n;
+            let mut k = 0usize;
+            while n > 0 {
+                if n & 1 == 1 {
+                    result = Some(match result {
+                        None => base.clone(),
+                        Some(r) => {
+                            let v = format_ident!("r{}", k);
+                            stmts.extend(quote! { let #v = #r * #base; });
+                            quote! { #v }
+                        }
+                    });
+                }
+                n >>= 1;
+                if n > 0 {
+                    let v = format_ident!("b{}", k);
+                    stmts.extend(quote! { let #v = #base * #base; });
+                    base = quote! { #v };
+                }
+                k += 1;
+            }
+            let r = result.unwrap_or(quote! { 1.0f64 });
+            quote! { { #stmts #r } }
+        }
+    }
+}

@@ -1,0 +1,311 @@
+//! The mechanics: kinematics of every body and marker, kinetic and
+//! potential energy, and Lagrange's equations, all symbolic.
+//!
+//! For a body placed by a chain of elementary motions starting on a parent
+//! frame `(R, r, ω)`:
+//!
+//! * `translate(v)`: `r ← r + R·v`;
+//! * `rotate_a(θ)`: `R ← R·R_a(θ)`, `ω ← R_a(θ)ᵀ·ω + e_a·θ̇`
+//!
+//! with ω in the current frame's axes. This recursion is the closed form of
+//! the definition skew(ω) = Rᵀ·Ṙ (tests check the two agree) and needs no
+//! trigonometric simplification. Velocities are `ṙ = Σ ∂r/∂q_k · q̇_k`.
+//! Then
+//!
+//! * `T = Σ_b ½ m_b |v_b|² + ½ ω_bᵀ I_b ω_b`, `V = −Σ_b m_b g·r_b`;
+//! * `p_i = ∂T/∂q̇_i`, `M_ij = ∂p_i/∂q̇_j`,
+//!   `h_i = Σ_j ∂p_i/∂q_j · q̇_j − ∂T/∂q_i + ∂V/∂q_i`,
+//!
+//! so that `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q = M·q̈ + h`.
+
+use awp_sym::{Graph, Id};
+
+use crate::resolved::{Model, Step};
+
+pub type Vec3 = [Id; 3];
+pub type Mat3 = [[Id; 3]; 3];
+
+/// Kinematics of a marker.
+pub struct MarkerEq {
+    pub position: Vec3,
+    pub velocity: Vec3,
+    /// Column k is ∂r/∂q_k.
+    pub jacobian: Vec<Vec3>,
+    /// J̇·q̇.
+    pub acceleration_bias: Vec3,
+}
+
+/// Kinematics of a body.
+pub struct BodyEq {
+    pub rotation: Mat3,
+    pub origin: Vec3,
+    pub cog: Vec3,
+    pub velocity: Vec3,
+    /// Body axes.
+    pub omega: Vec3,
+    pub jac_velocity: Vec<Vec3>,
+    pub jac_omega: Vec<Vec3>,
+    pub acceleration_bias: Vec3,
+    pub angular_acceleration_bias: Vec3,
+}
+
+/// Frame of a joint in ground axes.
+pub struct JointEq {
+    pub pivot: Vec3,
+    pub axis: Vec3,
+    pub parent_rotation: Mat3,
+}
+
+/// Everything derived from a model.
+pub struct Equations {
+    /// Full symmetric matrix: entry (j, i) is the same node as (i, j).
+    pub mass_matrix: Vec<Vec<Id>>,
+    pub bias: Vec<Id>,
+    pub kinetic: Id,
+    pub potential: Id,
+    pub markers: Vec<MarkerEq>,
+    pub bodies: Vec<BodyEq>,
+    pub joints: Vec<JointEq>,
+}
+
+struct Frame {
+    r: Mat3,
+    origin: Vec3,
+    omega: Vec3,
+}
+
+/// Derives the equations of motion; a coordinate that moves no mass is an
+/// error at that coordinate.
+pub fn derive(model: &mut Model) -> syn::Result<Equations> {
+    let n = model.n();
+    let q_syms: Vec<u32> = (0..n).map(|i| model.q_symbol(i)).collect();
+    let qd_syms: Vec<u32> = (0..n).map(|i| model.qd_symbol(i)).collect();
+    let chain: Vec<(u32, Id)> = (0..n).map(|i| (q_syms[i], model.qd[i])).collect();
+    let g = &mut model.graph;
+
+    // Frames of all bodies, parents first.
+    let mut frames: Vec<Option<Frame>> = (0..model.bodies.len()).map(|_| None).collect();
+    for &b in &model.body_order {
+        let body = &model.bodies[b];
+        let mut f = match body.parent {
+            None => ground(g),
+            Some(p) => {
+                let pf = frames[p].as_ref().expect("parents come first");
+                Frame {
+                    r: pf.r,
+                    origin: pf.origin,
+                    omega: pf.omega,
+                }
+            }
+        };
+        for step in &body.steps {
+            match *step {
+                Step::Translate(v) => {
+                    let rv = mat_vec(g, &f.r, &v);
+                    f.origin = add3(g, &f.origin, &rv);
+                }
+                Step::Rotate(axis, angle) => {
+                    let ra = elementary(g, axis, angle);
+                    f.r = mat_mul(g, &f.r, &ra);
+                    let rat = transpose(&ra);
+                    let mut w = mat_vec(g, &rat, &f.omega);
+                    let rate = g.time_derivative(angle, &chain);
+                    w[axis] = g.add(w[axis], rate);
+                    f.omega = w;
+                }
+            }
+        }
+        frames[b] = Some(f);
+    }
+    let frames: Vec<Frame> = frames
+        .into_iter()
+        .map(|f| f.expect("every body placed"))
+        .collect();
+
+    // Bodies.
+    let mut bodies = Vec::new();
+    let mut kinetic_terms = Vec::new();
+    let mut potential_terms = Vec::new();
+    let half = g.constant(0.5);
+    for (b, body) in model.bodies.iter().enumerate() {
+        let f = &frames[b];
+        let rc = mat_vec(g, &f.r, &body.cog);
+        let cog = add3(g, &f.origin, &rc);
+        let velocity = cog.map(|x| g.time_derivative(x, &chain));
+        let jac_velocity: Vec<Vec3> = qd_syms
+            .iter()
+            .map(|&s| velocity.map(|x| g.diff(x, s)))
+            .collect();
+        let jac_omega: Vec<Vec3> = qd_syms
+            .iter()
+            .map(|&s| f.omega.map(|x| g.diff(x, s)))
+            .collect();
+        let acceleration_bias = velocity.map(|x| g.time_derivative(x, &chain));
+        let angular_acceleration_bias = f.omega.map(|x| g.time_derivative(x, &chain));
+        // ½ m v·v + ½ ωᵀ I ω
+        let vv = dot(g, &velocity, &velocity);
+        let iw = mat_vec(g, &body.inertia, &f.omega);
+        let wiw = dot(g, &f.omega, &iw);
+        let t = g.product([half, body.mass, vv]);
+        let r = g.mul(half, wiw);
+        kinetic_terms.push(t);
+        kinetic_terms.push(r);
+        // −m g·r
+        let gr = dot(g, &model.gravity, &cog);
+        let v = g.mul(body.mass, gr);
+        potential_terms.push(g.neg(v));
+        bodies.push(BodyEq {
+            rotation: f.r,
+            origin: f.origin,
+            cog,
+            velocity,
+            omega: f.omega,
+            jac_velocity,
+            jac_omega,
+            acceleration_bias,
+            angular_acceleration_bias,
+        });
+    }
+    let kinetic = g.sum(kinetic_terms);
+    let potential = g.sum(potential_terms);
+
+    // Lagrange's equations.
+    let momenta: Vec<Id> = qd_syms.iter().map(|&s| g.diff(kinetic, s)).collect();
+    let zero = g.zero();
+    let mut mass_matrix = vec![vec![zero; n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let m = g.diff(momenta[i], qd_syms[j]);
+            mass_matrix[i][j] = m;
+            mass_matrix[j][i] = m;
+        }
+    }
+    let mut bias = Vec::with_capacity(n);
+    for i in 0..n {
+        let dpdt = g.time_derivative(momenta[i], &chain);
+        let dtdq = g.diff(kinetic, q_syms[i]);
+        let dvdq = g.diff(potential, q_syms[i]);
+        let h = g.linear_combination([(dpdt, 1.0), (dtdq, -1.0), (dvdq, 1.0)]);
+        bias.push(h);
+    }
+    let mut errors = crate::check::Errors::default();
+    for i in 0..n {
+        if g.is_const(mass_matrix[i][i], 0.0) {
+            errors.push(
+                model.coord_spans[i],
+                format!(
+                    "coordinate `{}` moves no mass: no body's position or rotation depends on it, so the mass matrix would be singular",
+                    model.coords[i]
+                ),
+            );
+        }
+    }
+    errors.finish()?;
+
+    // Markers.
+    let mut markers = Vec::new();
+    for m in &model.markers {
+        let f = &frames[m.body];
+        let ra = mat_vec(g, &f.r, &m.at);
+        let position = add3(g, &f.origin, &ra);
+        let velocity = position.map(|x| g.time_derivative(x, &chain));
+        let jacobian = q_syms
+            .iter()
+            .map(|&s| position.map(|x| g.diff(x, s)))
+            .collect();
+        let acceleration_bias = velocity.map(|x| g.time_derivative(x, &chain));
+        markers.push(MarkerEq {
+            position,
+            velocity,
+            jacobian,
+            acceleration_bias,
+        });
+    }
+
+    // Joints.
+    let mut joints = Vec::new();
+    for j in &model.joints {
+        let pf = &frames[j.parent];
+        let ra = mat_vec(g, &pf.r, &j.at);
+        let pivot = add3(g, &pf.origin, &ra);
+        let axis = [pf.r[0][j.axis], pf.r[1][j.axis], pf.r[2][j.axis]];
+        joints.push(JointEq {
+            pivot,
+            axis,
+            parent_rotation: pf.r,
+        });
+    }
+
+    Ok(Equations {
+        mass_matrix,
+        bias,
+        kinetic,
+        potential,
+        markers,
+        bodies,
+        joints,
+    })
+}
+
+fn ground(g: &mut Graph) -> Frame {
+    let z = g.zero();
+    let o = g.one();
+    Frame {
+        r: [[o, z, z], [z, o, z], [z, z, o]],
+        origin: [z; 3],
+        omega: [z; 3],
+    }
+}
+
+/// The elementary rotation about `axis` (0 = x, 1 = y, 2 = z), body → parent.
+pub fn elementary(g: &mut Graph, axis: usize, angle: Id) -> Mat3 {
+    let c = g.cos(angle);
+    let s = g.sin(angle);
+    let ms = g.neg(s);
+    let z = g.zero();
+    let o = g.one();
+    match axis {
+        0 => [[o, z, z], [z, c, ms], [z, s, c]],
+        1 => [[c, z, s], [z, o, z], [ms, z, c]],
+        _ => [[c, ms, z], [s, c, z], [z, z, o]],
+    }
+}
+
+pub fn mat_mul(g: &mut Graph, a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut out = [[g.zero(); 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            let terms: Vec<Id> = (0..3).map(|k| g.mul(a[i][k], b[k][j])).collect();
+            *x = g.sum(terms);
+        }
+    }
+    out
+}
+
+pub fn mat_vec(g: &mut Graph, a: &Mat3, v: &Vec3) -> Vec3 {
+    let mut out = [g.zero(); 3];
+    for (i, x) in out.iter_mut().enumerate() {
+        let terms: Vec<Id> = (0..3).map(|k| g.mul(a[i][k], v[k])).collect();
+        *x = g.sum(terms);
+    }
+    out
+}
+
+pub fn transpose(a: &Mat3) -> Mat3 {
+    let mut t = *a;
+    for (i, row) in t.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = a[j][i];
+        }
+    }
+    t
+}
+
+pub fn add3(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|k| g.add(a[k], b[k]))
+}
+
+pub fn dot(g: &mut Graph, a: &Vec3, b: &Vec3) -> Id {
+    let terms: Vec<Id> = (0..3).map(|k| g.mul(a[k], b[k])).collect();
+    g.sum(terms)
+}

@@ -1,0 +1,16 @@
+//! The machine variants of awp, one model file each.
+//!
+//! * [`medium_awp`] — the reference machine of the project's SPEC: a medium
+//!   rough-terrain boom lift as three rigid bodies (suspended mass, front
+//!   and rear oscillating axles), 5 coordinates.
+
+pub mod medium_awp;
+
+pub use medium_awp::{MediumAwp, MediumAwpParams};
+
+/// The reference machine's parameter file, as shipped in
+/// `models/medium_awp/medium_awp.json`.
+pub const MEDIUM_AWP_JSON: &str = include_str!("../medium_awp/medium_awp.json");
+
+/// The reference curb manoeuvre, as shipped in `models/medium_awp/curb.json`.
+pub const MEDIUM_AWP_CURB_JSON: &str = include_str!("../medium_awp/curb.json");

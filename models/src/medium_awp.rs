@@ -1,0 +1,64 @@
+//! The reference machine `medium_awp`, exactly as SPEC §1–2 defines it.
+//!
+//! Ground frame: origin on the road below the suspended mass' CoG in the
+//! design pose, x forward, y up, z right. SI units throughout.
+
+awp_derive::model! {
+    /// Medium rough-terrain boom lift, reference model: suspended mass on a
+    /// front axle locked by hydraulic cylinders and a rear axle oscillating
+    /// within free play, 5 DOF.
+    pub struct MediumAwp;
+
+    coordinates {
+        y,        // vertical displacement of the suspended mass' CoG, up positive (m)
+        phi,      // roll of the suspended mass about x (rad)
+        theta,    // pitch of the suspended mass about z, nose up (rad)
+        alpha_f,  // front axle rotation relative to the suspended mass (rad)
+        alpha_r,  // rear axle rotation relative to the suspended mass (rad)
+    }
+
+    parameters {
+        g > 0,
+        sm: { mass > 0, inertia: Inertia, H_cg > 0 },
+        fa: { mass > 0, inertia: Inertia, pivot: Vec3, cog: Vec3 },
+        ra: { mass > 0, inertia: Inertia, pivot: Vec3, cog: Vec3 },
+        wheels: { e_w, track > 0 },
+        tyre: { R_0 > 0, k_t >= 0, c_t >= 0 },
+        front_cylinders: {
+            beta > 0, D > 0, d >= 0, S > 0, x_0 >= 0, V_hose >= 0,
+            b_AB >= 0, b_CD >= 0, C_txx >= 0,
+        },
+        rear_stops: { A_S >= 0, k_c >= 0, c_c >= 0, c_p >= 0 },
+    }
+
+    gravity [0, -g, 0];
+
+    // Suspended mass: R_sm = Rz(theta)·Rx(phi), r_sm = (0, H_cg + y, 0).
+    body sm {
+        mass: sm.mass,
+        inertia: sm.inertia,
+        place: ground.translate([0, sm.H_cg + y, 0]).rotate_z(theta).rotate_x(phi),
+    }
+
+    // Front axle on the front pivot pin: R_fa = R_sm·Rx(alpha_f).
+    body fa {
+        mass: fa.mass,
+        inertia: fa.inertia,
+        cog: fa.cog,
+        place: revolute pin_f(sm, at: fa.pivot, axis: x, angle: alpha_f),
+    }
+
+    // Rear axle on the rear pivot pin: R_ra = R_sm·Rx(alpha_r).
+    body ra {
+        mass: ra.mass,
+        inertia: ra.inertia,
+        cog: ra.cog,
+        place: revolute pin_r(sm, at: ra.pivot, axis: x, angle: alpha_r),
+    }
+
+    // Wheel centres: left = −z, right = +z.
+    marker w_fl on fa at [0, -wheels.e_w, -wheels.track / 2];
+    marker w_fr on fa at [0, -wheels.e_w, wheels.track / 2];
+    marker w_rl on ra at [0, -wheels.e_w, -wheels.track / 2];
+    marker w_rr on ra at [0, -wheels.e_w, wheels.track / 2];
+}
