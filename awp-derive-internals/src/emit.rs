@@ -66,14 +66,25 @@ pub fn emit(model: &Model, roots: &[Id]) -> syn::Result<Emitted> {
         }
     }
 
+    // Temporaries are `let` bindings, except in very long programs: every
+    // `let` opens a lexical scope nested in the previous one, and LLVM's
+    // debug-info writer recurses once per level, which overflows its stack
+    // at some thousands of levels. There, one array holds the temporaries.
+    let cx = Cx {
+        array: program.slots > MAX_LET_SLOTS,
+    };
     let mut body = TokenStream::new();
+    if cx.array {
+        let n = Literal::usize_unsuffixed(program.slots);
+        body.extend(quote! { let mut t = [0.0f64; #n]; });
+    }
     for i in &program.instrs {
-        body.extend(instr(i)?);
+        body.extend(cx.instr(i)?);
     }
     let outputs = program
         .outputs
         .iter()
-        .map(operand)
+        .map(|o| cx.operand(o))
         .collect::<syn::Result<Vec<_>>>()?;
     Ok(Emitted {
         prelude,
@@ -87,8 +98,11 @@ fn sym_ident(s: usize) -> Ident {
     format_ident!("s{}", s)
 }
 
-fn slot_ident(s: usize) -> Ident {
-    format_ident!("t{}", s)
+/// Above this many temporaries a function keeps them in an array.
+const MAX_LET_SLOTS: usize = 1500;
+
+struct Cx {
+    array: bool,
 }
 
 fn number(c: f64) -> syn::Result<TokenStream> {
@@ -106,119 +120,140 @@ fn number(c: f64) -> syn::Result<TokenStream> {
     })
 }
 
-fn operand(o: &Operand) -> syn::Result<TokenStream> {
-    Ok(match *o {
-        Operand::Slot(i) => {
-            let t = slot_ident(i);
+impl Cx {
+    fn slot(&self, i: usize) -> TokenStream {
+        if self.array {
+            let k = Literal::usize_unsuffixed(i);
+            quote! { t[#k] }
+        } else {
+            let t = format_ident!("t{}", i);
             quote! { #t }
         }
-        Operand::Sym(s) => {
-            let t = sym_ident(s as usize);
-            quote! { #t }
-        }
-        Operand::Const(c) => number(c)?,
-    })
-}
-
-fn product(items: &[Operand]) -> syn::Result<TokenStream> {
-    let items = items.iter().map(operand).collect::<syn::Result<Vec<_>>>()?;
-    Ok(join_mul(&items))
-}
-
-fn join_mul(items: &[TokenStream]) -> TokenStream {
-    let mut it = items.iter();
-    let mut out = match it.next() {
-        Some(first) => first.clone(),
-        None => quote! { 1.0f64 },
-    };
-    for x in it {
-        out = quote! { #out * #x };
     }
-    out
-}
 
-fn instr(i: &Instr) -> syn::Result<TokenStream> {
-    Ok(match i {
-        Instr::Sum {
-            dest,
-            constant,
-            terms,
-        } => {
-            let d = slot_ident(*dest);
-            let mut expr = TokenStream::new();
-            let mut first = true;
-            for (o, c) in terms {
-                let x = operand(o)?;
-                let mag = c.abs();
-                let term = if mag == 1.0 {
-                    x
-                } else {
-                    let m = number(mag)?;
-                    quote! { #m * #x }
-                };
-                expr = match (first, *c < 0.0) {
-                    (true, false) => term,
-                    (true, true) => quote! { -#term },
-                    (false, false) => quote! { #expr + #term },
-                    (false, true) => quote! { #expr - #term },
-                };
-                first = false;
-            }
-            if *constant != 0.0 {
-                let k = number(constant.abs())?;
-                expr = if *constant > 0.0 {
-                    quote! { #expr + #k }
-                } else {
-                    quote! { #expr - #k }
-                };
-            }
+    /// `let tN: f64 = expr;` or `t[N] = expr;`.
+    fn assign(&self, i: usize, expr: TokenStream) -> TokenStream {
+        let d = self.slot(i);
+        if self.array {
+            quote! { #d = #expr; }
+        } else {
             quote! { let #d: f64 = #expr; }
         }
-        Instr::Product {
-            dest,
-            numerator,
-            denominator,
-        } => {
-            let d = slot_ident(*dest);
-            let num = product(numerator)?;
-            if denominator.is_empty() {
-                quote! { let #d: f64 = #num; }
-            } else {
-                let den = product(denominator)?;
-                quote! { let #d: f64 = (#num) / (#den); }
+    }
+
+    fn operand(&self, o: &Operand) -> syn::Result<TokenStream> {
+        Ok(match *o {
+            Operand::Slot(i) => self.slot(i),
+            Operand::Sym(s) => {
+                let t = sym_ident(s as usize);
+                quote! { #t }
             }
+            Operand::Const(c) => number(c)?,
+        })
+    }
+
+    fn product(&self, items: &[Operand]) -> syn::Result<TokenStream> {
+        let items = items
+            .iter()
+            .map(|o| self.operand(o))
+            .collect::<syn::Result<Vec<_>>>()?;
+        Ok(Self::join_mul(&items))
+    }
+
+    fn join_mul(items: &[TokenStream]) -> TokenStream {
+        let mut it = items.iter();
+        let mut out = match it.next() {
+            Some(first) => first.clone(),
+            None => quote! { 1.0f64 },
+        };
+        for x in it {
+            out = quote! { #out * #x };
         }
-        Instr::Power {
-            dest,
-            base,
-            exponent,
-        } => {
-            let d = slot_ident(*dest);
-            let b = operand(base)?;
-            let expr = power(&b, *exponent);
-            quote! { let #d: f64 = #expr; }
-        }
-        Instr::Sin { dest, arg } => {
-            let d = slot_ident(*dest);
-            let a = operand(arg)?;
-            quote! { let #d: f64 = f64::sin(#a); }
-        }
-        Instr::Cos { dest, arg } => {
-            let d = slot_ident(*dest);
-            let a = operand(arg)?;
-            quote! { let #d: f64 = f64::cos(#a); }
-        }
-        Instr::SinCos {
-            sin_dest,
-            cos_dest,
-            arg,
-        } => {
-            let s = slot_ident(*sin_dest);
-            let c = slot_ident(*cos_dest);
-            let a = operand(arg)?;
-            quote! { let (#s, #c): (f64, f64) = f64::sin_cos(#a); }
-        }
-    })
+        out
+    }
+
+    fn instr(&self, i: &Instr) -> syn::Result<TokenStream> {
+        Ok(match i {
+            Instr::Sum {
+                dest,
+                constant,
+                terms,
+            } => {
+                let mut expr = TokenStream::new();
+                let mut first = true;
+                for (o, c) in terms {
+                    let x = self.operand(o)?;
+                    let mag = c.abs();
+                    let term = if mag == 1.0 {
+                        x
+                    } else {
+                        let m = number(mag)?;
+                        quote! { #m * #x }
+                    };
+                    expr = match (first, *c < 0.0) {
+                        (true, false) => term,
+                        (true, true) => quote! { -#term },
+                        (false, false) => quote! { #expr + #term },
+                        (false, true) => quote! { #expr - #term },
+                    };
+                    first = false;
+                }
+                if *constant != 0.0 {
+                    let k = number(constant.abs())?;
+                    expr = if *constant > 0.0 {
+                        quote! { #expr + #k }
+                    } else {
+                        quote! { #expr - #k }
+                    };
+                }
+                self.assign(*dest, expr)
+            }
+            Instr::Product {
+                dest,
+                numerator,
+                denominator,
+            } => {
+                let num = self.product(numerator)?;
+                if denominator.is_empty() {
+                    self.assign(*dest, num)
+                } else {
+                    let den = self.product(denominator)?;
+                    self.assign(*dest, quote! { (#num) / (#den) })
+                }
+            }
+            Instr::Power {
+                dest,
+                base,
+                exponent,
+            } => {
+                let b = self.operand(base)?;
+                let expr = power(&b, *exponent);
+                self.assign(*dest, expr)
+            }
+            Instr::Sin { dest, arg } => {
+                let a = self.operand(arg)?;
+                self.assign(*dest, quote! { f64::sin(#a) })
+            }
+            Instr::Cos { dest, arg } => {
+                let a = self.operand(arg)?;
+                self.assign(*dest, quote! { f64::cos(#a) })
+            }
+            Instr::SinCos {
+                sin_dest,
+                cos_dest,
+                arg,
+            } => {
+                let s = self.slot(*sin_dest);
+                let c = self.slot(*cos_dest);
+                let a = self.operand(arg)?;
+                if self.array {
+                    quote! { (#s, #c) = f64::sin_cos(#a); }
+                } else {
+                    quote! { let (#s, #c): (f64, f64) = f64::sin_cos(#a); }
+                }
+            }
+        })
+    }
 }
 
 /// `bⁿ` by repeated squaring, exactly as [`awp_sym::power_by_squaring`].

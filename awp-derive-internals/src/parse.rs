@@ -278,12 +278,14 @@ impl Parse for Placement {
                         axis = Some((a.span(), axis_index(&a)?));
                     }
                     "angle" => angle = Some(content.parse()?),
-                    other => return Err(syn::Error::new(
-                        key.span(),
-                        format!(
+                    other => {
+                        return Err(syn::Error::new(
+                            key.span(),
+                            format!(
                             "unknown joint property `{other}`: expected `at`, `axis` or `angle`"
                         ),
-                    )),
+                        ))
+                    }
                 }
             }
             let missing = |what: &str| {

@@ -264,7 +264,10 @@ impl Graph {
             }
         }
         merged.retain(|&(_, c)| c != 0.0);
-        if let Some(reduced) = self.pythagorean(&merged) {
+        if let Some(reduced) = self
+            .pythagorean(&merged)
+            .or_else(|| self.angle_sum(&merged))
+        {
             let mut items = reduced;
             items.push((self.constant(constant), 1.0));
             return self.linear_combination(items);
@@ -332,6 +335,99 @@ impl Graph {
         None
     }
 
+    /// Finds one pair of terms that is an angle-sum formula and returns the
+    /// terms with that pair replaced:
+    /// `c·X·cos a·cos b ∓ c·X·sin a·sin b = c·X·cos(a ± b)`,
+    /// `c·X·sin a·cos b ± c·X·cos a·sin b = c·X·sin(a ± b)`.
+    fn angle_sum(&mut self, terms: &[(Id, f64)]) -> Option<Vec<(Id, f64)>> {
+        for (i, &(t, c)) in terms.iter().enumerate() {
+            let Node::Mul(f) = self.node(t) else {
+                continue;
+            };
+            let factors = f.to_vec();
+            // Trigonometric factors with exponent 1: (position, is_cos, arg).
+            let trig: Vec<(usize, bool, Id)> = factors
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &(b, e))| match (self.node(b), e) {
+                    (&Node::Cos(a), 1) => Some((k, true, a)),
+                    (&Node::Sin(a), 1) => Some((k, false, a)),
+                    _ => None,
+                })
+                .collect();
+            for x in 0..trig.len() {
+                for y in 0..trig.len() {
+                    let (kx, cos_x, a) = trig[x];
+                    let (ky, cos_y, b) = trig[y];
+                    if x == y || a == b {
+                        continue;
+                    }
+                    // Each pattern is found from its first term:
+                    // cos a·cos b (x < y) pairs with sin a·sin b;
+                    // sin a·cos b pairs with cos a·sin b.
+                    let (partner_x, partner_y) = match (cos_x, cos_y) {
+                        (true, true) if x < y => (Node::Sin(a), Node::Sin(b)),
+                        (false, true) => (Node::Cos(a), Node::Sin(b)),
+                        _ => continue,
+                    };
+                    let (Some(&px), Some(&py)) =
+                        (self.index.get(&partner_x), self.index.get(&partner_y))
+                    else {
+                        continue;
+                    };
+                    let mut partner = factors.clone();
+                    partner[kx] = (px, 1);
+                    partner[ky] = (py, 1);
+                    partner.sort_by_key(|&(f, _)| f);
+                    let Some(&partner_id) = self.index.get(&Node::Mul(partner.into_boxed_slice()))
+                    else {
+                        continue;
+                    };
+                    let Some(j) = terms
+                        .iter()
+                        .position(|&(u, cu)| u == partner_id && cu.abs() == c.abs())
+                    else {
+                        continue;
+                    };
+                    let same_sign = terms[j].1 == c;
+                    let mut rest = factors.clone();
+                    let (lo, hi) = if kx < ky { (kx, ky) } else { (ky, kx) };
+                    rest.remove(hi);
+                    rest.remove(lo);
+                    let angle = if cos_x {
+                        // cos a cos b − sin a sin b = cos(a + b); + → cos(a − b)
+                        if same_sign {
+                            self.sub(a, b)
+                        } else {
+                            self.add(a, b)
+                        }
+                    } else if same_sign {
+                        // sin a cos b + cos a sin b = sin(a + b); − → sin(a − b)
+                        self.add(a, b)
+                    } else {
+                        self.sub(a, b)
+                    };
+                    let f = if cos_x {
+                        self.cos(angle)
+                    } else {
+                        self.sin(angle)
+                    };
+                    rest.push((f, 1));
+                    let rest_id = self.power_product(rest);
+                    let mut out: Vec<(Id, f64)> = terms
+                        .iter()
+                        .enumerate()
+                        .filter(|&(n, _)| n != i && n != j)
+                        .map(|(_, &x)| x)
+                        .collect();
+                    out.push((rest_id, c));
+                    return Some(out);
+                }
+            }
+        }
+        None
+    }
+
     /// `Π aᵢ^eᵢ`: the canonical product constructor.
     pub fn power_product(&mut self, items: impl IntoIterator<Item = (Id, i32)>) -> Id {
         let mut coef = 1.0f64;
@@ -351,6 +447,19 @@ impl Graph {
                             factors.extend(inner.iter().map(|&(b, eb)| (b, eb * e)))
                         }
                         _ => factors.push((t, e)),
+                    }
+                }
+                Node::Add { terms, .. } => {
+                    // Normalise a sum used as a factor so that its first
+                    // coefficient is 1: 2a + 2b → 2·(a + b), −a + b → −(a − b).
+                    // Only for powers of two, where the division is exact.
+                    let k = terms[0].1.get();
+                    if k != 1.0 && is_power_of_two(k.abs()) {
+                        let inner = self.linear_combination([(id, 1.0 / k)]);
+                        coef *= k.powi(e);
+                        factors.push((inner, e));
+                    } else {
+                        factors.push((id, e));
                     }
                 }
                 _ => factors.push((id, e)),
@@ -425,6 +534,10 @@ impl Graph {
             .into_iter()
             .any(|i| *self.node(i) == Node::Sym(s))
     }
+}
+
+fn is_power_of_two(x: f64) -> bool {
+    x.is_normal() && x.to_bits() & ((1u64 << 52) - 1) == 0
 }
 
 #[cfg(test)]
@@ -510,6 +623,53 @@ mod tests {
         let mc2 = g.scale(3.0, mc2);
         let total = g.add(ms2, mc2);
         assert_eq!(total, g.clone().scale(3.0, m));
+    }
+
+    #[test]
+    fn angle_sums() {
+        let mut g = Graph::new();
+        let a = g.new_symbol("a");
+        let b = g.new_symbol("b");
+        let m = g.new_symbol("m");
+        let (ca, sa, cb, sb) = (g.cos(a), g.sin(a), g.cos(b), g.sin(b));
+        let cc = g.product([m, ca, cb]);
+        let ss = g.product([m, sa, sb]);
+        let e = g.sub(cc, ss);
+        let apb = g.add(a, b);
+        let cos_apb = g.cos(apb);
+        assert_eq!(e, g.mul(m, cos_apb));
+        let sc = g.product([sa, cb]);
+        let cs = g.product([ca, sb]);
+        let e = g.sub(sc, cs);
+        let amb = g.sub(a, b);
+        assert_eq!(e, g.sin(amb));
+        let cc = g.product([ca, cb]);
+        let ss = g.product([sa, sb]);
+        let e = g.add(cc, ss);
+        let amb = g.sub(a, b);
+        let c = g.cos(amb);
+        assert_eq!(e, c);
+        // Chained: Rz(a)·Rz(b) entries square-sum to one.
+        let s_apb = g.sin(apb);
+        let c2 = g.pow(cos_apb, 2);
+        let s2 = g.pow(s_apb, 2);
+        let one = g.add(c2, s2);
+        assert!(g.is_const(one, 1.0));
+    }
+
+    #[test]
+    fn sums_as_factors_are_normalised() {
+        let mut g = Graph::new();
+        let x = g.new_symbol("x");
+        let y = g.new_symbol("y");
+        let m = g.new_symbol("m");
+        let x2 = g.scale(2.0, x);
+        let y2 = g.scale(2.0, y);
+        let s = g.add(x2, y2);
+        let half = g.constant(0.5);
+        let e = g.product([half, m, s]);
+        let xy = g.add(x, y);
+        assert_eq!(e, g.mul(m, xy), "0.5·m·(2x + 2y) = m·(x + y)");
     }
 
     #[test]

@@ -44,16 +44,21 @@ impl<'a> Printer<'a> {
     }
 
     /// Chooses the compound nodes reachable from `roots` that are used more
-    /// than once and have at least `min_size` nodes of their own: printing
+    /// than once and have at least `min_size` operations (counted as a tree): printing
     /// them once by name keeps the equations short. Returns them in
     /// dependency order; the caller names them in `temps`.
     pub fn plan_temps(graph: &Graph, roots: &[Id], min_size: usize) -> Vec<Id> {
         let order = graph.reachable(roots);
         let mut uses: HashMap<Id, usize> = HashMap::new();
+        // Size of each node as a tree, capped at `min_size`: one pass.
+        let mut size: HashMap<Id, usize> = HashMap::new();
         for &id in &order {
+            let mut s = usize::from(!matches!(graph.node(id), Node::Const(_) | Node::Sym(_)));
             for c in graph.children(id) {
                 *uses.entry(c).or_default() += 1;
+                s = (s + size[&c]).min(min_size);
             }
+            size.insert(id, s);
         }
         for r in roots {
             *uses.entry(*r).or_default() += 1;
@@ -63,7 +68,7 @@ impl<'a> Printer<'a> {
             .filter(|&id| {
                 matches!(graph.node(id), Node::Add { .. } | Node::Mul(_))
                     && uses.get(&id).copied().unwrap_or(0) >= 2
-                    && graph.dag_size(&[id]) >= min_size
+                    && size[&id] >= min_size
             })
             .collect()
     }

@@ -1,0 +1,114 @@
+//! Test models with hand-derivable equations, and helpers shared by the
+//! integration tests in `tests/tests`.
+
+pub mod test_models;
+
+use awp_runtime::Model;
+use nalgebra::SVector;
+use quote::quote;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A seeded random number generator, so every failure is reproducible.
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// A random vector with entries uniform in `[-a, a]`.
+pub fn random_vector<const N: usize>(rng: &mut ChaCha8Rng, a: f64) -> SVector<f64, N> {
+    SVector::from_fn(|_, _| rng.gen_range(-a..a))
+}
+
+/// Largest |x − y| over the entries, relative to the largest |y| (or 1).
+pub fn relative_error<const R: usize, const C: usize>(
+    x: &nalgebra::SMatrix<f64, R, C>,
+    y: &nalgebra::SMatrix<f64, R, C>,
+) -> f64 {
+    let scale = y.abs().max().max(1e-300);
+    (x - y).abs().max() / scale
+}
+
+/// q̈ of the free system (Q = 0): M·q̈ = −h.
+pub fn free_acceleration<M: Model<N>, const N: usize>(
+    p: &M::Params,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    q_force: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    let m = M::mass_matrix(p, q);
+    let h = M::bias(p, q, qd);
+    m.cholesky()
+        .expect("mass matrix positive definite")
+        .solve(&(q_force - h))
+}
+
+/// One classic RK4 step of `ẋ = f(x)` for the state `(q, q̇)`.
+pub fn rk4_step<const N: usize>(
+    q: &mut SVector<f64, N>,
+    qd: &mut SVector<f64, N>,
+    dt: f64,
+    acc: impl Fn(&SVector<f64, N>, &SVector<f64, N>) -> SVector<f64, N>,
+) {
+    let (q0, v0) = (*q, *qd);
+    let k1q = v0;
+    let k1v = acc(&q0, &v0);
+    let k2q = v0 + k1v * (dt / 2.0);
+    let k2v = acc(&(q0 + k1q * (dt / 2.0)), &k2q);
+    let k3q = v0 + k2v * (dt / 2.0);
+    let k3v = acc(&(q0 + k2q * (dt / 2.0)), &k3q);
+    let k4q = v0 + k3v * dt;
+    let k4v = acc(&(q0 + k3q * dt), &k4q);
+    *q = q0 + (k1q + k2q * 2.0 + k3q * 2.0 + k4q) * (dt / 6.0);
+    *qd = v0 + (k1v + k2v * 2.0 + k3v * 2.0 + k4v) * (dt / 6.0);
+}
+
+/// The `model! { … }` invocations of a source file, as token streams, with
+/// the name of each model struct: lets tests run the model compiler on the
+/// very model files the crates build.
+pub fn model_invocations(source: &str) -> Vec<(String, proc_macro2::TokenStream)> {
+    let file = syn::parse_file(source).expect("source parses");
+    let mut out = Vec::new();
+    for item in file.items {
+        if let syn::Item::Macro(m) = item {
+            if m.mac
+                .path
+                .segments
+                .last()
+                .is_some_and(|s| s.ident == "model")
+            {
+                let tokens = m.mac.tokens.clone();
+                let parsed: awp_derive_internals::ast::ModelFile =
+                    syn::parse2(tokens.clone()).expect("model parses");
+                out.push((parsed.ident.to_string(), tokens));
+            }
+        }
+    }
+    out
+}
+
+/// The model file of an n-link chain of rigid links on revolute joints.
+pub fn chain_model(n: usize) -> proc_macro2::TokenStream {
+    let coords: Vec<proc_macro2::Ident> = (1..=n).map(|i| quote::format_ident!("a{}", i)).collect();
+    let mut bodies = Vec::new();
+    for i in 1..=n {
+        let name = quote::format_ident!("l{}", i);
+        let a = &coords[i - 1];
+        let place = if i == 1 {
+            quote! { ground.rotate_z(#a) }
+        } else {
+            let parent = quote::format_ident!("l{}", i - 1);
+            quote! { revolute(#parent, at: [0, -l, 0], axis: z, angle: #a) }
+        };
+        bodies.push(quote! {
+            body #name { mass: m, inertia: diag(J, J, J), cog: [0, -l / 2, 0], place: #place }
+        });
+    }
+    let ident = quote::format_ident!("Chain{}", n);
+    quote::quote! {
+        pub struct #ident;
+        coordinates { #(#coords),* }
+        parameters { m > 0, l > 0, J > 0, g }
+        gravity [0, -g, 0];
+        #(#bodies)*
+    }
+}
