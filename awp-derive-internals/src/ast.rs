@@ -93,7 +93,8 @@ pub struct RevoluteDecl {
     pub name: Option<Ident>,
     pub parent: Ident,
     pub at: Expr,
-    pub axis: (Span, usize),
+    /// `x`, `y` or `z`, checked later so that other errors show too.
+    pub axis: Ident,
     pub angle: Ident,
 }
 

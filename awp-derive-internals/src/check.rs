@@ -315,14 +315,26 @@ pub fn check(file: ModelFile) -> syn::Result<Model> {
                                 format!("joint `{jname}` is defined twice"),
                             );
                         }
+                        let axis = match r.axis.to_string().as_str() {
+                            "x" => Some(0),
+                            "y" => Some(1),
+                            "z" => Some(2),
+                            _ => {
+                                errors.push(
+                                    r.axis.span(),
+                                    format!("`{}` is not an axis: a joint axis is `x`, `y` or `z` of the parent body", r.axis),
+                                );
+                                None
+                            }
+                        };
                         steps.push(Step::Translate(at));
-                        if let (Some(pi), Some(ci)) = (p, coord) {
-                            steps.push(Step::Rotate(r.axis.1, q[ci]));
+                        if let (Some(pi), Some(ci), Some(axis)) = (p, coord, axis) {
+                            steps.push(Step::Rotate(axis, q[ci]));
                             joints.push(Joint {
                                 name: jname,
                                 parent: pi,
                                 child: i,
-                                axis: r.axis.1,
+                                axis,
                                 coordinate: ci,
                                 at,
                             });

@@ -235,18 +235,6 @@ fn parse_inertia(input: ParseStream) -> syn::Result<InertiaDecl> {
     Ok(InertiaDecl::Param(input.parse()?))
 }
 
-fn axis_index(ident: &Ident) -> syn::Result<usize> {
-    match ident.to_string().as_str() {
-        "x" => Ok(0),
-        "y" => Ok(1),
-        "z" => Ok(2),
-        _ => Err(syn::Error::new(
-            ident.span(),
-            format!("`{ident}` is not an axis: expected `x`, `y` or `z`"),
-        )),
-    }
-}
-
 impl Parse for Placement {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let head: Ident = input.parse()?;
@@ -273,10 +261,7 @@ impl Parse for Placement {
                 content.parse::<Token![:]>()?;
                 match key.to_string().as_str() {
                     "at" => at = Some(content.parse()?),
-                    "axis" => {
-                        let a: Ident = content.parse()?;
-                        axis = Some((a.span(), axis_index(&a)?));
-                    }
+                    "axis" => axis = Some(content.parse()?),
                     "angle" => angle = Some(content.parse()?),
                     other => {
                         return Err(syn::Error::new(

@@ -1,0 +1,9 @@
+awp_derive::model! {
+    pub struct Oops;
+    coordinates { y }
+    parameters { m, g }
+    gravity [0, -g, 0];
+    body b { mass: m, place: ground.translate([0, y, 0]).spin(y) }
+}
+
+fn main() {}

@@ -1,0 +1,7 @@
+awp_derive::model! {
+    pub struct Empty;
+    parameters { m }
+    body b { place: ground }
+}
+
+fn main() {}
