@@ -1,6 +1,9 @@
 //! The model file as written: the internal model that parsing produces,
 //! with the spans of every name for error messages.
 
+// Syntax trees hold syn expressions inline, as syn's own do.
+#![allow(clippy::large_enum_variant)]
+
 use proc_macro2::Span;
 use syn::{Attribute, Expr, Ident, Visibility};
 

@@ -544,6 +544,7 @@ fn lower_params(
                     }
                     ParamType::Inertia => {
                         let mut m = [[None; 3]; 3];
+                        #[allow(clippy::needless_range_loop)]
                         for r in 0..3 {
                             for c in r..3 {
                                 let s = sym(graph, format!("{name}[{r}][{c}]"), vec![r, c]);

@@ -189,8 +189,8 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
         bias.push(h);
     }
     let mut errors = crate::check::Errors::default();
-    for i in 0..n {
-        if g.is_const(mass_matrix[i][i], 0.0) {
+    for (i, row) in mass_matrix.iter().enumerate() {
+        if g.is_const(row[i], 0.0) {
             errors.push(
                 model.coord_spans[i],
                 format!(

@@ -5,6 +5,7 @@
 //!   and rear oscillating axles), 5 coordinates.
 
 pub mod medium_awp;
+pub mod registry;
 
 pub use medium_awp::{MediumAwp, MediumAwpParams};
 

@@ -1,7 +1,6 @@
 //! Generated M(q) and h(q, q̇) against hand derivations, at many seeded
 //! random states (relative error ≤ 1e-12).
 
-use awp_runtime::Model;
 use nalgebra::{Matrix2, Matrix3, SMatrix, SVector, Vector2, Vector3};
 use rand::Rng;
 use tests::test_models::*;
