@@ -8,6 +8,7 @@
 
 pub mod checks;
 mod model;
+pub mod road;
 
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};

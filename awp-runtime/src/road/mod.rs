@@ -1,0 +1,162 @@
+//! Road input: each wheel's road height h_i(t) and rate ḣ_i(t) (SPEC §4).
+
+mod profile;
+pub mod spline;
+
+use std::path::Path;
+use std::sync::Arc;
+
+pub use profile::{IsoClass, Profile, ProfileSpec, TimeHistory};
+
+/// Which side of the machine a wheel is on (left = −z, right = +z).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// What drives one wheel.
+#[derive(Clone, Debug)]
+pub enum WheelInput {
+    /// A side profile at road distance ξ = x + v·t.
+    Profile {
+        profile: Arc<Profile>,
+        /// Nominal longitudinal position of the wheel (m).
+        x: f64,
+        /// Driving speed (m/s).
+        speed: f64,
+    },
+    /// A measured time history.
+    History(Arc<TimeHistory>),
+}
+
+impl WheelInput {
+    /// h(t) (m) and ḣ(t) (m/s).
+    #[inline]
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        match self {
+            WheelInput::Profile { profile, x, speed } => {
+                let (h, slope) = profile.eval(x + speed * t);
+                (h, speed * slope)
+            }
+            WheelInput::History(h) => h.eval(t),
+        }
+    }
+
+    /// Times at which this wheel's input is not smooth.
+    pub fn breakpoint_times(&self) -> Vec<f64> {
+        match self {
+            WheelInput::Profile { profile, x, speed } if *speed != 0.0 => profile
+                .breakpoints()
+                .into_iter()
+                .map(|xi| (xi - x) / speed)
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// The road under every wheel, in the order of the machine's wheels.
+#[derive(Clone, Debug, Default)]
+pub struct Road {
+    pub wheels: Vec<WheelInput>,
+}
+
+impl Road {
+    /// Every wheel on flat ground.
+    pub fn flat(n_wheels: usize) -> Road {
+        let flat = Arc::new(Profile::Analytic(ProfileSpec::Flat));
+        Road {
+            wheels: (0..n_wheels)
+                .map(|_| WheelInput::Profile {
+                    profile: flat.clone(),
+                    x: 0.0,
+                    speed: 0.0,
+                })
+                .collect(),
+        }
+    }
+
+    /// Sorted breakpoint times of all wheels after `t0`.
+    pub fn breakpoint_times(&self, t0: f64) -> Vec<f64> {
+        let mut t: Vec<f64> = self
+            .wheels
+            .iter()
+            .flat_map(|w| w.breakpoint_times())
+            .filter(|&t| t > t0)
+            .collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    }
+}
+
+/// Reads `min..=max` numeric columns of a CSV file (a header row is
+/// allowed); a bad line is an error naming the file and the line.
+pub fn csv_columns(
+    path: &Path,
+    min: usize,
+    max: usize,
+) -> Result<(Vec<f64>, Vec<f64>, Option<Vec<f64>>), String> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
+    let mut width = None;
+    for (k, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| format!("{name}: {e}"))?;
+        let line = rec.position().map(|p| p.line()).unwrap_or(k as u64 + 1);
+        let values: Result<Vec<f64>, _> = rec.iter().map(|f| f.parse::<f64>()).collect();
+        let values = match values {
+            Ok(v) => v,
+            // A header row is allowed as the first record.
+            Err(_) if k == 0 => continue,
+            Err(_) => {
+                return Err(format!(
+                    "{name}, line {line}: expected numbers, found `{}`",
+                    rec.iter().collect::<Vec<_>>().join(",")
+                ))
+            }
+        };
+        if values.len() < min || values.len() > max {
+            return Err(format!(
+                "{name}, line {line}: expected {} columns, found {}",
+                if min == max {
+                    min.to_string()
+                } else {
+                    format!("{min} to {max}")
+                },
+                values.len()
+            ));
+        }
+        if *width.get_or_insert(values.len()) != values.len() {
+            return Err(format!(
+                "{name}, line {line}: {} columns where the lines before have {}",
+                values.len(),
+                width.unwrap_or(0)
+            ));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(format!("{name}, line {line}: {v} is not a finite number"));
+        }
+        a.push(values[0]);
+        b.push(values[1]);
+        if values.len() > 2 {
+            c.push(values[2]);
+        }
+    }
+    if a.len() < 2 {
+        return Err(format!("{name}: at least two data lines are needed"));
+    }
+    let c = if c.is_empty() { None } else { Some(c) };
+    Ok((a, b, c))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,223 @@
+use std::f64::consts::PI;
+use std::io::Write;
+use std::sync::Arc;
+
+use super::*;
+
+fn analytic(spec: ProfileSpec) -> Profile {
+    spec.load(Path::new(".")).unwrap()
+}
+
+fn curb() -> Profile {
+    analytic(ProfileSpec::Curb {
+        H: 0.10,
+        L: 0.10,
+        W: 0.50,
+        xi_0: 2.75,
+    })
+}
+
+#[test]
+fn curb_against_spec_formula() {
+    let p = curb();
+    let (h, l, w, x0) = (0.10, 0.10, 0.50, 2.75);
+    let cases = [
+        (2.74, 0.0),
+        (2.75, 0.0),
+        (2.75 + 0.05, h * (1.0 - (PI * 0.5).cos()) / 2.0),
+        (2.75 + l, h),
+        (2.75 + 0.3, h),
+        (2.75 + l + w, h),
+        (2.75 + l + w + 0.025, h * (1.0 + (PI * 0.25).cos()) / 2.0),
+        (2.75 + 2.0 * l + w, 0.0),
+        (5.0, 0.0),
+    ];
+    for (xi, want) in cases {
+        let got = p.eval(xi).0;
+        assert!((got - want).abs() < 1e-15, "h({xi}) = {got}, want {want}");
+    }
+    // Continuous height and slope at the breakpoints; slope = FD.
+    let bps = p.breakpoints();
+    assert_eq!(bps.len(), 4);
+    assert!((bps[0] - x0).abs() < 1e-15 && (bps[3] - (x0 + 2.0 * l + w)).abs() < 1e-15);
+    for b in bps {
+        let (a, sa) = p.eval(b - 1e-12);
+        let (c, sc) = p.eval(b + 1e-12);
+        assert!((a - c).abs() < 1e-10 && (sa - sc).abs() < 1e-9);
+    }
+    for xi in [2.76, 2.8, 2.83, 3.36, 3.4] {
+        let e = 1e-7;
+        let fd = (p.eval(xi + e).0 - p.eval(xi - e).0) / (2.0 * e);
+        assert!((fd - p.eval(xi).1).abs() < 1e-6, "slope at {xi}");
+    }
+}
+
+#[test]
+fn bump_pothole_step_ramp_against_formulas() {
+    let b = analytic(ProfileSpec::Bump {
+        H: 0.05,
+        L: 0.4,
+        xi_0: 1.0,
+    });
+    assert_eq!(b.eval(0.99), (0.0, 0.0));
+    assert!((b.eval(1.2).0 - 0.05).abs() < 1e-15);
+    assert!((b.eval(1.1).0 - 0.05 * (PI * 0.25).sin()).abs() < 1e-15);
+    assert!((b.eval(1.0).1 - 0.05 * PI / 0.4).abs() < 1e-12);
+    assert_eq!(b.eval(1.400001), (0.0, 0.0));
+    assert_eq!(b.breakpoints(), vec![1.0, 1.4]);
+    let p = analytic(ProfileSpec::Pothole {
+        D: 0.05,
+        L: 0.4,
+        xi_0: 1.0,
+    });
+    assert!((p.eval(1.2).0 + 0.05).abs() < 1e-15);
+    let s = analytic(ProfileSpec::Step {
+        H: -0.03,
+        xi_0: 2.0,
+    });
+    assert_eq!(s.eval(1.999999), (0.0, 0.0));
+    assert_eq!(s.eval(2.0), (-0.03, 0.0));
+    let r = analytic(ProfileSpec::Ramp {
+        H: 0.2,
+        L: 2.0,
+        xi_0: 1.0,
+    });
+    assert_eq!(r.eval(0.5), (0.0, 0.0));
+    assert!((r.eval(1.5).0 - 0.05).abs() < 1e-15 && (r.eval(1.5).1 - 0.1).abs() < 1e-15);
+    assert_eq!(r.eval(3.5), (0.2, 0.0));
+    assert_eq!(analytic(ProfileSpec::Flat).eval(7.0), (0.0, 0.0));
+}
+
+#[test]
+fn bad_profile_values_are_refused_by_name() {
+    let e = ProfileSpec::Curb {
+        H: 0.1,
+        L: 0.0,
+        W: 0.5,
+        xi_0: 0.0,
+    }
+    .load(Path::new("."))
+    .unwrap_err();
+    assert!(e.contains("`L`"), "{e}");
+    let e = ProfileSpec::Bump {
+        H: f64::NAN,
+        L: 1.0,
+        xi_0: 0.0,
+    }
+    .load(Path::new("."))
+    .unwrap_err();
+    assert!(e.contains("`H` must be a finite number"), "{e}");
+}
+
+#[test]
+fn wheel_input_maps_time_to_road_distance() {
+    let w = WheelInput::Profile {
+        profile: Arc::new(curb()),
+        x: 1.25,
+        speed: 1.5,
+    };
+    // The front wheel reaches ξ_0 = 2.75 at t = (2.75 − 1.25)/1.5 = 1 s.
+    assert_eq!(w.eval(0.999).0, 0.0);
+    let (h, hd) = w.eval(1.0 + 0.05 / 1.5);
+    let p = curb().eval(2.8);
+    assert!((h - p.0).abs() < 1e-15 && (hd - 1.5 * p.1).abs() < 1e-12);
+    let t = w.breakpoint_times();
+    assert!((t[0] - 1.0).abs() < 1e-15);
+    let road = Road {
+        wheels: vec![w.clone(), w],
+    };
+    assert_eq!(road.breakpoint_times(0.0).len(), 4);
+}
+
+#[test]
+fn iso8608_roads_have_the_class_roughness() {
+    // Variance of h equals ∫ G(n) dn over the generated band.
+    let spec = ProfileSpec::Iso8608 {
+        class: IsoClass::C,
+        seed: 7,
+        length: 200.0,
+        xi_0: 0.0,
+        dx: None,
+    };
+    let p = spec.load(Path::new(".")).unwrap();
+    let again = spec.load(Path::new(".")).unwrap();
+    assert_eq!(p, again, "a seed gives the same road");
+    let n0 = 0.1;
+    let g0 = IsoClass::C.psd_at_n0();
+    assert_eq!(g0, 256e-6);
+    let (n_lo, n_hi) = (1.0 / 200.0, 10.0);
+    let variance_theory = g0 * n0 * n0 * (1.0 / n_lo - 1.0 / n_hi);
+    let samples: Vec<f64> = (0..40000)
+        .map(|k| p.eval(1.0 + k as f64 * 0.004975).0)
+        .collect();
+    let mean = samples.iter().sum::<f64>() / samples.len() as f64;
+    let var = samples.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / samples.len() as f64;
+    // One random realisation: within a factor of two.
+    assert!(
+        var > 0.5 * variance_theory && var < 2.0 * variance_theory,
+        "{var} vs {variance_theory}"
+    );
+    let other = ProfileSpec::Iso8608 {
+        class: IsoClass::C,
+        seed: 8,
+        length: 200.0,
+        xi_0: 0.0,
+        dx: None,
+    }
+    .load(Path::new("."))
+    .unwrap();
+    assert_ne!(p, other);
+    // Starts level.
+    assert_eq!(p.eval(0.0).0, 0.0);
+}
+
+fn temp_file(name: &str, text: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("awp-road-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::File::create(&path)
+        .unwrap()
+        .write_all(text.as_bytes())
+        .unwrap();
+    path
+}
+
+#[test]
+fn measured_profiles_and_time_histories_from_csv() {
+    let path = temp_file(
+        "road.csv",
+        "distance,height\n0,0\n1,0.01\n2,0.0\n3,-0.01\n4,0\n",
+    );
+    let spec = ProfileSpec::Measured {
+        file: path.file_name().unwrap().into(),
+    };
+    let p = spec.load(path.parent().unwrap()).unwrap();
+    assert!((p.eval(1.0).0 - 0.01).abs() < 1e-15);
+    assert!((p.eval(3.0).0 + 0.01).abs() < 1e-15);
+    let path = temp_file("fl.csv", "t,h,hdot\n0,0,0\n0.5,0.01,0.02\n1.0,0.02,0\n");
+    let h = TimeHistory::load(&path).unwrap();
+    assert_eq!(h.eval(0.5), (0.01, 0.02));
+}
+
+#[test]
+fn bad_csv_lines_name_the_file_and_line() {
+    let path = temp_file("bad.csv", "distance,height\n0,0\n1,0.01\n2,oops\n");
+    let e = ProfileSpec::Measured { file: path.clone() }
+        .load(Path::new("/"))
+        .unwrap_err();
+    assert!(e.contains("bad.csv, line 4: expected numbers"), "{e}");
+    let path = temp_file("short.csv", "0,0\n1\n");
+    let e = TimeHistory::load(&path).unwrap_err();
+    assert!(
+        e.contains("short.csv, line 2: expected 2 to 3 columns, found 1"),
+        "{e}"
+    );
+    let path = temp_file("order.csv", "0,0\n1,1\n0.5,2\n");
+    let e = TimeHistory::load(&path).unwrap_err();
+    assert!(
+        e.contains("order.csv") && e.contains("increase strictly"),
+        "{e}"
+    );
+    let e = TimeHistory::load(Path::new("/nonexistent/x.csv")).unwrap_err();
+    assert!(e.contains("/nonexistent/x.csv"), "{e}");
+}
