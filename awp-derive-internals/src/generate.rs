@@ -498,6 +498,7 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
     let coords: Vec<String> = model.coords.iter().map(|c| c.to_string()).collect();
     let bodies: Vec<String> = model.bodies.iter().map(|b| b.ident.to_string()).collect();
     let markers: Vec<String> = model.markers.iter().map(|m| m.ident.to_string()).collect();
+    let marker_bodies: Vec<usize> = model.markers.iter().map(|m| m.body).collect();
     let params: Vec<String> = all_leaves.iter().map(|l| l.name.clone()).collect();
     let text = equations::full(model, eq, Style::Text);
     let latex = equations::full(model, eq, Style::Latex);
@@ -561,6 +562,7 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
             const COORDINATES: [&'static str; #n] = [#(#coords),*];
             const BODIES: &'static [&'static str] = &[#(#bodies),*];
             const MARKERS: &'static [&'static str] = &[#(#markers),*];
+            const MARKER_BODIES: &'static [usize] = &[#(#marker_bodies),*];
             const JOINTS: &'static [::awp_runtime::JointInfo] = &[#(#joint_infos),*];
             const PARAMETERS: &'static [&'static str] = &[#(#params),*];
             const EQUATIONS_TEXT: &'static str = #text;

@@ -7,11 +7,14 @@
 //!   parameter values, naming the parameter.
 
 pub mod checks;
+pub mod elements;
 mod model;
 pub mod road;
+mod state;
 
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};
+pub use state::State;
 
 /// Re-exports used by generated code; not a public API.
 #[doc(hidden)]

@@ -145,6 +145,8 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     const BODIES: &'static [&'static str];
     /// Names of the markers.
     const MARKERS: &'static [&'static str];
+    /// For each marker, the index of the body it is fixed on.
+    const MARKER_BODIES: &'static [usize];
     /// The revolute joints.
     const JOINTS: &'static [JointInfo];
     /// Dotted names of every scalar, vector and tensor parameter

@@ -97,11 +97,7 @@ pub type Columns = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
 /// Reads `min..=max` numeric columns of a CSV file (a header row is
 /// allowed); a bad line is an error naming the file and the line.
-pub fn csv_columns(
-    path: &Path,
-    min: usize,
-    max: usize,
-) -> Result<Columns, String> {
+pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, String> {
     let name = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
     let mut rdr = csv::ReaderBuilder::new()

@@ -1,0 +1,200 @@
+//! Linear springs and dampers, and prescribed forces, for modelling other
+//! machines.
+
+use std::sync::Arc;
+
+use nalgebra::{SVector, Vector3};
+
+use super::{add_marker_force, BodyLoad, Evaluation, Kinematics};
+
+/// A linear translational spring–damper between two markers:
+/// F = −k·(L − L₀) − c·L̇ along the line a–b (positive pushes apart).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spring {
+    /// Output channel (N).
+    pub channel: String,
+    pub marker_a: usize,
+    pub marker_b: usize,
+    /// Free length L₀ (m).
+    pub free_length: f64,
+    /// k (N/m).
+    pub stiffness: f64,
+    /// c (N·s/m).
+    pub damping: f64,
+}
+
+impl Spring {
+    pub fn apply<const N: usize>(
+        &self,
+        k: &Kinematics<N>,
+        q_force: &mut SVector<f64, N>,
+    ) -> Evaluation {
+        let a = &k.markers[self.marker_a];
+        let b = &k.markers[self.marker_b];
+        let d = a.position - b.position;
+        let l = d.norm();
+        let u = d / l;
+        let ld = u.dot(&(a.velocity - b.velocity));
+        let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
+        let fa = u * f;
+        add_marker_force(a, &fa, q_force);
+        add_marker_force(b, &(-fa), q_force);
+        Evaluation {
+            value: f,
+            loads: [
+                Some(BodyLoad::Force {
+                    marker: self.marker_a,
+                    force: fa,
+                }),
+                Some(BodyLoad::Force {
+                    marker: self.marker_b,
+                    force: -fa,
+                }),
+            ],
+        }
+    }
+}
+
+/// A torsional spring–damper on one coordinate: M = −k·(q − q₀) − c·q̇.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorsionalSpring {
+    /// Output channel (N·m, or N on a translational coordinate).
+    pub channel: String,
+    pub coordinate: usize,
+    /// q₀.
+    pub free_angle: f64,
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+impl TorsionalSpring {
+    pub fn apply<const N: usize>(
+        &self,
+        k: &Kinematics<N>,
+        q_force: &mut SVector<f64, N>,
+    ) -> Evaluation {
+        let i = self.coordinate;
+        let m = -self.stiffness * (k.q[i] - self.free_angle) - self.damping * k.qd[i];
+        q_force[i] += m;
+        Evaluation {
+            value: m,
+            loads: [
+                Some(BodyLoad::JointMoment {
+                    coordinate: i,
+                    moment: m,
+                }),
+                None,
+            ],
+        }
+    }
+}
+
+/// A prescribed force F(t) (N, ground axes) at a marker. The output channel
+/// is its magnitude.
+#[derive(Clone)]
+pub struct ExternalForce {
+    pub channel: String,
+    pub marker: usize,
+    pub force: Arc<dyn Fn(f64) -> Vector3<f64> + Send + Sync>,
+}
+
+impl std::fmt::Debug for ExternalForce {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ExternalForce")
+            .field("channel", &self.channel)
+            .field("marker", &self.marker)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PartialEq for ExternalForce {
+    fn eq(&self, o: &ExternalForce) -> bool {
+        self.channel == o.channel && self.marker == o.marker && Arc::ptr_eq(&self.force, &o.force)
+    }
+}
+
+impl ExternalForce {
+    pub fn apply<const N: usize>(
+        &self,
+        k: &Kinematics<N>,
+        q_force: &mut SVector<f64, N>,
+    ) -> Evaluation {
+        let f = (self.force)(k.t);
+        add_marker_force(&k.markers[self.marker], &f, q_force);
+        Evaluation {
+            value: f.norm(),
+            loads: [
+                Some(BodyLoad::Force {
+                    marker: self.marker,
+                    force: f,
+                }),
+                None,
+            ],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::MarkerKinematics;
+    use nalgebra::SMatrix;
+
+    #[test]
+    fn spring_and_torsional_spring_and_external_force() {
+        let mk = |p: Vector3<f64>, v: Vector3<f64>, c: usize| {
+            let mut jac = SMatrix::<f64, 3, 2>::zeros();
+            jac[(1, c)] = 1.0;
+            MarkerKinematics {
+                position: p,
+                velocity: v,
+                jacobian: jac,
+            }
+        };
+        // a 0.9 m above b, free length 1 m, closing at 0.2 m/s.
+        let markers = [
+            mk(Vector3::new(0.0, 0.9, 0.0), Vector3::new(0.0, -0.2, 0.0), 0),
+            mk(Vector3::zeros(), Vector3::zeros(), 1),
+        ];
+        let (q, qd) = (
+            SVector::<f64, 2>::new(0.5, 0.0),
+            SVector::<f64, 2>::new(0.3, 0.0),
+        );
+        let k = Kinematics {
+            t: 2.0,
+            q: &q,
+            qd: &qd,
+            markers: &markers,
+            road: &[],
+        };
+        let s = Spring {
+            channel: "F".into(),
+            marker_a: 0,
+            marker_b: 1,
+            free_length: 1.0,
+            stiffness: 1e4,
+            damping: 100.0,
+        };
+        let mut qf = SVector::zeros();
+        let e = s.apply(&k, &mut qf);
+        assert!((e.value - (1e4 * 0.1 + 100.0 * 0.2)).abs() < 1e-9);
+        assert!((qf[0] - e.value).abs() < 1e-9 && (qf[1] + e.value).abs() < 1e-9);
+        let t = TorsionalSpring {
+            channel: "M".into(),
+            coordinate: 0,
+            free_angle: 0.2,
+            stiffness: 10.0,
+            damping: 1.0,
+        };
+        let mut qf = SVector::zeros();
+        assert!((t.apply(&k, &mut qf).value - (-3.0 - 0.3)).abs() < 1e-12);
+        let f = ExternalForce {
+            channel: "P".into(),
+            marker: 0,
+            force: Arc::new(|t| Vector3::new(0.0, -t, 0.0)),
+        };
+        let mut qf = SVector::zeros();
+        assert_eq!(f.apply(&k, &mut qf).value, 2.0);
+        assert_eq!(qf[0], -2.0);
+    }
+}

@@ -1,0 +1,176 @@
+//! Tyre: a vertical spring–damper between a wheel centre and the road,
+//! with lift-off and no adhesion (SPEC §3.1).
+
+use nalgebra::{SVector, Vector3};
+
+use super::{add_marker_force, BodyLoad, Evaluation, Kinematics};
+use crate::road::Side;
+
+/// A tyre under a wheel-centre marker.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tyre {
+    /// Output channel, e.g. `F_fl` (N, up positive).
+    pub channel: String,
+    /// The wheel-centre marker.
+    pub marker: usize,
+    /// Index of the wheel's road input.
+    pub wheel: usize,
+    /// Side of the machine, for side road profiles.
+    pub side: Side,
+    /// Nominal longitudinal position x_i (m): where on the road it runs.
+    pub x: f64,
+    /// Radial stiffness k_t (N/m).
+    pub k: f64,
+    /// Radial damping c_t (N·s/m).
+    pub c: f64,
+    /// Unloaded radius R_0 (m).
+    pub r0: f64,
+}
+
+impl Tyre {
+    /// Deflection δ = h + R_0 − y_w and its rate δ̇ = ḣ − ẏ_w.
+    pub fn deflection<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64) {
+        let m = &k.markers[self.marker];
+        let (h, hd) = k.road[self.wheel];
+        (h + self.r0 - m.position[1], hd - m.velocity[1])
+    }
+
+    /// SPEC §3.1 as written: F = max(0, k·δ + c·δ̇) if δ > 0, else 0.
+    pub fn force_law(&self, delta: f64, delta_dot: f64) -> f64 {
+        if delta > 0.0 {
+            (self.k * delta + self.c * delta_dot).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Indicators: δ (contact) and k·δ + c·δ̇ (not pulling).
+    pub fn indicators<const N: usize>(&self, k: &Kinematics<N>, out: &mut [f64]) {
+        let (d, dd) = self.deflection(k);
+        out[0] = d;
+        out[1] = self.k * d + self.c * dd;
+    }
+
+    pub fn apply<const N: usize>(
+        &self,
+        k: &Kinematics<N>,
+        mode: &[bool],
+        q_force: &mut SVector<f64, N>,
+    ) -> Evaluation {
+        let (d, dd) = self.deflection(k);
+        let f = if mode[0] && mode[1] {
+            self.k * d + self.c * dd
+        } else {
+            0.0
+        };
+        let force = Vector3::new(0.0, f, 0.0);
+        if f != 0.0 {
+            add_marker_force(&k.markers[self.marker], &force, q_force);
+        }
+        Evaluation {
+            value: f,
+            loads: [
+                Some(BodyLoad::Force {
+                    marker: self.marker,
+                    force,
+                }),
+                None,
+            ],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::vertical_marker;
+    use super::*;
+
+    fn tyre() -> Tyre {
+        Tyre {
+            channel: "F".into(),
+            marker: 0,
+            wheel: 0,
+            side: Side::Left,
+            x: 0.0,
+            k: 6.0e5,
+            c: 3.0e3,
+            r0: 0.5,
+        }
+    }
+
+    /// Evaluates with the branches the indicators select.
+    fn force(y: f64, yd: f64, h: f64, hd: f64) -> (f64, SVector<f64, 2>) {
+        let t = tyre();
+        let markers = [vertical_marker(y, yd)];
+        let road = [(h, hd)];
+        let (q, qd) = (SVector::zeros(), SVector::zeros());
+        let k = Kinematics {
+            t: 0.0,
+            q: &q,
+            qd: &qd,
+            markers: &markers,
+            road: &road,
+        };
+        let mut ind = [0.0; 2];
+        t.indicators(&k, &mut ind);
+        let mode = [ind[0] > 0.0, ind[1] > 0.0];
+        let mut qf = SVector::zeros();
+        let e = t.apply(&k, &mode, &mut qf);
+        (e.value, qf)
+    }
+
+    #[test]
+    fn force_at_hand_picked_points() {
+        // Compressed 1 cm, still: F = k·δ = 6000 N, on the wheel's height.
+        let (f, qf) = force(0.49, 0.0, 0.0, 0.0);
+        assert!((f - 6000.0).abs() < 1e-9);
+        assert!((qf[0] - 6000.0).abs() < 1e-9 && qf[1] == 0.0);
+        // With the wheel moving down at 0.1 m/s: δ̇ = +0.1, F = 6000 + 300.
+        assert!((force(0.49, -0.1, 0.0, 0.0).0 - 6300.0).abs() < 1e-9);
+        // Road rising under it: δ = h + R0 − y, δ̇ = ḣ − ẏ.
+        assert!((force(0.52, 0.0, 0.03, 0.2).0 - (0.01 * 6.0e5 + 0.2 * 3.0e3)).abs() < 1e-9);
+        // Exactly touching: δ = 0 → no force even with a closing rate.
+        assert_eq!(force(0.5, -1.0, 0.0, 0.0).0, 0.0);
+        // Lifted off.
+        assert_eq!(force(0.6, 0.0, 0.0, 0.0).0, 0.0);
+        // Unloading fast: k·δ + c·δ̇ < 0 → clamped to 0 (no adhesion).
+        assert_eq!(force(0.499, 1.0, 0.0, 0.0).0, 0.0);
+        // At the clamp's switching point exactly: k·δ + c·δ̇ = 0.
+        // (Numbers exact in binary: δ = 2⁻¹⁰, δ̇ = −200·δ.)
+        let d = 0.0009765625;
+        assert_eq!(force(0.5 - d, 200.0 * d, 0.0, 0.0).0, 0.0);
+        assert!(force(0.5 - d, 200.0 * d - 1e-9, 0.0, 0.0).0 > 0.0);
+        // Matches the law as the SPEC writes it everywhere.
+        let t = tyre();
+        for (d, dd) in [
+            (0.01, 0.0),
+            (0.0, 1.0),
+            (-0.01, 5.0),
+            (0.001, -1.0),
+            (0.02, -0.5),
+        ] {
+            let (f, _) = force(0.5 - d, -dd, 0.0, 0.0);
+            assert!((f - t.force_law(d, dd)).abs() < 1e-9, "δ = {d}, δ̇ = {dd}");
+        }
+    }
+
+    #[test]
+    fn frozen_branches_extend_the_law_smoothly() {
+        // In contact (frozen), a slightly negative deflection gives the
+        // linear law's value: what lets the integrator locate the switch.
+        let t = tyre();
+        let markers = [vertical_marker(0.5001, 0.0)];
+        let road = [(0.0, 0.0)];
+        let (q, qd) = (SVector::<f64, 2>::zeros(), SVector::zeros());
+        let k = Kinematics {
+            t: 0.0,
+            q: &q,
+            qd: &qd,
+            markers: &markers,
+            road: &road,
+        };
+        let mut qf = SVector::zeros();
+        let e = t.apply(&k, &[true, true], &mut qf);
+        assert!((e.value + 60.0).abs() < 1e-6);
+    }
+}
