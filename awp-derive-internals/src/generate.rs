@@ -499,6 +499,14 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
     let bodies: Vec<String> = model.bodies.iter().map(|b| b.ident.to_string()).collect();
     let markers: Vec<String> = model.markers.iter().map(|m| m.ident.to_string()).collect();
     let marker_bodies: Vec<usize> = model.markers.iter().map(|m| m.body).collect();
+    let body_parents: Vec<TokenStream> = model
+        .bodies
+        .iter()
+        .map(|b| match b.parent {
+            Some(p) => quote! { ::core::option::Option::Some(#p) },
+            None => quote! { ::core::option::Option::None },
+        })
+        .collect();
     let params: Vec<String> = all_leaves.iter().map(|l| l.name.clone()).collect();
     let text = equations::full(model, eq, Style::Text);
     let latex = equations::full(model, eq, Style::Latex);
@@ -563,6 +571,7 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
             const BODIES: &'static [&'static str] = &[#(#bodies),*];
             const MARKERS: &'static [&'static str] = &[#(#markers),*];
             const MARKER_BODIES: &'static [usize] = &[#(#marker_bodies),*];
+            const BODY_PARENTS: &'static [::core::option::Option<usize>] = &[#(#body_parents),*];
             const JOINTS: &'static [::awp_runtime::JointInfo] = &[#(#joint_infos),*];
             const PARAMETERS: &'static [&'static str] = &[#(#params),*];
             const EQUATIONS_TEXT: &'static str = #text;

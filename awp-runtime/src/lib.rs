@@ -6,15 +6,24 @@
 //! * [`ParameterIssue`], [`InvalidParameters`] — refusals of non-physical
 //!   parameter values, naming the parameter.
 
+// Lets the runtime's own tests use `awp_derive::model!`, whose code names
+// this crate by its external path.
+extern crate self as awp_runtime;
+
 pub mod checks;
 pub mod elements;
+pub mod integrate;
 mod model;
 pub mod road;
 mod state;
+pub mod system;
+#[cfg(test)]
+mod test_models;
 
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};
 pub use state::State;
+pub use system::{DynamicsError, Machine, System, Workspace};
 
 /// Re-exports used by generated code; not a public API.
 #[doc(hidden)]

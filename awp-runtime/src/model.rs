@@ -143,6 +143,8 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     const COORDINATES: [&'static str; N];
     /// Names of the bodies.
     const BODIES: &'static [&'static str];
+    /// For each body, the body it is placed on (`None`: on ground).
+    const BODY_PARENTS: &'static [Option<usize>];
     /// Names of the markers.
     const MARKERS: &'static [&'static str];
     /// For each marker, the index of the body it is fixed on.

@@ -122,6 +122,18 @@ impl Element {
         }
     }
 
+    /// Whether a switch of indicator `k` matters with the element's
+    /// branches `mode`: a tyre's clamp only while it touches the road, a
+    /// stop's clamp only while it is in contact. Irrelevant switches are not
+    /// reported as events.
+    pub fn switch_matters(&self, k: usize, mode: &[bool]) -> bool {
+        match (self, k) {
+            (Element::Tyre(_), 1) => mode[0],
+            (Element::FreePlayStops(_), 2) => mode[0] || mode[1],
+            _ => true,
+        }
+    }
+
     /// Writes the indicators into `out` (length [`Element::n_indicators`]).
     pub fn indicators<const N: usize>(&self, k: &Kinematics<N>, out: &mut [f64]) {
         match self {

@@ -1,0 +1,188 @@
+//! An L-stable, stiffly accurate singly diagonally implicit Runge–Kutta
+//! method of order 4 with an embedded order-3 estimate (Hairer & Wanner,
+//! Solving ODEs II, Table IV.6.5, "SDIRK4"), for stiff settings such as very
+//! stiff stops or cylinders. Each stage is solved by a simplified Newton
+//! iteration with one finite-difference Jacobian and one LU decomposition
+//! per step; the error estimate is filtered through (I − hγJ)⁻¹ as
+//! Hairer & Wanner recommend for stiff problems.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::dense::Dense;
+use super::StepResult;
+use crate::system::{DynamicsError, System, Workspace};
+use crate::{Model, State};
+
+pub const GAMMA: f64 = 0.25;
+pub const C: [f64; 5] = [0.25, 0.75, 11.0 / 20.0, 0.5, 1.0];
+pub const A: [[f64; 5]; 5] = [
+    [0.25, 0.0, 0.0, 0.0, 0.0],
+    [0.5, 0.25, 0.0, 0.0, 0.0],
+    [17.0 / 50.0, -1.0 / 25.0, 0.25, 0.0, 0.0],
+    [371.0 / 1360.0, -137.0 / 2720.0, 15.0 / 544.0, 0.25, 0.0],
+    [25.0 / 24.0, -49.0 / 48.0, 125.0 / 16.0, -85.0 / 12.0, 0.25],
+];
+/// The solution weights (= the last row of A: stiffly accurate).
+pub const B: [f64; 5] = A[4];
+/// The embedded order-3 weights.
+pub const B_HAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
+
+/// Outcome of an attempted step: the Newton iteration may fail, and the
+/// driver then retries with a smaller step.
+pub enum Attempt<const N: usize> {
+    Done(StepResult<N>),
+    NewtonFailed,
+}
+
+fn to_vec<const N: usize>(x: &State<N>) -> DVector<f64> {
+    DVector::from_iterator(2 * N, (0..2 * N).map(|i| x.get(i)))
+}
+
+fn from_vec<const N: usize>(v: &DVector<f64>) -> State<N> {
+    let mut s = State::zeros();
+    for i in 0..2 * N {
+        s.set(i, v[i]);
+    }
+    s
+}
+
+/// ∂f/∂x by forward differences with the branches frozen.
+pub fn jacobian<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    x: &State<N>,
+    f0: &State<N>,
+    mode: &[bool],
+) -> Result<DMatrix<f64>, DynamicsError> {
+    let mut j = DMatrix::zeros(2 * N, 2 * N);
+    for c in 0..2 * N {
+        let mut xp = *x;
+        let e = 1e-7 * x.get(c).abs().max(1e-3);
+        xp.set(c, x.get(c) + e);
+        let fp = sys.derivative(ws, t, &xp, mode)?;
+        for r in 0..2 * N {
+            j[(r, c)] = (fp.get(r) - f0.get(r)) / e;
+        }
+    }
+    Ok(j)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn step<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    x: &State<N>,
+    f0: &State<N>,
+    jac: &DMatrix<f64>,
+    h: f64,
+    mode: &[bool],
+    rtol: f64,
+    atol: f64,
+) -> Result<Attempt<N>, DynamicsError> {
+    let n2 = 2 * N;
+    let iteration = DMatrix::<f64>::identity(n2, n2) - jac * (h * GAMMA);
+    let lu = iteration.lu();
+    let mut stages: [State<N>; 5] = [State::zeros(); 5];
+    let mut guess = *f0;
+    for i in 0..5 {
+        let mut base = *x;
+        for (j, stage) in stages.iter().enumerate().take(i) {
+            base = base + *stage * (h * A[i][j]);
+        }
+        let ti = t + C[i] * h;
+        // Y = base + hγ·F(Y); start from the previous stage's derivative.
+        let mut y = base + guess * (h * GAMMA);
+        let mut converged = false;
+        let mut last = f64::INFINITY;
+        for _ in 0..10 {
+            let f = sys.derivative(ws, ti, &y, mode)?;
+            let residual = y - base - f * (h * GAMMA);
+            let dy = lu.solve(&to_vec(&residual)).map(|v| -v);
+            let Some(dy) = dy else {
+                return Ok(Attempt::NewtonFailed);
+            };
+            let dy = from_vec::<N>(&dy);
+            y = y + dy;
+            let size = dy.scaled_rms(&y, &y, rtol, atol);
+            if size > 2.0 * last {
+                break; // diverging
+            }
+            last = size;
+            if size < 1e-3 {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Ok(Attempt::NewtonFailed);
+        }
+        // F(Y) from the stage equation, exact at convergence.
+        let f = (y - base) * (1.0 / (h * GAMMA));
+        stages[i] = f;
+        guess = f;
+    }
+    let mut x1 = *x;
+    let mut e = State::<N>::zeros();
+    for i in 0..5 {
+        x1 = x1 + stages[i] * (h * B[i]);
+        e = e + stages[i] * (h * (B[i] - B_HAT[i]));
+    }
+    let filtered = lu
+        .solve(&to_vec(&e))
+        .map(|v| from_vec::<N>(&v))
+        .unwrap_or(e);
+    let err = filtered.scaled_rms(x, &x1, rtol, atol);
+    let f1 = sys.derivative(ws, t + h, &x1, mode)?;
+    Ok(Attempt::Done(StepResult {
+        x1,
+        f1,
+        err,
+        dense: Dense::Hermite {
+            x0: *x,
+            x1,
+            f0: *f0,
+            f1,
+            h,
+        },
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The order conditions up to order 4 for the solution weights, and
+    /// up to order 3 for the embedded ones.
+    #[test]
+    fn tableau_satisfies_the_order_conditions() {
+        let c: Vec<f64> = A.iter().map(|r| r.iter().sum()).collect();
+        for i in 0..5 {
+            assert!((c[i] - C[i]).abs() < 1e-15, "row sum {i}");
+        }
+        let dot = |w: &[f64; 5], v: &[f64]| w.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        let a_times = |v: &[f64]| -> Vec<f64> { (0..5).map(|i| dot(&A[i], v)).collect() };
+        let ones = [1.0; 5];
+        let c2: Vec<f64> = C.iter().map(|c| c * c).collect();
+        let c3: Vec<f64> = C.iter().map(|c| c * c * c).collect();
+        let ac = a_times(&C);
+        let cac: Vec<f64> = C.iter().zip(&ac).map(|(a, b)| a * b).collect();
+        let ac2 = a_times(&c2);
+        let aac = a_times(&ac);
+        for (w, order) in [(&B, 4), (&B_HAT, 3)] {
+            assert!((dot(w, &ones) - 1.0).abs() < 1e-14);
+            assert!((dot(w, &C) - 0.5).abs() < 1e-14);
+            assert!((dot(w, &c2) - 1.0 / 3.0).abs() < 1e-14);
+            assert!((dot(w, &ac) - 1.0 / 6.0).abs() < 1e-14);
+            if order == 4 {
+                assert!((dot(w, &c3) - 0.25).abs() < 1e-14);
+                assert!((dot(w, &cac) - 0.125).abs() < 1e-14);
+                assert!((dot(w, &ac2) - 1.0 / 12.0).abs() < 1e-14);
+                assert!((dot(w, &aac) - 1.0 / 24.0).abs() < 1e-14);
+            }
+        }
+        // L-stability: stiffly accurate (b = last row of A), γ > 0.
+        assert_eq!(B, A[4]);
+    }
+}

@@ -1,0 +1,275 @@
+use std::sync::Arc;
+
+use nalgebra::{SVector, Vector3};
+
+use super::*;
+use crate::elements::{Element, ExternalForce, TorsionalSpring, Tyre};
+use crate::road::{Road, Side};
+use crate::test_models::{PointMass, PointMassParams};
+
+/// x'' = −ω²·x with ω = 2π: m = 1, k = 4π², no gravity.
+fn oscillator() -> System<PointMass, 1> {
+    let k = 4.0 * std::f64::consts::PI.powi(2);
+    let spring = Element::TorsionalSpring(TorsionalSpring {
+        channel: "F".into(),
+        coordinate: 0,
+        free_angle: 0.0,
+        stiffness: k,
+        damping: 0.0,
+    });
+    System::new(
+        PointMassParams {
+            model: None,
+            m: 1.0,
+            g: 0.0,
+        },
+        vec![spring],
+        Road::default(),
+    )
+    .unwrap()
+}
+
+fn start() -> State<1> {
+    State {
+        q: SVector::<f64, 1>::new(1.0),
+        qd: SVector::<f64, 1>::new(0.0),
+    }
+}
+
+/// Global error at t = 1 of n fixed steps of a method.
+fn fixed_step_error(n: usize, method: &str) -> f64 {
+    let sys = oscillator();
+    let mut ws = sys.workspace();
+    let mode: Vec<bool> = vec![];
+    let h = 1.0 / n as f64;
+    let mut x = start();
+    let mut t = 0.0;
+    let mut f = sys.derivative(&mut ws, t, &x, &mode).unwrap();
+    for _ in 0..n {
+        let s = match method {
+            "dopri5" => dopri5::step(&sys, &mut ws, t, &x, &f, h, &mode, 1e-6, 1e-9).unwrap(),
+            "rk4" => rk4::step(&sys, &mut ws, t, &x, &f, h, &mode).unwrap(),
+            _ => {
+                let j = sdirk4::jacobian(&sys, &mut ws, t, &x, &f, &mode).unwrap();
+                match sdirk4::step(&sys, &mut ws, t, &x, &f, &j, h, &mode, 1e-12, 1e-14).unwrap() {
+                    sdirk4::Attempt::Done(s) => s,
+                    sdirk4::Attempt::NewtonFailed => panic!("Newton failed"),
+                }
+            }
+        };
+        x = s.x1;
+        f = s.f1;
+        t += h;
+    }
+    // Exact: (cos 2πt, −2π sin 2πt) = (1, 0) at t = 1; the rate's error
+    // carries the phase error, which the amplitude alone would hide.
+    (x.q[0] - 1.0)
+        .abs()
+        .max(x.qd[0].abs() / (2.0 * std::f64::consts::PI))
+}
+
+#[test]
+fn integrators_converge_with_their_order() {
+    for (method, order) in [("dopri5", 5.0), ("rk4", 4.0), ("sdirk4", 4.0)] {
+        let e1 = fixed_step_error(50, method);
+        let e2 = fixed_step_error(100, method);
+        let observed = (e1 / e2).log2();
+        assert!(
+            (observed - order).abs() < 0.35,
+            "{method}: errors {e1:e}, {e2:e}, observed order {observed:.2}"
+        );
+    }
+}
+
+#[test]
+fn dense_output_is_accurate_inside_the_step() {
+    // Dormand–Prince's continuous extension is of order 4: its error at a
+    // midpoint falls ~ h⁵ locally.
+    let sys = oscillator();
+    let mut ws = sys.workspace();
+    let x = start();
+    let f = sys.derivative(&mut ws, 0.0, &x, &[]).unwrap();
+    let mut errs = Vec::new();
+    for h in [0.02, 0.01] {
+        let s = dopri5::step(&sys, &mut ws, 0.0, &x, &f, h, &[], 1e-6, 1e-9).unwrap();
+        let mid = s.dense.at(0.5);
+        errs.push((mid.q[0] - (2.0 * std::f64::consts::PI * h / 2.0).cos()).abs());
+        let end = s.dense.at(1.0);
+        assert!((end.q[0] - s.x1.q[0]).abs() < 1e-15);
+    }
+    let order = (errs[0] / errs[1]).log2();
+    assert!(order > 4.5, "local dense error order {order}");
+}
+
+fn outputs(t_end: f64, rate: f64) -> Vec<f64> {
+    let n = (t_end * rate).round() as usize;
+    (0..=n).map(|k| k as f64 / rate).collect()
+}
+
+#[test]
+fn adaptive_integrators_meet_their_tolerance_and_output_exactly() {
+    for integrator in [
+        Integrator::DormandPrince {
+            rtol: 1e-9,
+            atol: 1e-12,
+        },
+        Integrator::Sdirk4 {
+            rtol: 1e-8,
+            atol: 1e-11,
+        },
+        Integrator::Rk4 { step: 1e-3 },
+    ] {
+        let sys = oscillator();
+        let mut ws = sys.workspace();
+        let times = outputs(2.0, 100.0);
+        let mut seen = Vec::new();
+        let mut worst: f64 = 0.0;
+        let mut obs = |t: f64, x: &State<1>, _: &[bool], _: &mut Workspace<1>| {
+            seen.push(t);
+            worst = worst.max((x.q[0] - (2.0 * std::f64::consts::PI * t).cos()).abs());
+            Ok(())
+        };
+        let run = integrate(
+            &sys,
+            &mut ws,
+            0.0,
+            start(),
+            2.0,
+            &times,
+            integrator,
+            &mut obs,
+        )
+        .unwrap();
+        assert_eq!(
+            seen, times,
+            "{integrator:?}: outputs exactly at the requested times"
+        );
+        assert!(worst < 2e-6, "{integrator:?}: max error {worst:e}");
+        assert!(run.statistics.steps > 0 && run.statistics.rhs_evaluations > run.statistics.steps);
+    }
+}
+
+fn drop_onto_tyre(integrator: Integrator) -> (Run, Vec<(f64, f64)>) {
+    // A 500 kg mass released 5 cm above touching a tyre (R_0 = 0.5).
+    let tyre = Element::Tyre(Tyre {
+        channel: "F".into(),
+        marker: 0,
+        wheel: 0,
+        side: Side::Left,
+        x: 0.0,
+        k: 2.0e5,
+        c: 2.0e3,
+        r0: 0.5,
+    });
+    let sys = System::<PointMass, 1>::new(
+        PointMassParams {
+            model: None,
+            m: 500.0,
+            g: 9.81,
+        },
+        vec![tyre],
+        Road::flat(1),
+    )
+    .unwrap();
+    let mut ws = sys.workspace();
+    let x0 = State {
+        q: SVector::<f64, 1>::new(0.55),
+        qd: SVector::zeros(),
+    };
+    let mut forces = Vec::new();
+    let mut obs = |t: f64, x: &State<1>, mode: &[bool], ws: &mut Workspace<1>| {
+        sys.generalized_forces(ws, t, x, mode)?;
+        forces.push((t, ws.evaluations[0].value));
+        Ok(())
+    };
+    let run = integrate(
+        &sys,
+        &mut ws,
+        0.0,
+        x0,
+        6.0,
+        &outputs(6.0, 1000.0),
+        integrator,
+        &mut obs,
+    )
+    .unwrap();
+    (run, forces)
+}
+
+#[test]
+fn events_are_located_exactly() {
+    let (run, forces) = drop_onto_tyre(Integrator::DormandPrince {
+        rtol: 1e-9,
+        atol: 1e-12,
+    });
+    // Free fall to touch-down: ½·g·t² = 0.05 m.
+    let touch = (2.0f64 * 0.05 / 9.81).sqrt();
+    let first = &run.events[0];
+    assert_eq!(
+        (first.element.as_str(), first.what.as_str()),
+        ("F", "touch-down")
+    );
+    assert!(
+        (first.t - touch).abs() < 1e-9,
+        "touch-down at {}, expected {touch}",
+        first.t
+    );
+    // The tyre never pulls: every output force ≥ 0; it bounces (lifts off
+    // and lands again) and comes to rest carrying the weight.
+    assert!(forces.iter().all(|&(_, f)| f >= 0.0));
+    assert!(run
+        .events
+        .iter()
+        .any(|e| e.what == "lift-off" || e.what == "force clamp on"));
+    let last = forces.last().unwrap().1;
+    assert!((last - 500.0 * 9.81).abs() < 1.0, "static load {last}");
+    // Same events with the implicit integrator.
+    let (run2, _) = drop_onto_tyre(Integrator::Sdirk4 {
+        rtol: 1e-9,
+        atol: 1e-12,
+    });
+    assert_eq!(run2.events.len(), run.events.len());
+    for (a, b) in run.events.iter().zip(&run2.events) {
+        assert_eq!(a.what, b.what);
+        assert!((a.t - b.t).abs() < 1e-6, "{a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn divergence_stops_with_time_and_state() {
+    // A force that grows without bound as t → 1 s.
+    let push = Element::ExternalForce(ExternalForce {
+        channel: "P".into(),
+        marker: 0,
+        force: Arc::new(|t| Vector3::new(0.0, 1.0 / (1.0 - t).powi(3), 0.0)),
+    });
+    let sys = System::<PointMass, 1>::new(
+        PointMassParams {
+            model: None,
+            m: 1.0,
+            g: 0.0,
+        },
+        vec![push],
+        Road::default(),
+    )
+    .unwrap();
+    let mut ws = sys.workspace();
+    let mut obs = |_: f64, _: &State<1>, _: &[bool], _: &mut Workspace<1>| Ok(());
+    let e = integrate(
+        &sys,
+        &mut ws,
+        0.0,
+        State::zeros(),
+        2.0,
+        &[],
+        Integrator::default(),
+        &mut obs,
+    )
+    .unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.starts_with("at t = 0.99") || text.starts_with("at t = 1"),
+        "{text}"
+    );
+    assert!(text.contains("q = ["), "{text}");
+}
