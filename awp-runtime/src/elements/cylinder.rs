@@ -68,10 +68,10 @@ impl HydraulicCylinder {
                 self.x0, self.stroke
             ));
         }
-        if !(self.v_hose >= 0.0) {
+        if self.v_hose.is_nan() || self.v_hose < 0.0 {
             return Err(format!("the hose volume must be >= 0, got {}", self.v_hose));
         }
-        if self.x0 == 0.0 && self.v_hose == 0.0 || self.x0 == self.stroke && self.v_hose == 0.0 {
+        if (self.x0 == 0.0 || self.x0 == self.stroke) && self.v_hose == 0.0 {
             return Err("a chamber has no oil volume (piston at an end, no hose volume)".into());
         }
         Ok(())

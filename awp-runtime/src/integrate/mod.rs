@@ -444,7 +444,7 @@ fn locate<M: Model<N>, const N: usize>(
                 break;
             }
             let mut c = b - gb * (b - a) / (gb - ga);
-            if !(c > a && c < b) || !c.is_finite() {
+            if c <= a || c >= b || !c.is_finite() {
                 c = 0.5 * (a + b);
             }
             let gc = g(c, i, ws);
