@@ -12,8 +12,11 @@ extern crate self as awp_runtime;
 
 pub mod checks;
 pub mod elements;
+pub mod equilibrium;
 pub mod integrate;
+pub mod linear;
 mod model;
+pub mod pins;
 pub mod road;
 mod state;
 pub mod system;

@@ -1,0 +1,240 @@
+//! Linearisation about an equilibrium and the linear modes.
+//!
+//! M·δq̈ + C·δq̇ + K·δq = 0 with K = ∂(h − Q)/∂q and C = ∂(h − Q)/∂q̇ at
+//! (q*, 0), by central differences with the force laws' branches frozen as
+//! at the equilibrium (accurate to ~1e-8 relative).
+//!
+//! * Undamped modes: K·φ = ω²·M·φ, solved as the symmetric problem
+//!   L⁻¹·K·L⁻ᵀ·y = ω²·y with M = L·Lᵀ (Cholesky), φ = L⁻ᵀ·y. A direction
+//!   without stiffness (free play, an unrestrained coordinate) has ω² ≈ 0
+//!   and is reported as such, not hidden.
+//! * Damped modes: the eigenvalues λ of the first-order system matrix
+//!   [[0, I], [−M⁻¹K, −M⁻¹C]] (real Schur form); each eigenvector by
+//!   inverse iteration on (A − λI) in complex arithmetic (nalgebra has no
+//!   general eigenvector solver). Damping ratio ζ = −Re λ / |λ|.
+
+use nalgebra::{Complex, DMatrix, DVector, SVector};
+use serde::{Deserialize, Serialize};
+
+use crate::system::{DynamicsError, System};
+use crate::{Model, State};
+
+/// M, C and K about a state of rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    pub mass: DMatrix<f64>,
+    pub damping: DMatrix<f64>,
+    pub stiffness: DMatrix<f64>,
+}
+
+/// Linearises about (q*, q̇ = 0) at time `t`.
+pub fn linearize<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    q: &SVector<f64, N>,
+) -> Result<Linearization, DynamicsError> {
+    let mut ws = sys.workspace();
+    let x0 = State {
+        q: *q,
+        qd: SVector::zeros(),
+    };
+    let mode = sys.mode_at(&mut ws, t, &x0, true);
+    let p = &sys.params;
+    let mut f = |x: &State<N>| -> Result<SVector<f64, N>, DynamicsError> {
+        let qf = sys.generalized_forces(&mut ws, t, x, &mode)?;
+        Ok(M::bias(p, &x.q, &x.qd) - qf)
+    };
+    let mut k = DMatrix::zeros(N, N);
+    let mut c = DMatrix::zeros(N, N);
+    for j in 0..N {
+        let e = 1e-6 * q[j].abs().max(1e-2);
+        let (mut xp, mut xm) = (x0, x0);
+        xp.q[j] += e;
+        xm.q[j] -= e;
+        let d = (f(&xp)? - f(&xm)?) / (2.0 * e);
+        k.set_column(j, &DVector::from_iterator(N, d.iter().copied()));
+        let e = 1e-6;
+        let (mut xp, mut xm) = (x0, x0);
+        xp.qd[j] += e;
+        xm.qd[j] -= e;
+        let d = (f(&xp)? - f(&xm)?) / (2.0 * e);
+        c.set_column(j, &DVector::from_iterator(N, d.iter().copied()));
+    }
+    let m = M::mass_matrix(p, q);
+    Ok(Linearization {
+        mass: DMatrix::from_iterator(N, N, m.iter().copied()),
+        damping: c,
+        stiffness: k,
+    })
+}
+
+/// An undamped natural mode.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UndampedMode {
+    /// Natural frequency (Hz); 0 for a zero-stiffness direction.
+    pub frequency_hz: f64,
+    /// ω² (1/s²).
+    pub omega_squared: f64,
+    /// Whether the mode has no stiffness (ω² ≈ 0: free play or an
+    /// unrestrained coordinate).
+    pub zero_stiffness: bool,
+    /// Mode shape over the coordinates, largest entry +1.
+    pub shape: Vec<f64>,
+}
+
+/// A damped mode of the first-order system.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DampedMode {
+    /// Re λ (1/s).
+    pub real: f64,
+    /// Im λ (rad/s), ≥ 0.
+    pub imag: f64,
+    /// Undamped natural frequency |λ|/2π (Hz).
+    pub natural_frequency_hz: f64,
+    /// Damped frequency Im λ/2π (Hz).
+    pub damped_frequency_hz: f64,
+    /// ζ = −Re λ/|λ|.
+    pub damping_ratio: f64,
+    /// Displacement part of the eigenvector, (re, im) per coordinate,
+    /// scaled so the largest entry is 1.
+    pub shape: Vec<(f64, f64)>,
+}
+
+/// Both sets of modes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Modes {
+    /// Sorted by frequency.
+    pub undamped: Vec<UndampedMode>,
+    /// Sorted by natural frequency; one of each complex-conjugate pair.
+    pub damped: Vec<DampedMode>,
+    /// max |K − Kᵀ| / max |K|: how far K is from symmetric (non-conservative
+    /// forces); the undamped modes use (K + Kᵀ)/2.
+    pub stiffness_asymmetry: f64,
+}
+
+/// Undamped and damped modes of a linearisation.
+pub fn modes(lin: &Linearization) -> Result<Modes, String> {
+    let n = lin.mass.nrows();
+    let chol = lin
+        .mass
+        .clone()
+        .cholesky()
+        .ok_or("the mass matrix is not positive definite")?;
+    let l = chol.l();
+    let l_inv = l.clone().try_inverse().ok_or("singular mass matrix")?;
+    let k = &lin.stiffness;
+    let k_sym = (k + k.transpose()) * 0.5;
+    let kmax = k.abs().max().max(1e-300);
+    let asym = (k - k.transpose()).abs().max() / kmax;
+    let a = &l_inv * &k_sym * l_inv.transpose();
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let lam_max = eig.eigenvalues.abs().max().max(1e-300);
+    let mut undamped: Vec<UndampedMode> = (0..n)
+        .map(|i| {
+            let w2 = eig.eigenvalues[i];
+            let zero = w2.abs() <= 1e-9 * lam_max;
+            let phi = l_inv.transpose() * eig.eigenvectors.column(i);
+            UndampedMode {
+                frequency_hz: if zero || w2 < 0.0 {
+                    0.0
+                } else {
+                    w2.sqrt() / (2.0 * std::f64::consts::PI)
+                },
+                omega_squared: w2,
+                zero_stiffness: zero,
+                shape: normalise(phi.iter().copied().collect()),
+            }
+        })
+        .collect();
+    undamped.sort_by(|a, b| a.omega_squared.total_cmp(&b.omega_squared));
+
+    // First-order system.
+    let m_inv = chol.inverse();
+    let mut sys = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        sys[(i, n + i)] = 1.0;
+    }
+    let mk = -(&m_inv * k);
+    let mc = -(&m_inv * &lin.damping);
+    for i in 0..n {
+        for j in 0..n {
+            sys[(n + i, j)] = mk[(i, j)];
+            sys[(n + i, n + j)] = mc[(i, j)];
+        }
+    }
+    let lambdas = sys.clone().complex_eigenvalues();
+    let mut damped = Vec::new();
+    let sys_c: DMatrix<Complex<f64>> = sys.map(|v| Complex::new(v, 0.0));
+    for lam in lambdas.iter() {
+        if lam.im < 0.0 {
+            continue;
+        }
+        let modulus = lam.norm();
+        let shape = eigenvector(&sys_c, *lam)
+            .map(|v| {
+                let disp: Vec<Complex<f64>> = v.iter().take(n).copied().collect();
+                let big = disp
+                    .iter()
+                    .copied()
+                    .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+                    .unwrap_or(Complex::new(1.0, 0.0));
+                disp.iter()
+                    .map(|z| {
+                        let w = if big.norm() > 0.0 { z / big } else { *z };
+                        (w.re, w.im)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        damped.push(DampedMode {
+            real: lam.re,
+            imag: lam.im,
+            natural_frequency_hz: modulus / (2.0 * std::f64::consts::PI),
+            damped_frequency_hz: lam.im / (2.0 * std::f64::consts::PI),
+            damping_ratio: if modulus > 0.0 {
+                -lam.re / modulus
+            } else {
+                0.0
+            },
+            shape,
+        });
+    }
+    damped.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz));
+    Ok(Modes {
+        undamped,
+        damped,
+        stiffness_asymmetry: asym,
+    })
+}
+
+/// Inverse iteration for the eigenvector of `a` at eigenvalue `lam`.
+fn eigenvector(a: &DMatrix<Complex<f64>>, lam: Complex<f64>) -> Option<DVector<Complex<f64>>> {
+    let n = a.nrows();
+    let shift = lam + Complex::new(1e-10 * lam.norm().max(1.0), 0.0);
+    let m = a - DMatrix::<Complex<f64>>::identity(n, n) * shift;
+    let lu = m.lu();
+    let mut v = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.3));
+    for _ in 0..4 {
+        let w = lu.solve(&v)?;
+        let norm = w.norm();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v = w / Complex::new(norm, 0.0);
+    }
+    Some(v)
+}
+
+fn normalise(v: Vec<f64>) -> Vec<f64> {
+    let big = v
+        .iter()
+        .copied()
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(1.0);
+    if big == 0.0 {
+        v
+    } else {
+        v.iter().map(|x| x / big).collect()
+    }
+}
