@@ -17,7 +17,9 @@ pub mod integrate;
 pub mod linear;
 mod model;
 pub mod pins;
+pub mod results;
 pub mod road;
+pub mod simulate;
 mod state;
 pub mod system;
 #[cfg(test)]

@@ -107,6 +107,9 @@ pub struct Statistics {
 pub struct Run {
     pub statistics: Statistics,
     pub events: Vec<Event>,
+    /// Every time any indicator changed sign, including switches that do
+    /// not change a force (a tyre's clamp while it is off the ground).
+    pub switch_times: Vec<f64>,
 }
 
 /// Receives the state at each output time, with the mode in force there.
@@ -304,6 +307,7 @@ pub fn integrate<M: Model<N>, const N: usize>(
             for &i in &which {
                 mode[i] = !mode[i];
             }
+            run.switch_times.push(t);
             for &i in &which {
                 let (e, k) = sys.indicator_owner(i);
                 let element = &sys.elements[e];

@@ -95,6 +95,39 @@ impl Road {
 /// Two or three numeric columns of a CSV file.
 pub type Columns = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
+impl Road {
+    /// One input per tyre of `elements` (by its wheel index): the side
+    /// profile of its side at its nominal position, driven at `speed`.
+    pub fn for_tyres(
+        elements: &[crate::elements::Element],
+        left: Arc<Profile>,
+        right: Arc<Profile>,
+        speed: f64,
+    ) -> Road {
+        let mut wheels: Vec<(usize, WheelInput)> = elements
+            .iter()
+            .filter_map(|e| match e {
+                crate::elements::Element::Tyre(t) => Some((
+                    t.wheel,
+                    WheelInput::Profile {
+                        profile: match t.side {
+                            Side::Left => left.clone(),
+                            Side::Right => right.clone(),
+                        },
+                        x: t.x,
+                        speed,
+                    },
+                )),
+                _ => None,
+            })
+            .collect();
+        wheels.sort_by_key(|(w, _)| *w);
+        Road {
+            wheels: wheels.into_iter().map(|(_, w)| w).collect(),
+        }
+    }
+}
+
 /// Reads `min..=max` numeric columns of a CSV file (a header row is
 /// allowed); a bad line is an error naming the file and the line.
 pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, String> {

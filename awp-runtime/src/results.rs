@@ -1,0 +1,239 @@
+//! Results: the time series of every output channel, its summary, and
+//! atomic CSV/JSON writers.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::integrate::{Event, Statistics};
+
+/// Rows of output channels at the output times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeSeries {
+    pub channels: Vec<String>,
+    /// Row-major values, `channels.len()` per row.
+    pub values: Vec<f64>,
+}
+
+impl TimeSeries {
+    pub fn new(channels: Vec<String>) -> TimeSeries {
+        TimeSeries {
+            channels,
+            values: Vec::new(),
+        }
+    }
+
+    pub fn push(&mut self, row: &[f64]) {
+        assert_eq!(row.len(), self.channels.len(), "one value per channel");
+        self.values.extend_from_slice(row);
+    }
+
+    pub fn rows(&self) -> usize {
+        self.values.len() / self.channels.len().max(1)
+    }
+
+    pub fn row(&self, i: usize) -> &[f64] {
+        let n = self.channels.len();
+        &self.values[i * n..(i + 1) * n]
+    }
+
+    /// Index of a channel.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.channels.iter().position(|c| c == name)
+    }
+
+    /// All values of one channel.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.index(name)?;
+        Some((0..self.rows()).map(|i| self.row(i)[k]).collect())
+    }
+
+    /// As CSV text with a header row; numbers in shortest round-trip form.
+    pub fn to_csv(&self) -> String {
+        let mut s = self.channels.join(",");
+        s.push('\n');
+        for i in 0..self.rows() {
+            let line: Vec<String> = self.row(i).iter().map(|v| format!("{v}")).collect();
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Extremes of one channel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChannelSummary {
+    pub min: f64,
+    pub t_min: f64,
+    pub max: f64,
+    pub t_max: f64,
+}
+
+/// The summary of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Per channel (not `t`).
+    pub channels: BTreeMap<String, ChannelSummary>,
+    /// For each tyre, the intervals [t_off, t_on] it was off the ground.
+    pub lift_off: BTreeMap<String, Vec<[f64; 2]>>,
+    pub events: Vec<Event>,
+    pub statistics: Statistics,
+    /// Wall time of the run (s).
+    pub wall_time_s: f64,
+}
+
+impl Summary {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        series: &TimeSeries,
+        events: &[Event],
+        tyres: &[String],
+        initially_off: &[String],
+        t_end: f64,
+        statistics: &Statistics,
+        wall_time_s: f64,
+    ) -> Summary {
+        let mut channels = BTreeMap::new();
+        for (k, name) in series.channels.iter().enumerate().skip(1) {
+            let mut s = ChannelSummary {
+                min: f64::INFINITY,
+                t_min: 0.0,
+                max: f64::NEG_INFINITY,
+                t_max: 0.0,
+            };
+            for i in 0..series.rows() {
+                let r = series.row(i);
+                if r[k] < s.min {
+                    s.min = r[k];
+                    s.t_min = r[0];
+                }
+                if r[k] > s.max {
+                    s.max = r[k];
+                    s.t_max = r[0];
+                }
+            }
+            channels.insert(name.clone(), s);
+        }
+        let mut lift_off = BTreeMap::new();
+        for tyre in tyres {
+            let mut intervals = Vec::new();
+            let mut off = if initially_off.contains(tyre) {
+                Some(0.0)
+            } else {
+                None
+            };
+            for e in events.iter().filter(|e| &e.element == tyre) {
+                match e.what.as_str() {
+                    "lift-off" => off = Some(e.t),
+                    "touch-down" => {
+                        if let Some(t0) = off.take() {
+                            intervals.push([t0, e.t]);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(t0) = off {
+                intervals.push([t0, t_end]);
+            }
+            lift_off.insert(tyre.clone(), intervals);
+        }
+        Summary {
+            channels,
+            lift_off,
+            events: events.to_vec(),
+            statistics: statistics.clone(),
+            wall_time_s,
+        }
+    }
+}
+
+/// Writes `contents` to `path` atomically: a temporary file beside it,
+/// flushed, then renamed over it. A failure leaves no partial file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(contents)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_extremes_and_lift_off_intervals() {
+        let mut s = TimeSeries::new(vec!["t".into(), "F_fl".into()]);
+        for (t, f) in [(0.0, 5.0), (0.1, 0.0), (0.2, -1.0), (0.3, 7.0)] {
+            s.push(&[t, f]);
+        }
+        let events = vec![
+            Event {
+                t: 0.05,
+                element: "F_fl".into(),
+                what: "lift-off".into(),
+            },
+            Event {
+                t: 0.25,
+                element: "F_fl".into(),
+                what: "touch-down".into(),
+            },
+            Event {
+                t: 0.28,
+                element: "F_fl".into(),
+                what: "lift-off".into(),
+            },
+        ];
+        let sum = Summary::new(
+            &s,
+            &events,
+            &["F_fl".into()],
+            &[],
+            0.3,
+            &Statistics::default(),
+            0.0,
+        );
+        let c = &sum.channels["F_fl"];
+        assert_eq!((c.min, c.t_min, c.max, c.t_max), (-1.0, 0.2, 7.0, 0.3));
+        assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
+        assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
+        assert_eq!(s.column("F_fl").unwrap(), vec![5.0, 0.0, -1.0, 7.0]);
+    }
+
+    #[test]
+    fn atomic_writes_leave_nothing_behind_on_failure() {
+        let dir = std::env::temp_dir().join(format!("awp-atomic-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("out.csv");
+        write_atomic(&p, b"a,b\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "a,b\n");
+        // Into a directory that does not exist: an error, and no file.
+        let bad = dir.join("missing").join("out.csv");
+        assert!(write_atomic(&bad, b"x").is_err());
+        assert!(!bad.exists());
+        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .collect();
+        assert!(leftovers.is_empty());
+    }
+}

@@ -1,0 +1,203 @@
+//! A whole simulation: the start state, the integration, and every output
+//! channel at the output times, with a summary.
+
+use std::time::Instant;
+
+use nalgebra::SVector;
+
+use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
+use crate::integrate::{integrate, Event, Integrator, Statistics};
+use crate::pins::{pin_channels, pin_reactions};
+use crate::results::{Summary, TimeSeries};
+use crate::system::{DynamicsError, System, Workspace};
+use crate::{Model, State};
+
+/// Where a simulation starts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Start<const N: usize> {
+    /// Static equilibrium on the road at t = 0, found from q = 0.
+    StaticEquilibrium,
+    /// A given state.
+    State(State<N>),
+}
+
+/// What to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings<const N: usize> {
+    pub start: Start<N>,
+    /// End time (s); the start is t = 0.
+    pub t_end: f64,
+    /// Output rate (Hz): outputs at k / rate, both ends included.
+    pub output_rate_hz: f64,
+    pub integrator: Integrator,
+}
+
+/// Everything a simulation produced.
+#[derive(Clone, Debug)]
+pub struct Simulation<const N: usize> {
+    pub series: TimeSeries,
+    pub events: Vec<Event>,
+    /// Every switch of a force law's branch, effective or not.
+    pub switch_times: Vec<f64>,
+    pub statistics: Statistics,
+    pub equilibrium: Option<Equilibrium<N>>,
+    pub summary: Summary,
+    /// Largest |moment along a pin axis| over the run (N·m): ≈ 0 by
+    /// construction, a check of the Newton–Euler chain.
+    pub max_axial_pin_moment: f64,
+}
+
+/// Why a simulation failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimulationError {
+    #[error("invalid settings: {0}")]
+    Settings(String),
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+}
+
+/// The output times k / rate for k = 0 … t_end·rate.
+pub fn output_times(t_end: f64, rate: f64) -> Vec<f64> {
+    let n = (t_end * rate + 1e-9).floor() as usize;
+    (0..=n).map(|k| k as f64 / rate).collect()
+}
+
+/// The output channels of a system, in order: `t`, the coordinates, their
+/// rates (`name_dot`), the elements' channels, the pin reactions.
+pub fn channels<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Vec<String> {
+    let mut c = vec!["t".to_string()];
+    c.extend(M::COORDINATES.iter().map(|s| s.to_string()));
+    c.extend(M::COORDINATES.iter().map(|s| format!("{s}_dot")));
+    c.extend(sys.element_channels());
+    c.extend(pin_channels::<M, N>());
+    c
+}
+
+/// One output row at (t, x) with the branches `mode`; returns the largest
+/// |axial pin moment| too.
+pub fn output_row<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    x: &State<N>,
+    mode: &[bool],
+    row: &mut Vec<f64>,
+) -> Result<f64, DynamicsError> {
+    row.clear();
+    row.push(t);
+    row.extend(x.q.iter());
+    row.extend(x.qd.iter());
+    let pins = pin_reactions(sys, ws, t, x, mode)?;
+    row.extend(ws.evaluations.iter().map(|e| e.value));
+    let mut axial: f64 = 0.0;
+    for (j, r) in M::JOINTS.iter().zip(&pins) {
+        row.extend(r.force.iter());
+        for (_, m) in r.bending_moments(j.axis) {
+            row.push(m);
+        }
+        axial = axial.max(r.axial_moment(j.axis).abs());
+    }
+    Ok(axial)
+}
+
+/// Runs a simulation.
+pub fn simulate<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    settings: &Settings<N>,
+) -> Result<Simulation<N>, SimulationError> {
+    let wall = Instant::now();
+    if !(settings.t_end > 0.0 && settings.t_end.is_finite()) {
+        return Err(SimulationError::Settings(format!(
+            "`t_end` must be > 0, got {}",
+            settings.t_end
+        )));
+    }
+    if !(settings.output_rate_hz > 0.0 && settings.output_rate_hz.is_finite()) {
+        return Err(SimulationError::Settings(format!(
+            "`output_rate_hz` must be > 0, got {}",
+            settings.output_rate_hz
+        )));
+    }
+    settings
+        .integrator
+        .check()
+        .map_err(SimulationError::Settings)?;
+    let (x0, equilibrium) = match &settings.start {
+        Start::StaticEquilibrium => {
+            let eq = static_equilibrium(sys, 0.0, SVector::zeros())?;
+            (
+                State {
+                    q: eq.q,
+                    qd: SVector::zeros(),
+                },
+                Some(eq),
+            )
+        }
+        Start::State(x) => (*x, None),
+    };
+    let names = channels(sys);
+    let times = output_times(settings.t_end, settings.output_rate_hz);
+    let mut series = TimeSeries::new(names);
+    let mut ws = sys.workspace();
+    let mut row = Vec::with_capacity(series.channels.len());
+    let mut axial: f64 = 0.0;
+    let mut mode0 = None;
+    let mut observer = |t: f64, x: &State<N>, mode: &[bool], ws: &mut Workspace<N>| {
+        if mode0.is_none() {
+            mode0 = Some(mode.to_vec());
+        }
+        axial = axial.max(output_row(sys, ws, t, x, mode, &mut row)?);
+        series.push(&row);
+        Ok(())
+    };
+    let run = integrate(
+        sys,
+        &mut ws,
+        0.0,
+        x0,
+        settings.t_end,
+        &times,
+        settings.integrator,
+        &mut observer,
+    )?;
+    let mut statistics = run.statistics;
+    statistics.rhs_evaluations = ws.rhs_evaluations;
+    // Tyres off the ground at the start.
+    let initially_off: Vec<String> = {
+        let mode = sys.mode_at(&mut ws, 0.0, &x0, false);
+        sys.elements
+            .iter()
+            .enumerate()
+            .filter(|(e, el)| {
+                matches!(el, crate::elements::Element::Tyre(_)) && !sys.element_mode(*e, &mode)[0]
+            })
+            .map(|(_, el)| el.channel().to_string())
+            .collect()
+    };
+    let tyres: Vec<String> = sys
+        .elements
+        .iter()
+        .filter(|e| matches!(e, crate::elements::Element::Tyre(_)))
+        .map(|e| e.channel().to_string())
+        .collect();
+    let summary = Summary::new(
+        &series,
+        &run.events,
+        &tyres,
+        &initially_off,
+        settings.t_end,
+        &statistics,
+        wall.elapsed().as_secs_f64(),
+    );
+    Ok(Simulation {
+        series,
+        events: run.events,
+        switch_times: run.switch_times,
+        statistics,
+        equilibrium,
+        summary,
+        max_axial_pin_moment: axial,
+    })
+}

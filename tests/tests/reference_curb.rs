@@ -1,0 +1,208 @@
+//! The whole chain against the independent reference solution of the curb
+//! manoeuvre (a copy in models/medium_awp/reference): every SPEC §6 channel
+//! within 0.1 % of its range, with every integrator; the equilibrium, the
+//! natural frequencies and the switch times too.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::road::{ProfileSpec, Road};
+use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
+use awp_runtime::{equilibrium, linear, Machine, System};
+use models::{MediumAwp, MediumAwpParams, MEDIUM_AWP_CURB_JSON, MEDIUM_AWP_JSON};
+
+const REFERENCE_CSV: &str = include_str!("../../models/medium_awp/reference/curb_timeseries.csv");
+const REFERENCE_JSON: &str = include_str!("../../models/medium_awp/reference/curb_reference.json");
+
+fn system() -> System<MediumAwp, 5> {
+    let p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+    let elements = MediumAwp::elements(&p).unwrap();
+    let curb: serde_json::Value = serde_json::from_str(MEDIUM_AWP_CURB_JSON).unwrap();
+    let side = |s: &str| {
+        let spec: ProfileSpec = serde_json::from_value(curb["road"][s].clone()).unwrap();
+        Arc::new(spec.load(Path::new(".")).unwrap())
+    };
+    let speed = curb["speed"].as_f64().unwrap();
+    let road = Road::for_tyres(&elements, side("left"), side("right"), speed);
+    System::new(p, elements, road).unwrap()
+}
+
+struct Reference {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+    json: serde_json::Value,
+    switches: Vec<f64>,
+}
+
+fn reference() -> Reference {
+    let mut lines = REFERENCE_CSV.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let json: serde_json::Value = serde_json::from_str(REFERENCE_JSON).unwrap();
+    let switches = json["switch_times_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    Reference {
+        header,
+        rows,
+        json,
+        switches,
+    }
+}
+
+/// The largest deviation of each channel over the output times (leaving
+/// out those within 20 µs of a switch), relative to the channel's range.
+fn deviations(sim: &Simulation<5>, r: &Reference) -> Vec<(String, f64)> {
+    assert_eq!(sim.series.rows(), r.rows.len(), "5001 rows");
+    let mut out = Vec::new();
+    for (k, name) in r.header.iter().enumerate().skip(1) {
+        let col = sim
+            .series
+            .index(name)
+            .unwrap_or_else(|| panic!("channel {name} missing"));
+        let (lo, hi) = r
+            .rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), row| {
+                (a.min(row[k]), b.max(row[k]))
+            });
+        let mut dev: f64 = 0.0;
+        for (i, row) in r.rows.iter().enumerate() {
+            assert!(
+                (sim.series.row(i)[0] - row[0]).abs() < 1e-12,
+                "output times"
+            );
+            if r.switches.iter().any(|s| (s - row[0]).abs() < 20e-6) {
+                continue;
+            }
+            dev = dev.max((sim.series.row(i)[col] - row[k]).abs());
+        }
+        out.push((name.clone(), dev / (hi - lo)));
+    }
+    out
+}
+
+fn run(integrator: Integrator) -> Simulation<5> {
+    let settings = Settings {
+        start: Start::StaticEquilibrium,
+        t_end: 5.0,
+        output_rate_hz: 1000.0,
+        integrator,
+    };
+    simulate(&system(), &settings).unwrap()
+}
+
+fn check(integrator: Integrator) -> Simulation<5> {
+    let r = reference();
+    let sim = run(integrator);
+    // The SPEC §6 columns first, in order.
+    assert_eq!(sim.series.channels[..r.header.len()], r.header[..]);
+    let dev = deviations(&sim, &r);
+    for (name, d) in &dev {
+        println!("{integrator:?} {name:12} {:.2e} % of range", d * 100.0);
+        assert!(
+            *d < 1e-3,
+            "{integrator:?}: {name} deviates {:.4} % of its range",
+            d * 100.0
+        );
+    }
+    // Every switch of the reference is found, and no other.
+    assert_eq!(
+        sim.switch_times.len(),
+        r.switches.len(),
+        "{:?}",
+        sim.switch_times
+    );
+    for (a, b) in sim.switch_times.iter().zip(&r.switches) {
+        assert!((a - b).abs() < 1e-6, "switch at {a} vs reference {b}");
+    }
+    // The pins carry no moment about their own axes.
+    assert!(
+        sim.max_axial_pin_moment < 1e-6,
+        "{}",
+        sim.max_axial_pin_moment
+    );
+    sim
+}
+
+#[test]
+fn curb_manoeuvre_with_dormand_prince() {
+    check(Integrator::default());
+}
+
+#[test]
+fn curb_manoeuvre_with_sdirk4() {
+    check(Integrator::Sdirk4 {
+        rtol: 1e-7,
+        atol: 1e-9,
+    });
+}
+
+#[test]
+fn curb_manoeuvre_with_rk4() {
+    check(Integrator::Rk4 { step: 2e-4 });
+}
+
+#[test]
+fn both_adaptive_integrators_agree() {
+    let a = run(Integrator::default());
+    let b = run(Integrator::Sdirk4 {
+        rtol: 1e-7,
+        atol: 1e-9,
+    });
+    for (k, name) in a.series.channels.iter().enumerate().skip(1) {
+        let col_a = a.series.column(name).unwrap();
+        let col_b = b.series.column(name).unwrap();
+        let range = col_a.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - col_a.iter().cloned().fold(f64::INFINITY, f64::min);
+        let d = col_a
+            .iter()
+            .zip(&col_b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            d <= 1e-3 * range.max(1e-12),
+            "channel {k} {name}: {d} of range {range}"
+        );
+    }
+}
+
+#[test]
+fn equilibrium_and_frequencies_match_the_reference() {
+    let r = reference();
+    let sys = system();
+    let eq = equilibrium::static_equilibrium(&sys, 0.0, Default::default()).unwrap();
+    for (i, name) in ["y", "phi", "theta", "alpha_f", "alpha_r"]
+        .iter()
+        .enumerate()
+    {
+        let want = r.json["equilibrium"]["q"][name].as_f64().unwrap();
+        assert!(
+            (eq.q[i] - want).abs() <= 1e-9 * want.abs().max(1e-3),
+            "{name}: {} vs {want}",
+            eq.q[i]
+        );
+    }
+    let lin = linear::linearize(&sys, 0.0, &eq.q).unwrap();
+    let modes = linear::modes(&lin).unwrap();
+    let want: Vec<f64> = r.json["undamped_natural_frequencies_hz"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    for (m, w) in modes.undamped.iter().zip(&want) {
+        assert!(
+            (m.frequency_hz - w).abs() < 1e-6 * w,
+            "{} Hz vs {w} Hz",
+            m.frequency_hz
+        );
+        assert!(!m.zero_stiffness);
+    }
+}
