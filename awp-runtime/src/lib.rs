@@ -10,6 +10,8 @@
 // this crate by its external path.
 extern crate self as awp_runtime;
 
+#[cfg(test)]
+mod analyses_tests;
 pub mod checks;
 pub mod elements;
 pub mod equilibrium;

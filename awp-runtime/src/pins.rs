@@ -3,9 +3,11 @@
 //! For every body b, children first, with its accelerations from the
 //! equations of motion:
 //!
-//!     F_b = m_b·(a_b − g) − Σ F_ext + Σ_children F_c
-//!     M_b = R_b·(I_b·α_b + ω_b × I_b·ω_b) − Σ M_ext − (r_link,b − r_b) × F_b
-//!           + Σ_children [M_c + (r_link,c − r_b) × F_c]
+//! ```text
+//! F_b = m_b·(a_b − g) − Σ F_ext + Σ_children F_c
+//! M_b = R_b·(I_b·α_b + ω_b × I_b·ω_b) − Σ M_ext − (r_link,b − r_b) × F_b
+//!       + Σ_children [M_c + (r_link,c − r_b) × F_c]
+//! ```
 //!
 //! (ground axes; moments about b's CoG r_b; F_ext, M_ext the element loads
 //! on b, joint moments of elements included; F_c, M_c what b transmits to

@@ -50,6 +50,25 @@ impl TimeSeries {
         Some((0..self.rows()).map(|i| self.row(i)[k]).collect())
     }
 
+    /// As JSON: `{"channels": [...], "rows": [[...], ...]}`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let rows: Vec<serde_json::Value> = (0..self.rows())
+            .map(|i| serde_json::json!(self.row(i)))
+            .collect();
+        serde_json::json!({ "channels": self.channels, "rows": rows })
+    }
+
+    /// Writes the CSV atomically.
+    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
+        write_atomic(path, self.to_csv().as_bytes())
+    }
+
+    /// Writes the JSON atomically.
+    pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string(&self.to_json()).map_err(std::io::Error::other)?;
+        write_atomic(path, text.as_bytes())
+    }
+
     /// As CSV text with a header row; numbers in shortest round-trip form.
     pub fn to_csv(&self) -> String {
         let mut s = self.channels.join(",");
@@ -216,6 +235,13 @@ mod tests {
         assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
         assert_eq!(s.column("F_fl").unwrap(), vec![5.0, 0.0, -1.0, 7.0]);
+        let j = s.to_json();
+        assert_eq!(j["channels"][1], "F_fl");
+        assert_eq!(j["rows"][2][1], -1.0);
+        // The summary round-trips through JSON.
+        let text = serde_json::to_string(&sum).unwrap();
+        let back: Summary = serde_json::from_str(&text).unwrap();
+        assert_eq!(back, sum);
     }
 
     #[test]
