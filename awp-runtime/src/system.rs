@@ -17,7 +17,7 @@ pub trait Machine<const N: usize>: Model<N> {
 /// Why the dynamics could not be evaluated or integrated further.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DynamicsError {
-    #[error("at t = {t} s the mass matrix is not positive definite; state {}", state_text(.state))]
+    #[error("at t = {t} s the mass matrix is singular or not positive definite (a coordinate moves no mass in this configuration); state {}", state_text(.state))]
     MassMatrixNotPositiveDefinite { t: f64, state: Vec<f64> },
     #[error("at t = {t} s {what} is not finite; state {}", state_text(.state))]
     NonFinite {
@@ -79,6 +79,8 @@ pub struct System<M: Model<N>, const N: usize> {
     offsets: Vec<usize>,
     owners: Vec<(usize, usize)>,
     n_indicators: usize,
+    /// Largest diagonal entry of M in the design pose q = 0.
+    mass_scale: f64,
 }
 
 impl<M: Model<N>, const N: usize> Clone for System<M, N> {
@@ -91,6 +93,7 @@ impl<M: Model<N>, const N: usize> Clone for System<M, N> {
             offsets: self.offsets.clone(),
             owners: self.owners.clone(),
             n_indicators: self.n_indicators,
+            mass_scale: self.mass_scale,
         }
     }
 }
@@ -153,7 +156,9 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             }
             n_ind += e.n_indicators();
         }
+        let mass_scale = M::mass_matrix(&params, &SVector::zeros()).diagonal().max();
         Ok(System {
+            mass_scale,
             params,
             elements,
             road,
@@ -289,12 +294,23 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         let qf = self.generalized_forces(ws, t, x, mode)?;
         let m = M::mass_matrix(&self.params, &x.q);
         let h = M::bias(&self.params, &x.q, &x.qd);
-        let chol = m
-            .cholesky()
-            .ok_or_else(|| DynamicsError::MassMatrixNotPositiveDefinite {
-                t,
-                state: state_vec(x),
-            })?;
+        let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
+            t,
+            state: state_vec(x),
+        };
+        let chol = m.cholesky().ok_or_else(npd)?;
+        // Numerically singular: a Cholesky pivot ~1e-14 of the largest
+        // diagonal entry here or in the design pose — a configuration
+        // where a coordinate moves (almost) no mass.
+        let scale = m.diagonal().max().max(self.mass_scale);
+        if chol
+            .l_dirty()
+            .diagonal()
+            .iter()
+            .any(|&v| v * v <= 1e-14 * scale)
+        {
+            return Err(npd());
+        }
         let a = chol.solve(&(qf - h));
         if !a.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite {

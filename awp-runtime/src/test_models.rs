@@ -21,3 +21,13 @@ awp_derive::model! {
     marker front on bar at [a, 0, 0];
     marker rear on bar at [-b, 0, 0];
 }
+
+awp_derive::model! {
+    /// A slider driven by a crank angle q: x = l·sin q, so that
+    /// M = m·l²·cos²q vanishes at q = π/2 (a singular configuration).
+    pub struct Crank;
+    coordinates { q }
+    parameters { m > 0, l > 0 }
+    gravity [0, 0, 0];
+    body slider { mass: m, place: ground.translate([l * sin(q), 0, 0]) }
+}

@@ -273,3 +273,35 @@ fn divergence_stops_with_time_and_state() {
     );
     assert!(text.contains("q = ["), "{text}");
 }
+
+#[test]
+fn a_singular_mass_matrix_stops_with_time_and_state() {
+    use crate::test_models::{Crank, CrankParams};
+    let sys = System::<Crank, 1>::new(
+        CrankParams {
+            model: None,
+            m: 1.0,
+            l: 1.0,
+        },
+        vec![],
+        Road::default(),
+    )
+    .unwrap();
+    let mut ws = sys.workspace();
+    // Exactly at the singular configuration.
+    let x = State {
+        q: SVector::<f64, 1>::new(std::f64::consts::FRAC_PI_2),
+        qd: SVector::zeros(),
+    };
+    let e = sys.derivative(&mut ws, 0.5, &x, &[]).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        matches!(e, DynamicsError::MassMatrixNotPositiveDefinite { .. })
+            || text.contains("not finite"),
+        "{text}"
+    );
+    assert!(
+        text.starts_with("at t = 0.5 s") && text.contains("q = [1.570796e0]"),
+        "{text}"
+    );
+}
