@@ -497,6 +497,25 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
     let structs = param_structs(model, &model.params, &params_ident, true);
     let coords: Vec<String> = model.coords.iter().map(|c| c.to_string()).collect();
     let bodies: Vec<String> = model.bodies.iter().map(|b| b.ident.to_string()).collect();
+    // A coordinate that appears in a rotation angle turns a body.
+    let units: Vec<&str> = (0..model.n())
+        .map(|i| {
+            let s = model.q_symbol(i);
+            let turns = model
+                .bodies
+                .iter()
+                .flat_map(|b| &b.steps)
+                .any(|st| match st {
+                    crate::resolved::Step::Rotate(_, angle) => model.graph.depends_on(*angle, s),
+                    _ => false,
+                });
+            if turns {
+                "rad"
+            } else {
+                "m"
+            }
+        })
+        .collect();
     let markers: Vec<String> = model.markers.iter().map(|m| m.ident.to_string()).collect();
     let marker_bodies: Vec<usize> = model.markers.iter().map(|m| m.body).collect();
     let body_parents: Vec<TokenStream> = model
@@ -568,6 +587,7 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
             const NAME: &'static str = #model_name;
             const DESCRIPTION: &'static str = #description;
             const COORDINATES: [&'static str; #n] = [#(#coords),*];
+            const COORDINATE_UNITS: [&'static str; #n] = [#(#units),*];
             const BODIES: &'static [&'static str] = &[#(#bodies),*];
             const MARKERS: &'static [&'static str] = &[#(#markers),*];
             const MARKER_BODIES: &'static [usize] = &[#(#marker_bodies),*];

@@ -141,6 +141,9 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     const DESCRIPTION: &'static str;
     /// Names of the generalised coordinates, in order.
     const COORDINATES: [&'static str; N];
+    /// Unit of each coordinate: `rad` for one that turns a body, `m` for
+    /// one that moves it.
+    const COORDINATE_UNITS: [&'static str; N];
     /// Names of the bodies.
     const BODIES: &'static [&'static str];
     /// For each body, the body it is placed on (`None`: on ground).

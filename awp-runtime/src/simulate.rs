@@ -107,6 +107,15 @@ pub fn simulate<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     settings: &Settings<N>,
 ) -> Result<Simulation<N>, SimulationError> {
+    simulate_with_progress(sys, settings, &mut |_| {})
+}
+
+/// Runs a simulation, reporting the time reached at each output.
+pub fn simulate_with_progress<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    settings: &Settings<N>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Simulation<N>, SimulationError> {
     let wall = Instant::now();
     if !(settings.t_end > 0.0 && settings.t_end.is_finite()) {
         return Err(SimulationError::Settings(format!(
@@ -150,6 +159,7 @@ pub fn simulate<M: Model<N>, const N: usize>(
         }
         axial = axial.max(output_row(sys, ws, t, x, mode, &mut row)?);
         series.push(&row);
+        progress(t);
         Ok(())
     };
     let run = integrate(

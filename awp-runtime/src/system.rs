@@ -125,13 +125,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
                     used.push(m);
                 }
             }
-            let coordinate = match e {
-                Element::CylinderPair(c) => Some(c.coordinate),
-                Element::FreePlayStops(c) => Some(c.coordinate),
-                Element::TorsionalSpring(c) => Some(c.coordinate),
-                _ => None,
-            };
-            if let Some(c) = coordinate {
+            if let Some(c) = e.coordinate() {
                 if c >= N {
                     return Err(DynamicsError::Setup(format!(
                         "element `{}` acts on coordinate {c}, but `{}` has {N}",

@@ -4,6 +4,7 @@
 //!   rough-terrain boom lift as three rigid bodies (suspended mass, front
 //!   and rear oscillating axles), 5 coordinates.
 
+pub mod app;
 pub mod medium_awp;
 pub mod registry;
 

@@ -1,9 +1,16 @@
 //! `awp`: the command line of the awp toolkit.
 
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use awp_runtime::results::TimeSeries;
 use clap::{Parser, Subcommand, ValueEnum};
-use models::registry;
+use models::app::plot::{figures, render, Layout};
+use models::app::scenario::{load_input, load_scenario, parse, read, Input};
+use models::app::{output, AppError};
+use models::{app_err, registry};
+use serde_json::Value;
 
 /// Dynamic loads on aerial work platforms: models, equations, simulations.
 #[derive(Parser)]
@@ -17,6 +24,33 @@ struct Cli {
 enum Command {
     /// List the compiled-in models: coordinates, bodies, markers, parameters.
     Models,
+    /// Simulate a scenario; write timeseries.csv, summary.json and plots.
+    Simulate {
+        /// The scenario file (JSON).
+        scenario: PathBuf,
+        /// Output directory [default: results/<scenario name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not draw the plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Static equilibrium: q*, element forces, pin reactions (JSON).
+    Equilibrium {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A readable table instead of JSON.
+        #[arg(long)]
+        table: bool,
+    },
+    /// Linear modes about the static equilibrium (JSON).
+    Modes {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A readable table instead of JSON.
+        #[arg(long)]
+        table: bool,
+    },
     /// Print the derived equations of motion of a model.
     Equations {
         /// Model name, e.g. medium_awp.
@@ -24,6 +58,26 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+    },
+    /// M, h, Q and q̈ at one state, to check a model by hand (JSON).
+    Inspect {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A state file: {"t": …, "q": […], "q_dot": […]}.
+        #[arg(long)]
+        state: PathBuf,
+    },
+    /// Redraw the plots of a results directory, optionally over another
+    /// run or a measurement CSV with the same column names.
+    Plot {
+        /// A results directory written by `awp simulate`.
+        dir: PathBuf,
+        /// Another results directory, or a CSV file, to overlay (dashed).
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// Where to write the PNGs [default: DIR].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -33,7 +87,245 @@ enum Format {
     Latex,
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn model_of(input: &Input) -> &str {
+    match input {
+        Input::Scenario(s) => &s.file.model,
+        Input::Parameters { model, .. } => model,
+    }
+}
+
+fn json_out(v: &Value) -> Result<(), AppError> {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(v).map_err(|e| AppError(e.to_string()))?
+    );
+    Ok(())
+}
+
+/// Reads a CSV file with a header row into a time series.
+fn read_series(path: &Path) -> Result<TimeSeries, AppError> {
+    let text = read(path)?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| app_err!("{}: empty file", path.display()))?;
+    let channels: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    if !channels.iter().any(|c| c == "t") {
+        return Err(app_err!(
+            "{}: line 1: no `t` column in the header",
+            path.display()
+        ));
+    }
+    let mut series = TimeSeries::new(channels.clone());
+    for (i, line) in lines {
+        let values: Result<Vec<f64>, _> =
+            line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+        match values {
+            Ok(v) if v.len() == channels.len() => series.push(&v),
+            Ok(v) => {
+                return Err(app_err!(
+                    "{}, line {}: {} values where the header has {} columns",
+                    path.display(),
+                    i + 1,
+                    v.len(),
+                    channels.len()
+                ))
+            }
+            Err(_) => {
+                return Err(app_err!(
+                    "{}, line {}: expected numbers",
+                    path.display(),
+                    i + 1
+                ))
+            }
+        }
+    }
+    Ok(series)
+}
+
+fn progress_bar(t_end: f64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} simulating [{bar:40}] t = {msg} s ({eta} left)",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!("0 / {t_end}"));
+    Some(bar)
+}
+
+fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(), AppError> {
+    let s = load_scenario(scenario)?;
+    let runner = registry::find(&s.file.model)
+        .map_err(|e| app_err!("{}: at `model`: {e}", scenario.display()))?;
+    let out = out.unwrap_or_else(|| {
+        let stem = scenario
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or("run".into());
+        PathBuf::from("results").join(stem)
+    });
+    let t_end = s.file.t_end;
+    let bar = progress_bar(t_end);
+    let mut progress = |t: f64| {
+        if let Some(b) = &bar {
+            b.set_position(((t / t_end) * 1000.0) as u64);
+            b.set_message(format!("{t:.3} / {t_end}"));
+        }
+    };
+    let result = runner.simulate(&s, &mut progress);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let sim = result?;
+    let mut files = vec![
+        (
+            "timeseries.csv".to_string(),
+            sim.series.to_csv().into_bytes(),
+        ),
+        (
+            "summary.json".to_string(),
+            serde_json::to_string_pretty(&sim.summary)
+                .map_err(|e| AppError(e.to_string()))?
+                .into_bytes(),
+        ),
+    ];
+    if !no_plots {
+        for f in figures(&sim.layout) {
+            let png = render(&f, &sim.series, None)?;
+            files.push((f.file.clone(), png));
+        }
+    }
+    let written = output::write_all(&out, &files)?;
+    let stats = &sim.summary["statistics"];
+    println!(
+        "{}: {} rows, {} steps ({} rejected), {} right-hand-side evaluations, {} events, {:.3} s wall",
+        s.file.model,
+        sim.series.rows(),
+        stats["steps"],
+        stats["rejected_steps"],
+        stats["rhs_evaluations"],
+        stats["events"],
+        sim.summary["wall_time_s"].as_f64().unwrap_or(0.0)
+    );
+    for tyre in &sim.layout.tyres {
+        let c = &sim.summary["channels"][tyre];
+        println!(
+            "  {tyre}: min {:.1} N at {:.4} s, max {:.1} N at {:.4} s",
+            c["min"].as_f64().unwrap_or(f64::NAN),
+            c["t_min"].as_f64().unwrap_or(f64::NAN),
+            c["max"].as_f64().unwrap_or(f64::NAN),
+            c["t_max"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    for p in written {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<(), AppError> {
+    let series = read_series(&dir.join("timeseries.csv"))?;
+    let summary_path = dir.join("summary.json");
+    let summary: Value = parse(&read(&summary_path)?, &summary_path.display().to_string())?;
+    let layout: Layout = models::app::scenario::from_value(
+        &summary["layout"],
+        &format!("{} (layout)", summary_path.display()),
+    )?;
+    let other = match &compare {
+        Some(p) if p.is_dir() => Some(read_series(&p.join("timeseries.csv"))?),
+        Some(p) => Some(read_series(p)?),
+        None => None,
+    };
+    let label = compare
+        .as_ref()
+        .map(|p| {
+            p.file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default()
+        })
+        .unwrap_or_default();
+    let mut files = Vec::new();
+    for f in figures(&layout) {
+        let png = render(&f, &series, other.as_ref().map(|o| (o, label.as_str())))?;
+        let name = if other.is_some() {
+            format!("compare_{}", f.file)
+        } else {
+            f.file.clone()
+        };
+        files.push((name, png));
+    }
+    let out = out.unwrap_or_else(|| dir.to_path_buf());
+    for p in output::write_all(&out, &files)? {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+fn equilibrium_table(v: &Value) {
+    println!(
+        "Static equilibrium of `{}` ({} Newton iterations, residual {:.2e})",
+        v["model"].as_str().unwrap_or(""),
+        v["iterations"],
+        v["residual"].as_f64().unwrap_or(0.0)
+    );
+    println!("\n  coordinate        value");
+    for (k, x) in v["q"].as_object().into_iter().flatten() {
+        println!("  {k:12} {:>14.6e}", x.as_f64().unwrap_or(f64::NAN));
+    }
+    println!("\n  element           value");
+    for (k, x) in v["elements"].as_object().into_iter().flatten() {
+        println!("  {k:12} {:>14.3}", x.as_f64().unwrap_or(f64::NAN));
+    }
+    for (j, comps) in v["pin_reactions"].as_object().into_iter().flatten() {
+        println!("\n  pin {j} (parent axes)");
+        for (k, x) in comps.as_object().into_iter().flatten() {
+            println!("    {k:4} {:>14.3}", x.as_f64().unwrap_or(f64::NAN));
+        }
+    }
+}
+
+fn modes_table(v: &Value) {
+    println!(
+        "Linear modes of `{}` about its static equilibrium",
+        v["model"].as_str().unwrap_or("")
+    );
+    println!("\n  undamped   f (Hz)     shape");
+    for (i, m) in v["undamped"].as_array().into_iter().flatten().enumerate() {
+        let shape: Vec<String> = m["shape"]
+            .as_object()
+            .into_iter()
+            .flatten()
+            .map(|(k, x)| format!("{k} {:+.3}", x.as_f64().unwrap_or(0.0)))
+            .collect();
+        let f = if m["zero_stiffness"].as_bool() == Some(true) {
+            "  zero stiffness".to_string()
+        } else {
+            format!("{:>10.4}", m["frequency_hz"].as_f64().unwrap_or(0.0))
+        };
+        println!("  {:>4}  {f}   {}", i + 1, shape.join(", "));
+    }
+    println!("\n  damped    f_n (Hz)   f_d (Hz)   zeta");
+    for (i, m) in v["damped"].as_array().into_iter().flatten().enumerate() {
+        println!(
+            "  {:>4}  {:>10.4} {:>10.4} {:>8.4}",
+            i + 1,
+            m["natural_frequency_hz"].as_f64().unwrap_or(0.0),
+            m["damped_frequency_hz"].as_f64().unwrap_or(0.0),
+            m["damping_ratio"].as_f64().unwrap_or(0.0)
+        );
+    }
+}
+
+fn run(cli: Cli) -> Result<(), AppError> {
     match cli.command {
         Command::Models => {
             for m in registry::all() {
@@ -41,15 +333,48 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 for line in m.description.lines() {
                     println!("    {line}");
                 }
-                println!("  coordinates: {}", m.coordinates.join(", "));
+                let coords: Vec<String> = m
+                    .coordinates
+                    .iter()
+                    .zip(&m.coordinate_units)
+                    .map(|(c, u)| format!("{c} ({u})"))
+                    .collect();
+                println!("  coordinates: {}", coords.join(", "));
                 println!("  bodies:      {}", m.bodies.join(", "));
                 println!("  joints:      {}", m.joints.join(", "));
                 println!("  markers:     {}", m.markers.join(", "));
                 println!("  parameters:  {}", m.parameters.join(", "));
             }
         }
+        Command::Simulate {
+            scenario,
+            out,
+            no_plots,
+        } => simulate(&scenario, out, no_plots)?,
+        Command::Equilibrium { input, table } => {
+            let i = load_input(&input)?;
+            let r = registry::find(model_of(&i))
+                .map_err(|e| app_err!("{}: at `model`: {e}", input.display()))?;
+            let v = r.equilibrium(&i)?;
+            if table {
+                equilibrium_table(&v)
+            } else {
+                json_out(&v)?
+            }
+        }
+        Command::Modes { input, table } => {
+            let i = load_input(&input)?;
+            let r = registry::find(model_of(&i))
+                .map_err(|e| app_err!("{}: at `model`: {e}", input.display()))?;
+            let v = r.modes(&i)?;
+            if table {
+                modes_table(&v)
+            } else {
+                json_out(&v)?
+            }
+        }
         Command::Equations { model, format } => {
-            let m = registry::find(&model).map_err(anyhow::Error::msg)?;
+            let m = registry::find(&model)?.info();
             match format {
                 Format::Text => {
                     print!("{}", m.equations_text);
@@ -69,6 +394,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Format::Latex => print!("{}", m.equations_latex),
             }
         }
+        Command::Inspect { input, state } => {
+            let i = load_input(&input)?;
+            let r = registry::find(model_of(&i))
+                .map_err(|e| app_err!("{}: at `model`: {e}", input.display()))?;
+            let origin = state.display().to_string();
+            let sv: Value = parse(&read(&state)?, &origin)?;
+            json_out(&r.inspect(&i, &sv, &origin)?)?;
+        }
+        Command::Plot { dir, compare, out } => plot(&dir, compare, out)?,
     }
     Ok(())
 }
@@ -77,7 +411,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {e}");
             ExitCode::FAILURE
         }
     }

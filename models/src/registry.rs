@@ -2,12 +2,16 @@
 
 use awp_runtime::{Model, OpCount};
 
+use crate::app::runner::{Entry, Runner};
+use crate::app::AppError;
+
 /// What the command line can tell about a model without knowing its type.
 #[derive(Clone, Debug)]
 pub struct ModelInfo {
     pub name: &'static str,
     pub description: &'static str,
     pub coordinates: Vec<&'static str>,
+    pub coordinate_units: Vec<&'static str>,
     pub bodies: &'static [&'static str],
     pub markers: &'static [&'static str],
     pub joints: Vec<&'static str>,
@@ -17,11 +21,13 @@ pub struct ModelInfo {
     pub op_counts: &'static [OpCount],
 }
 
-fn info<M: Model<N>, const N: usize>() -> ModelInfo {
+/// The description of model `M`.
+pub fn info<M: Model<N>, const N: usize>() -> ModelInfo {
     ModelInfo {
         name: M::NAME,
         description: M::DESCRIPTION,
         coordinates: M::COORDINATES.to_vec(),
+        coordinate_units: M::COORDINATE_UNITS.to_vec(),
         bodies: M::BODIES,
         markers: M::MARKERS,
         joints: M::JOINTS.iter().map(|j| j.name).collect(),
@@ -32,23 +38,28 @@ fn info<M: Model<N>, const N: usize>() -> ModelInfo {
     }
 }
 
-/// Every model compiled into this build.
+/// Every model compiled into this build. To add a machine variant, add
+/// its line here.
+pub fn runners() -> Vec<Box<dyn Runner>> {
+    vec![Box::new(Entry::<crate::MediumAwp, 5>::default())]
+}
+
+/// Every model's description.
 pub fn all() -> Vec<ModelInfo> {
-    vec![info::<crate::MediumAwp, 5>()]
+    runners().iter().map(|r| r.info()).collect()
 }
 
 /// A model by name, or an error listing the known ones.
-pub fn find(name: &str) -> Result<ModelInfo, String> {
-    let models = all();
-    let names: Vec<&str> = models.iter().map(|m| m.name).collect();
-    models
-        .iter()
-        .find(|m| m.name == name)
-        .cloned()
+pub fn find(name: &str) -> Result<Box<dyn Runner>, AppError> {
+    let runners = runners();
+    let names: Vec<&str> = runners.iter().map(|r| r.info().name).collect();
+    let names = names.join(", ");
+    runners
+        .into_iter()
+        .find(|r| r.info().name == name)
         .ok_or_else(|| {
-            format!(
-                "unknown model `{name}`; the known models are: {}",
-                names.join(", ")
-            )
+            AppError(format!(
+                "unknown model `{name}`; the known models are: {names}"
+            ))
         })
 }

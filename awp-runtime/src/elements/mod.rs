@@ -85,6 +85,16 @@ impl Element {
         }
     }
 
+    /// The coordinate the element acts on directly, if it does.
+    pub fn coordinate(&self) -> Option<usize> {
+        match self {
+            Element::CylinderPair(e) => Some(e.coordinate),
+            Element::FreePlayStops(e) => Some(e.coordinate),
+            Element::TorsionalSpring(e) => Some(e.coordinate),
+            _ => None,
+        }
+    }
+
     /// The markers whose kinematics this element needs.
     pub fn markers(&self) -> Vec<usize> {
         match self {

@@ -1,0 +1,216 @@
+//! Scenario and parameter files: reading them with errors that name the
+//! file, the line and column or the JSON path, and what was expected.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::road::ProfileSpec;
+use serde::de::DeserializeOwned;
+use serde::Deserialize;
+
+use super::AppError;
+use crate::app_err;
+
+/// Where a simulation starts, as a scenario writes it.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum StartSpec {
+    /// `"static_equilibrium"`.
+    Named(String),
+    /// `{"q": [...], "q_dot": [...]}`.
+    State {
+        q: Vec<f64>,
+        #[serde(default)]
+        q_dot: Option<Vec<f64>>,
+    },
+}
+
+impl Default for StartSpec {
+    fn default() -> StartSpec {
+        StartSpec::Named("static_equilibrium".into())
+    }
+}
+
+/// One wheel's own input, overriding its side's profile.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WheelSpec {
+    /// A CSV time history: time (s), height (m)[, rate (m/s)].
+    TimeHistory { file: PathBuf },
+}
+
+/// The road per side, and optional per-wheel inputs by tyre channel.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSpec {
+    #[serde(default = "flat")]
+    pub left: ProfileSpec,
+    #[serde(default = "flat")]
+    pub right: ProfileSpec,
+    #[serde(default)]
+    pub wheels: BTreeMap<String, WheelSpec>,
+}
+
+fn flat() -> ProfileSpec {
+    ProfileSpec::Flat
+}
+
+impl Default for RoadSpec {
+    fn default() -> RoadSpec {
+        RoadSpec {
+            left: ProfileSpec::Flat,
+            right: ProfileSpec::Flat,
+            wheels: BTreeMap::new(),
+        }
+    }
+}
+
+/// A scenario file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub model: String,
+    /// A parameter file's path (relative to the scenario) or the
+    /// parameters inline.
+    pub parameters: serde_json::Value,
+    /// Driving speed (m/s).
+    #[serde(default)]
+    pub speed: f64,
+    #[serde(default)]
+    pub road: RoadSpec,
+    #[serde(default)]
+    pub start: StartSpec,
+    /// End time (s).
+    pub t_end: f64,
+    /// Output rate (Hz).
+    pub output_rate_hz: f64,
+    #[serde(default)]
+    pub integrator: Option<Integrator>,
+}
+
+/// A loaded scenario: its file, its folder, the parsed file and the
+/// parameters' JSON with where they came from.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub path: PathBuf,
+    pub base: PathBuf,
+    pub file: ScenarioFile,
+    pub parameters: serde_json::Value,
+    /// For messages: the parameter file, or `SCENARIO (parameters)`.
+    pub parameters_origin: String,
+}
+
+/// Reads a file, naming it in the error.
+pub fn read(path: &Path) -> Result<String, AppError> {
+    std::fs::read_to_string(path).map_err(|e| app_err!("cannot read {}: {e}", path.display()))
+}
+
+/// Parses JSON text into `T`; errors name the origin, the line and column
+/// of a syntax error, or the JSON path of a wrong or missing key and what
+/// was expected.
+pub fn parse<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, AppError> {
+    // Syntax first, so that its message carries line and column only.
+    if let Err(e) = serde_json::from_str::<serde_json::Value>(text) {
+        return Err(app_err!(
+            "{origin}: malformed JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            strip_position(&e.to_string())
+        ));
+    }
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| path_error(origin, &e))
+}
+
+/// Deserialises a JSON value into `T` with the same kind of errors.
+pub fn from_value<T: DeserializeOwned>(
+    value: &serde_json::Value,
+    origin: &str,
+) -> Result<T, AppError> {
+    serde_path_to_error::deserialize(value).map_err(|e| path_error(origin, &e))
+}
+
+fn path_error<E: std::fmt::Display>(origin: &str, e: &serde_path_to_error::Error<E>) -> AppError {
+    let path = e.path().to_string();
+    let inner = strip_position(&e.inner().to_string());
+    if path == "." || path.is_empty() {
+        app_err!("{origin}: {inner}")
+    } else {
+        app_err!("{origin}: at `{path}`: {inner}")
+    }
+}
+
+fn strip_position(s: &str) -> String {
+    match s.rfind(" at line ") {
+        Some(k) => s[..k].to_string(),
+        None => s.to_string(),
+    }
+}
+
+/// What a PARAMS_OR_SCENARIO argument turned out to be.
+pub enum Input {
+    Scenario(Box<Scenario>),
+    /// A parameter file with its model name.
+    Parameters {
+        path: PathBuf,
+        model: String,
+        parameters: serde_json::Value,
+    },
+}
+
+/// Loads a scenario file and its parameters.
+pub fn load_scenario(path: &Path) -> Result<Scenario, AppError> {
+    let text = read(path)?;
+    let origin = path.display().to_string();
+    let file: ScenarioFile = parse(&text, &origin)?;
+    scenario_from(path, file)
+}
+
+fn scenario_from(path: &Path, file: ScenarioFile) -> Result<Scenario, AppError> {
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let origin = path.display().to_string();
+    let (parameters, parameters_origin) = match &file.parameters {
+        serde_json::Value::String(p) => {
+            let pp = base.join(p);
+            let text = read(&pp)?;
+            let v: serde_json::Value = parse(&text, &pp.display().to_string())?;
+            (v, pp.display().to_string())
+        }
+        serde_json::Value::Object(_) => (file.parameters.clone(), format!("{origin} (parameters)")),
+        _ => {
+            return Err(app_err!(
+                "{origin}: at `parameters`: expected a parameter file's path or the parameters as an object"
+            ))
+        }
+    };
+    Ok(Scenario {
+        path: path.to_path_buf(),
+        base,
+        file,
+        parameters,
+        parameters_origin,
+    })
+}
+
+/// Loads a scenario or a parameter file (which names its model with a
+/// top-level `"model"` key).
+pub fn load_input(path: &Path) -> Result<Input, AppError> {
+    let text = read(path)?;
+    let origin = path.display().to_string();
+    let value: serde_json::Value = parse(&text, &origin)?;
+    if value.get("parameters").is_some() {
+        let file: ScenarioFile = parse(&text, &origin)?;
+        return Ok(Input::Scenario(Box::new(scenario_from(path, file)?)));
+    }
+    match value.get("model") {
+        Some(serde_json::Value::String(m)) => Ok(Input::Parameters {
+            path: path.to_path_buf(),
+            model: m.clone(),
+            parameters: value,
+        }),
+        _ => Err(app_err!(
+            "{origin}: neither a scenario (no `parameters` key) nor a parameter file naming its model (no top-level `\"model\": \"…\"`)"
+        )),
+    }
+}
