@@ -1,7 +1,7 @@
 //! Results: the time series of every output channel, its summary, and
 //! atomic CSV/JSON writers.
 
-use std::collections::BTreeMap;
+use indexmap::IndexMap;
 use std::io::Write;
 use std::path::Path;
 
@@ -95,9 +95,9 @@ pub struct ChannelSummary {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Per channel (not `t`).
-    pub channels: BTreeMap<String, ChannelSummary>,
+    pub channels: IndexMap<String, ChannelSummary>,
     /// For each tyre, the intervals [t_off, t_on] it was off the ground.
-    pub lift_off: BTreeMap<String, Vec<[f64; 2]>>,
+    pub lift_off: IndexMap<String, Vec<[f64; 2]>>,
     pub events: Vec<Event>,
     pub statistics: Statistics,
     /// Wall time of the run (s).
@@ -115,7 +115,7 @@ impl Summary {
         statistics: &Statistics,
         wall_time_s: f64,
     ) -> Summary {
-        let mut channels = BTreeMap::new();
+        let mut channels = IndexMap::new();
         for (k, name) in series.channels.iter().enumerate().skip(1) {
             let mut s = ChannelSummary {
                 min: f64::INFINITY,
@@ -136,7 +136,7 @@ impl Summary {
             }
             channels.insert(name.clone(), s);
         }
-        let mut lift_off = BTreeMap::new();
+        let mut lift_off = IndexMap::new();
         for tyre in tyres {
             let mut intervals = Vec::new();
             let mut off = if initially_off.contains(tyre) {

@@ -41,7 +41,11 @@ pub fn info<M: Model<N>, const N: usize>() -> ModelInfo {
 /// Every model compiled into this build. To add a machine variant, add
 /// its line here.
 pub fn runners() -> Vec<Box<dyn Runner>> {
-    vec![Box::new(Entry::<crate::MediumAwp, 5>::default())]
+    vec![
+        Box::new(Entry::<crate::MediumAwp, 5>::default()),
+        Box::new(Entry::<crate::MediumAwpCylinders, 5>::default()),
+        Box::new(Entry::<crate::CompactAwp, 4>::default()),
+    ]
 }
 
 /// Every model's description.

@@ -1,0 +1,81 @@
+//! `compact_awp`: a compact boom lift of a different topology — the front
+//! axle oscillates freely within its free play and then meets stops, the
+//! rear axle is rigid with the chassis. 4 DOF.
+
+use awp_runtime::elements::{Element, FreePlayStops, Tyre};
+use awp_runtime::road::Side;
+use awp_runtime::{InvalidParameters, Machine, Model};
+
+awp_derive::model! {
+    /// Compact rough-terrain boom lift: oscillating front axle on free-play
+    /// stops, rigid rear axle, 4 DOF.
+    pub struct CompactAwp;
+
+    coordinates {
+        y,        // vertical displacement of the chassis CoG (m)
+        phi,      // roll of the chassis (rad)
+        theta,    // pitch of the chassis, nose up (rad)
+        alpha_f,  // front axle rotation relative to the chassis (rad)
+    }
+
+    parameters {
+        g > 0,
+        chassis: { mass > 0, inertia: Inertia, H_cg > 0, rear_axle_x, rear_axle_y },
+        fa: { mass > 0, inertia: Inertia, pivot: Vec3, cog: Vec3 },
+        wheels: { e_w, track > 0 },
+        tyre: { R_0 > 0, k_t >= 0, c_t >= 0 },
+        front_stops: { A_S >= 0, k_c >= 0, c_c >= 0, c_p >= 0 },
+    }
+
+    gravity [0, -g, 0];
+
+    // Chassis with the rigid rear axle: R = Rz(theta)·Rx(phi).
+    body chassis {
+        mass: chassis.mass,
+        inertia: chassis.inertia,
+        place: ground.translate([0, chassis.H_cg + y, 0]).rotate_z(theta).rotate_x(phi),
+    }
+    body fa {
+        mass: fa.mass,
+        inertia: fa.inertia,
+        cog: fa.cog,
+        place: revolute pin_f(chassis, at: fa.pivot, axis: x, angle: alpha_f),
+    }
+
+    marker w_fl on fa at [0, -wheels.e_w, -wheels.track / 2];
+    marker w_fr on fa at [0, -wheels.e_w, wheels.track / 2];
+    marker w_rl on chassis at [chassis.rear_axle_x, chassis.rear_axle_y, -wheels.track / 2];
+    marker w_rr on chassis at [chassis.rear_axle_x, chassis.rear_axle_y, wheels.track / 2];
+}
+
+impl Machine<4> for CompactAwp {
+    fn elements(p: &CompactAwpParams) -> Result<Vec<Element>, InvalidParameters> {
+        let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
+        let tyre = |channel: &str, m: &str, wheel: usize, side: Side, x: f64| {
+            Element::Tyre(Tyre {
+                channel: channel.into(),
+                marker: marker(m),
+                wheel,
+                side,
+                x,
+                k: p.tyre.k_t,
+                c: p.tyre.c_t,
+                r0: p.tyre.R_0,
+            })
+        };
+        Ok(vec![
+            tyre("F_fl", "w_fl", 0, Side::Left, p.fa.pivot[0]),
+            tyre("F_fr", "w_fr", 1, Side::Right, p.fa.pivot[0]),
+            tyre("F_rl", "w_rl", 2, Side::Left, p.chassis.rear_axle_x),
+            tyre("F_rr", "w_rr", 3, Side::Right, p.chassis.rear_axle_x),
+            Element::FreePlayStops(FreePlayStops {
+                channel: "M_f".into(),
+                coordinate: Self::coordinate_index("alpha_f").expect("coordinate"),
+                clearance: p.front_stops.A_S,
+                stiffness: p.front_stops.k_c,
+                damping: p.front_stops.c_c,
+                pivot_damping: p.front_stops.c_p,
+            }),
+        ])
+    }
+}

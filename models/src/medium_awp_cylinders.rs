@@ -1,0 +1,129 @@
+//! `medium_awp_cylinders`: the reference machine with its two front lock
+//! cylinders modelled one by one, each between an eye on the chassis and
+//! an eye on the front axle, stiffer in compression (K_c) than in tension
+//! (K_t) — the non-linearity the reference study linearised into one
+//! torsional spring. Everything else is SPEC §1–3.
+
+use awp_runtime::elements::{Cylinder, Element, FreePlayStops, HydraulicCylinder, Tyre};
+use awp_runtime::road::Side;
+use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue};
+
+awp_derive::model! {
+    /// Medium boom lift with the front oscillation-lock cylinders as two
+    /// individual tension/compression cylinders, 5 DOF.
+    pub struct MediumAwpCylinders;
+
+    coordinates { y, phi, theta, alpha_f, alpha_r }
+
+    parameters {
+        g > 0,
+        sm: { mass > 0, inertia: Inertia, H_cg > 0 },
+        fa: { mass > 0, inertia: Inertia, pivot: Vec3, cog: Vec3 },
+        ra: { mass > 0, inertia: Inertia, pivot: Vec3, cog: Vec3 },
+        wheels: { e_w, track > 0 },
+        tyre: { R_0 > 0, k_t >= 0, c_t >= 0 },
+        front_cylinders: {
+            beta > 0, D > 0, d >= 0, S > 0, x_0 >= 0, V_hose >= 0,
+            b_AB > 0, b_CD > 0, C_txx >= 0,
+            // Distance between a cylinder's eyes in the design pose (m);
+            // the chassis eye sits this far above the axle eye.
+            eye_height > 0,
+        },
+        rear_stops: { A_S >= 0, k_c >= 0, c_c >= 0, c_p >= 0 },
+    }
+
+    gravity [0, -g, 0];
+
+    body sm {
+        mass: sm.mass,
+        inertia: sm.inertia,
+        place: ground.translate([0, sm.H_cg + y, 0]).rotate_z(theta).rotate_x(phi),
+    }
+    body fa {
+        mass: fa.mass,
+        inertia: fa.inertia,
+        cog: fa.cog,
+        place: revolute pin_f(sm, at: fa.pivot, axis: x, angle: alpha_f),
+    }
+    body ra {
+        mass: ra.mass,
+        inertia: ra.inertia,
+        cog: ra.cog,
+        place: revolute pin_r(sm, at: ra.pivot, axis: x, angle: alpha_r),
+    }
+
+    marker w_fl on fa at [0, -wheels.e_w, -wheels.track / 2];
+    marker w_fr on fa at [0, -wheels.e_w, wheels.track / 2];
+    marker w_rl on ra at [0, -wheels.e_w, -wheels.track / 2];
+    marker w_rr on ra at [0, -wheels.e_w, wheels.track / 2];
+
+    // Cylinder AB on the left (−z), CD on the right (+z), at their lever
+    // arms from the pivot; eyes on the axle at the pivot's height.
+    marker ab_axle on fa at [0, 0, -front_cylinders.b_AB];
+    marker cd_axle on fa at [0, 0, front_cylinders.b_CD];
+    marker ab_chassis on sm at fa.pivot + [0, front_cylinders.eye_height, -front_cylinders.b_AB];
+    marker cd_chassis on sm at fa.pivot + [0, front_cylinders.eye_height, front_cylinders.b_CD];
+}
+
+impl Machine<5> for MediumAwpCylinders {
+    fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element>, InvalidParameters> {
+        let c = &p.front_cylinders;
+        let cylinder = HydraulicCylinder {
+            beta: c.beta,
+            bore: c.D,
+            rod: c.d,
+            stroke: c.S,
+            x0: c.x_0,
+            v_hose: c.V_hose,
+        };
+        cylinder.check().map_err(|problem| {
+            InvalidParameters(vec![ParameterIssue {
+                parameter: "front_cylinders".into(),
+                problem,
+            }])
+        })?;
+        let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
+        let tyre = |channel: &str, m: &str, wheel: usize, side: Side, x: f64| {
+            Element::Tyre(Tyre {
+                channel: channel.into(),
+                marker: marker(m),
+                wheel,
+                side,
+                x,
+                k: p.tyre.k_t,
+                c: p.tyre.c_t,
+                r0: p.tyre.R_0,
+            })
+        };
+        // The pair's torsional damping C_txx shared so that the two
+        // cylinders together give the same: c·(b_AB² + b_CD²) = C_txx.
+        let damping = c.C_txx / (c.b_AB * c.b_AB + c.b_CD * c.b_CD);
+        let cyl = |channel: &str, chassis: &str, axle: &str| {
+            Element::Cylinder(Cylinder {
+                channel: channel.into(),
+                marker_a: marker(chassis),
+                marker_b: marker(axle),
+                free_length: c.eye_height,
+                compression_stiffness: cylinder.compression_stiffness(),
+                tension_stiffness: cylinder.tension_stiffness(),
+                damping,
+            })
+        };
+        Ok(vec![
+            tyre("F_fl", "w_fl", 0, Side::Left, p.fa.pivot[0]),
+            tyre("F_fr", "w_fr", 1, Side::Right, p.fa.pivot[0]),
+            tyre("F_rl", "w_rl", 2, Side::Left, p.ra.pivot[0]),
+            tyre("F_rr", "w_rr", 3, Side::Right, p.ra.pivot[0]),
+            cyl("F_cyl_AB", "ab_chassis", "ab_axle"),
+            cyl("F_cyl_CD", "cd_chassis", "cd_axle"),
+            Element::FreePlayStops(FreePlayStops {
+                channel: "M_r".into(),
+                coordinate: Self::coordinate_index("alpha_r").expect("coordinate"),
+                clearance: p.rear_stops.A_S,
+                stiffness: p.rear_stops.k_c,
+                damping: p.rear_stops.c_c,
+                pivot_damping: p.rear_stops.c_p,
+            }),
+        ])
+    }
+}

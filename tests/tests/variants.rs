@@ -1,0 +1,116 @@
+//! The further machine variants, each one model file: they build, stand,
+//! and drive; the cylinder variant stays close to the reference machine.
+
+use std::path::Path;
+
+use models::app::scenario::{load_input, load_scenario};
+use models::registry;
+
+fn models_dir() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"))
+}
+
+fn run(scenario: &str) -> models::app::runner::SimOutput {
+    let s = load_scenario(&models_dir().join(scenario)).unwrap();
+    registry::find(&s.file.model)
+        .unwrap()
+        .simulate(&s, &mut |_| {})
+        .unwrap()
+}
+
+#[test]
+fn every_variant_is_registered() {
+    let names: Vec<&str> = registry::all().iter().map(|m| m.name).collect();
+    assert_eq!(names, ["medium_awp", "medium_awp_cylinders", "compact_awp"]);
+    assert!(registry::find("nope")
+        .err()
+        .unwrap()
+        .0
+        .contains("the known models are: medium_awp, medium_awp_cylinders, compact_awp"));
+}
+
+#[test]
+fn individual_cylinders_give_nearly_the_reference_results() {
+    let reference = run("medium_awp/curb.json");
+    let cylinders = run("medium_awp_cylinders/curb.json");
+    let diff = |name: &str, b: &[f64]| {
+        let a = reference.series.column(name).unwrap();
+        let range = a.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - a.iter().cloned().fold(f64::INFINITY, f64::min);
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            / range
+    };
+    // The motion, the tyre forces and the rear pin: the same to 0.01 % of
+    // range. With equal lever arms the pair's K_txx = (K_c + K_t)·b²
+    // either way; only the cylinders' finite length differs.
+    for name in [
+        "y", "phi", "theta", "alpha_f", "alpha_r", "F_fl", "F_fr", "F_rl", "F_rr", "pin_r_Fx",
+        "pin_r_Fy", "pin_r_Fz", "pin_f_My", "pin_f_Mz",
+    ] {
+        let d = diff(name, &cylinders.series.column(name).unwrap());
+        println!("{name:10} differs by {:.5} % of its range", 100.0 * d);
+        assert!(d < 1e-4, "{name}: {:.4} %", 100.0 * d);
+    }
+    // The front pin's vertical force differs: with K_c ≠ K_t the two
+    // cylinders carry a net vertical force (K_c − K_t)·b·α between chassis
+    // and axle, which the torsional-spring model puts through the pin.
+    let fy = cylinders.series.column("pin_f_Fy").unwrap();
+    let d = diff("pin_f_Fy", &fy);
+    println!("pin_f_Fy   differs by {:.2} % of its range", 100.0 * d);
+    assert!(d > 0.05, "the cylinders should share the vertical load");
+    let ab = cylinders.series.column("F_cyl_AB").unwrap();
+    let cd = cylinders.series.column("F_cyl_CD").unwrap();
+    // A cylinder in compression (> 0) pushes the axle eye down, so the pin
+    // carries that much more: pin − F_AB − F_CD is the reference pin force.
+    let shared: Vec<f64> = fy
+        .iter()
+        .zip(ab.iter().zip(&cd))
+        .map(|(f, (a, c))| f - a - c)
+        .collect();
+    let d = diff("pin_f_Fy", &shared);
+    println!(
+        "pin_f_Fy − cylinder forces differs by {:.4} % of the reference range",
+        100.0 * d
+    );
+    assert!(
+        d < 1e-2,
+        "pin + cylinders = the reference pin force ({:.3} %)",
+        100.0 * d
+    );
+    // Each cylinder switches between compression and tension.
+    let events = cylinders.summary["events"].as_array().unwrap();
+    assert!(events
+        .iter()
+        .any(|e| e["element"] == "F_cyl_AB" && e["what"] == "tension"));
+    assert!(events
+        .iter()
+        .any(|e| e["element"] == "F_cyl_CD" && e["what"] == "compression"));
+}
+
+#[test]
+fn compact_machine_stands_and_crosses_a_pothole() {
+    let input = load_input(&models_dir().join("compact_awp/compact_awp.json")).unwrap();
+    let eq = registry::find("compact_awp")
+        .unwrap()
+        .equilibrium(&input)
+        .unwrap();
+    let sum: f64 = ["F_fl", "F_fr", "F_rl", "F_rr"]
+        .iter()
+        .map(|t| eq["elements"][t].as_f64().unwrap())
+        .sum();
+    let weight = (4200.0 + 260.0) * 9.81;
+    assert!((sum - weight).abs() < 1e-9 * weight, "{sum} vs {weight}");
+    let out = run("compact_awp/pothole.json");
+    assert_eq!(out.series.rows(), 5001);
+    // The right front wheel drops into the pothole (at ξ = 2 m, t ≈ 0.85 s)
+    // and the diagonal left front tyre unloads.
+    let lift = &out.summary["lift_off"];
+    let any_lift = ["F_fl", "F_fr", "F_rl", "F_rr"]
+        .iter()
+        .any(|t| !lift[t].as_array().unwrap().is_empty());
+    assert!(any_lift, "{lift}");
+    assert_eq!(out.layout.coordinates, ["y", "phi", "theta", "alpha_f"]);
+}
