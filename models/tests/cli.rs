@@ -1,0 +1,314 @@
+//! The `awp` binary end to end: the happy paths, and every kind of bad
+//! input giving one clear message on stderr, a non-zero exit, no panic
+//! and nothing half-written.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn awp(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_awp"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the awp binary runs")
+}
+
+fn models() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A scratch directory with copies of the reference files.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("awp-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    for f in ["medium_awp.json", "curb.json"] {
+        std::fs::copy(models().join("medium_awp").join(f), d.join(f)).unwrap();
+    }
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// One line, starting with "error:", exit code 1, no panic.
+fn assert_clean_error(o: &Output, contains: &[&str]) {
+    let e = stderr(o);
+    assert_eq!(o.status.code(), Some(1), "stderr: {e}");
+    assert!(e.starts_with("error: "), "{e}");
+    assert!(
+        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
+        "{e}"
+    );
+    for c in contains {
+        assert!(e.contains(c), "expected `{c}` in: {e}");
+    }
+}
+
+#[test]
+fn simulate_writes_results_and_plots() {
+    let d = scratch("ok");
+    let o = awp(&["simulate", "curb.json", "--out", "out"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "timeseries.csv",
+        "summary.json",
+        "coordinates.png",
+        "tyre_forces.png",
+        "pin_reactions.png",
+        "element_moments.png",
+    ] {
+        assert!(d.join("out").join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(d.join("out/timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t,y,phi,theta,alpha_f,alpha_r,y_dot,phi_dot,theta_dot,alpha_f_dot,alpha_r_dot,F_fl,F_fr,F_rl,F_rr,M_f,M_r,pin_f_Fx,pin_f_Fy,pin_f_Fz,pin_f_My,pin_f_Mz,pin_r_Fx,pin_r_Fy,pin_r_Fz,pin_r_My,pin_r_Mz"));
+    assert_eq!(csv.lines().count(), 5002);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+            .unwrap();
+    assert!(s["statistics"]["steps"].as_u64().unwrap() > 100);
+    assert!(s["lift_off"]["F_fl"].as_array().unwrap().len() >= 2);
+    assert!(s["channels"]["F_fl"]["max"].as_f64().unwrap() > 60000.0);
+    // PNGs are PNGs.
+    let png = std::fs::read(d.join("out/tyre_forces.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // Redraw, and compare with itself.
+    let o = awp(&["plot", "out", "--compare", "out/timeseries.csv"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("out/compare_tyre_forces.png").exists());
+}
+
+#[test]
+fn equilibrium_modes_inspect_equations_models() {
+    let d = scratch("analyses");
+    let o = awp(&["equilibrium", "medium_awp.json"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["q"]["y"].as_f64().unwrap() + 0.036517001593772).abs() < 1e-12);
+    assert!((v["pin_reactions"]["pin_f"]["Fy"].as_f64().unwrap() + 37580.0845801).abs() < 1e-3);
+    let o = awp(&["equilibrium", "curb.json", "--table"], &d);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("F_fl"));
+    let o = awp(&["modes", "medium_awp.json"], &d);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["undamped"][0]["frequency_hz"].as_f64().unwrap() - 1.93257972).abs() < 1e-6);
+    assert_eq!(v["damped"].as_array().unwrap().len(), 5);
+    let o = awp(&["modes", "medium_awp.json", "--table"], &d);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("35.99"));
+    // inspect at the design pose: M(0)[0][0] is the total mass.
+    std::fs::write(
+        d.join("state.json"),
+        r#"{"t": 0.0, "q": [0, 0, 0, 0, 0], "q_dot": [0, 0, 0, 0, 0]}"#,
+    )
+    .unwrap();
+    let o = awp(&["inspect", "medium_awp.json", "--state", "state.json"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["M"][0][0].as_f64().unwrap(), 8870.0);
+    assert!((v["h"][0].as_f64().unwrap() - 8870.0 * 9.81).abs() < 1e-6);
+    // Tyres exactly touching: no force; the machine starts to fall at g.
+    assert!((v["q_ddot"][0].as_f64().unwrap() + 9.81).abs() < 0.5);
+    let o = awp(&["equations", "medium_awp", "--format", "latex"], &d);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\\begin{align*}"));
+    let o = awp(&["models"], &d);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("medium_awp")
+            && text.contains("compact_awp")
+            && text.contains("alpha_f (rad)")
+    );
+}
+
+#[test]
+fn missing_file() {
+    let d = scratch("missing");
+    assert_clean_error(
+        &awp(&["simulate", "nope.json"], &d),
+        &["cannot read nope.json"],
+    );
+    std::fs::write(
+        d.join("s.json"),
+        std::fs::read_to_string(d.join("curb.json"))
+            .unwrap()
+            .replace("medium_awp.json", "gone.json"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "s.json"], &d),
+        &["cannot read gone.json"],
+    );
+}
+
+#[test]
+fn malformed_json_names_line_and_column() {
+    let d = scratch("malformed");
+    std::fs::write(
+        d.join("bad.json"),
+        "{\n  \"model\": \"medium_awp\",\n  \"speed\" 1.5\n}\n",
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "bad.json"], &d),
+        &["bad.json: malformed JSON at line 3, column 11"],
+    );
+}
+
+#[test]
+fn wrong_or_missing_keys_name_the_json_path() {
+    let d = scratch("keys");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(
+        d.join("a.json"),
+        curb.replace("\"H\": 0.10", "\"H\": \"high\""),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "a.json"], &d),
+        &["a.json: at `road.left`: `H`: invalid type: string \"high\", expected f64"],
+    );
+    std::fs::write(
+        d.join("k.json"),
+        curb.replace("\"type\": \"curb\"", "\"type\": \"kerb\""),
+    )
+    .unwrap();
+    assert_clean_error(&awp(&["simulate", "k.json"], &d), &["k.json: at `road.left`: `type`: unknown road profile `kerb`, expected one of flat, curb"]);
+    std::fs::write(d.join("w.json"), curb.replace(", \"W\": 0.50", "")).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "w.json"], &d),
+        &["w.json: at `road.left`: missing field `W` of a `curb` profile"],
+    );
+    std::fs::write(d.join("b.json"), curb.replace("\"t_end\": 5.0,", "")).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "b.json"], &d),
+        &["b.json", "missing field `t_end`"],
+    );
+    std::fs::write(d.join("c.json"), curb.replace("\"speed\"", "\"sped\"")).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "c.json"], &d),
+        &["c.json", "unknown field `sped`"],
+    );
+    let params = std::fs::read_to_string(d.join("medium_awp.json")).unwrap();
+    std::fs::write(
+        d.join("medium_awp.json"),
+        params.replace("\"k_t\": 6.0e5", "\"k_t\": [6.0e5]"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "curb.json"], &d),
+        &["medium_awp.json: at `tyre.k_t`", "expected f64"],
+    );
+}
+
+#[test]
+fn unknown_model_lists_the_known_ones() {
+    let d = scratch("model");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(
+        d.join("s.json"),
+        curb.replace("\"model\": \"medium_awp\"", "\"model\": \"big_awp\""),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "s.json"], &d),
+        &[
+            "unknown model `big_awp`",
+            "medium_awp, medium_awp_cylinders, compact_awp",
+        ],
+    );
+    assert_clean_error(
+        &awp(&["equations", "big_awp"], &d),
+        &["unknown model `big_awp`"],
+    );
+}
+
+#[test]
+fn non_physical_values_name_the_parameter() {
+    let d = scratch("physics");
+    let params = std::fs::read_to_string(d.join("medium_awp.json")).unwrap();
+    std::fs::write(
+        d.join("medium_awp.json"),
+        params
+            .replace("\"R_0\": 0.50", "\"R_0\": -0.5")
+            .replace("\"mass\": 450.0", "\"mass\": -450.0"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "curb.json", "--out", "out"], &d),
+        &[
+            "parameter `fa.mass`: must be > 0, got -450",
+            "parameter `tyre.R_0`: must be > 0, got -0.5",
+        ],
+    );
+    assert!(!d.join("out").exists(), "nothing written");
+    std::fs::write(
+        d.join("medium_awp.json"),
+        params.replace(
+            "[[6000.0, -800.0, 0.0], [-800.0, 14000.0, 0.0], [0.0, 0.0, 12000.0]]",
+            "[[6000.0, -800.0, 0.0], [-800.0, -14000.0, 0.0], [0.0, 0.0, 12000.0]]",
+        ),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["equilibrium", "medium_awp.json"], &d),
+        &["parameter `sm.inertia`", "positive definite"],
+    );
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(d.join("medium_awp.json"), &params).unwrap();
+    std::fs::write(d.join("s.json"), curb.replace("\"L\": 0.10", "\"L\": 0.0")).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "s.json"], &d),
+        &["s.json: at `road.left`", "`L`"],
+    );
+    std::fs::write(
+        d.join("s.json"),
+        curb.replace("\"t_end\": 5.0", "\"t_end\": -1"),
+    )
+    .unwrap();
+    assert_clean_error(&awp(&["simulate", "s.json"], &d), &["`t_end` must be > 0"]);
+}
+
+#[test]
+fn bad_road_csv_names_file_and_line() {
+    let d = scratch("csv");
+    std::fs::write(d.join("road.csv"), "distance,height\n0,0\n1,0.01\n2,abc\n").unwrap();
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let s = curb.replace(
+        "{ \"type\": \"curb\", \"H\": 0.10, \"L\": 0.10, \"W\": 0.50, \"xi_0\": 2.75 }",
+        "{ \"type\": \"measured\", \"file\": \"road.csv\" }",
+    );
+    assert!(s.contains("measured"));
+    std::fs::write(d.join("s.json"), s).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "s.json"], &d),
+        &["road.csv, line 4: expected numbers"],
+    );
+    // A per-wheel time history with a bad line.
+    std::fs::write(d.join("fl.csv"), "t,h\n0,0\n1,x\n").unwrap();
+    let s = curb.replace("\"right\": { \"type\": \"flat\" }", "\"right\": { \"type\": \"flat\" },\n    \"wheels\": { \"F_fl\": { \"type\": \"time_history\", \"file\": \"fl.csv\" } }");
+    std::fs::write(d.join("t.json"), s).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "t.json"], &d),
+        &["fl.csv, line 3: expected numbers"],
+    );
+}
+
+#[test]
+fn unwritable_output_directory() {
+    let d = scratch("unwritable");
+    std::fs::write(d.join("blocker"), "a file where a directory should be").unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "curb.json", "--out", "blocker/out"], &d),
+        &["cannot create the output directory blocker/out"],
+    );
+}
+
+#[test]
+fn inspect_state_with_the_wrong_size() {
+    let d = scratch("state");
+    std::fs::write(d.join("state.json"), r#"{"t": 0.0, "q": [0, 0, 0]}"#).unwrap();
+    assert_clean_error(
+        &awp(&["inspect", "medium_awp.json", "--state", "state.json"], &d),
+        &["state.json: at `q`: expected 5 values"],
+    );
+}
