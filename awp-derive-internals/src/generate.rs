@@ -233,6 +233,67 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
         }
     };
 
+    // Everything an integrator needs at each step, in one program, so that
+    // the trigonometric and kinematic terms the mass matrix, the bias and
+    // the markers share are computed once.
+    let mut roots = upper.clone();
+    roots.extend(eq.bias.iter().copied());
+    for me in &eq.markers {
+        roots.extend(flat3(&me.position));
+        roots.extend(flat3(&me.velocity));
+        roots.extend(flat_cols(&me.jacobian));
+    }
+    let e = gen.compile("dynamics", &roots)?;
+    let (pre, body) = (&e.prelude, &e.body);
+    let n_upper = upper.len();
+    let mut entries = vec![TokenStream::new(); n_usize * n_usize];
+    let mut k = 0;
+    for i in 0..n_usize {
+        for j in i..n_usize {
+            entries[i * n_usize + j] = e.outputs[k].clone();
+            entries[j * n_usize + i] = e.outputs[k].clone();
+            k += 1;
+        }
+    }
+    let h_outs = &e.outputs[n_upper..n_upper + n_usize];
+    let per_marker = 6 + 3 * n_usize;
+    let mut marker_sets = TokenStream::new();
+    for m in 0..model.markers.len() {
+        let o = &e.outputs
+            [n_upper + n_usize + m * per_marker..n_upper + n_usize + (m + 1) * per_marker];
+        let pos = gen.vec3(&o[0..3]);
+        let vel = gen.vec3(&o[3..6]);
+        let jac = gen.jac(&o[6..]);
+        let ml = Literal::usize_unsuffixed(m);
+        marker_sets.extend(quote! {
+            markers[#ml] = ::awp_runtime::MarkerKinematics { position: #pos, velocity: #vel, jacobian: #jac };
+        });
+    }
+    let n_markers_lit = Literal::usize_unsuffixed(model.markers.len());
+    let d_doc = format!(
+        " M(q), h(q, q̇) and every marker's kinematics in one go, sharing their common terms; `markers` needs one entry per marker ({}). Generated code: {}.",
+        model.markers.len(),
+        e.program.op_count()
+    );
+    let dynamics = quote! {
+        #[doc = #d_doc]
+        #allow
+        pub fn dynamics(
+            p: &#params_ident,
+            q: &#svec,
+            qd: &#svec,
+            markers: &mut [::awp_runtime::MarkerKinematics<#n>],
+        ) -> (#smat, #svec) {
+            assert!(markers.len() >= #n_markers_lit, "one marker slot per marker");
+            #pre #body
+            #marker_sets
+            (
+                #na::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#entries),*]),
+                #na::SVector::<f64, #n>::from_column_slice(&[#(#h_outs),*]),
+            )
+        }
+    };
+
     let e = gen.compile("kinetic_energy", &[eq.kinetic])?;
     let (pre, body, out) = (&e.prelude, &e.body, &e.outputs[0]);
     let t_doc = doc_lines(&format!(
@@ -573,6 +634,7 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
             pub const EQUATIONS_LATEX: &'static str = #latex;
             #mass_matrix
             #bias
+            #dynamics
             #kinetic
             #potential
             #gravity
@@ -604,6 +666,9 @@ pub fn generate(model: &Model, eq: &Equations) -> syn::Result<(TokenStream, Vec<
             fn gravity(p: &Self::Params) -> #na::Vector3<f64> { Self::gravity(p) }
             fn mass_matrix(p: &Self::Params, q: &#svec) -> #smat { Self::mass_matrix(p, q) }
             fn bias(p: &Self::Params, q: &#svec, qd: &#svec) -> #svec { Self::bias(p, q, qd) }
+            fn dynamics(p: &Self::Params, q: &#svec, qd: &#svec, markers: &mut [::awp_runtime::MarkerKinematics<#n>]) -> (#smat, #svec) {
+                Self::dynamics(p, q, qd, markers)
+            }
             fn kinetic_energy(p: &Self::Params, q: &#svec, qd: &#svec) -> f64 { Self::kinetic_energy(p, q, qd) }
             fn potential_energy(p: &Self::Params, q: &#svec) -> f64 { Self::potential_energy(p, q) }
             fn marker(p: &Self::Params, index: usize, q: &#svec, qd: &#svec) -> ::awp_runtime::MarkerKinematics<#n> {

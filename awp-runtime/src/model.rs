@@ -177,6 +177,16 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     /// Bias vector h(q, q̇): velocity-product and gravity terms.
     fn bias(p: &Self::Params, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N>;
 
+    /// M(q), h(q, q̇) and the kinematics of every marker (into `markers`,
+    /// one slot per marker) at once, sharing their common terms: what an
+    /// integrator needs at each step.
+    fn dynamics(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        markers: &mut [MarkerKinematics<N>],
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>);
+
     /// Kinetic energy T (J).
     fn kinetic_energy(p: &Self::Params, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;
 

@@ -68,6 +68,23 @@ pub fn pin_channels<M: Model<N>, const N: usize>() -> Vec<String> {
     out
 }
 
+/// Reused storage of the Newton–Euler recursion, so that evaluating pin
+/// reactions at every output time allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct PinScratch<const N: usize> {
+    bodies: Vec<crate::BodyKinematics<N>>,
+    frames: Vec<crate::JointFrame>,
+    ext_f: Vec<Vector3<f64>>,
+    ext_m: Vec<Vector3<f64>>,
+    link_point: Vec<Vector3<f64>>,
+    link_f: Vec<Vector3<f64>>,
+    link_m: Vec<Vector3<f64>>,
+    /// Bodies, children before parents.
+    order: Vec<usize>,
+    /// The results of the last evaluation.
+    pub reactions: Vec<PinReaction>,
+}
+
 /// The pin reactions of every joint of `M::JOINTS` at (t, x) with the
 /// branches `mode`; also leaves q̈'s element evaluations in `ws`.
 pub fn pin_reactions<M: Model<N>, const N: usize>(
@@ -77,78 +94,99 @@ pub fn pin_reactions<M: Model<N>, const N: usize>(
     x: &State<N>,
     mode: &[bool],
 ) -> Result<Vec<PinReaction>, DynamicsError> {
+    update_pin_reactions(sys, ws, t, x, mode)?;
+    Ok(ws.pins.reactions.clone())
+}
+
+/// As [`pin_reactions`], into `ws.pins.reactions`.
+pub fn update_pin_reactions<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    x: &State<N>,
+    mode: &[bool],
+) -> Result<(), DynamicsError> {
     let qdd = sys.acceleration(ws, t, x, mode)?;
     let p = &sys.params;
     let nb = M::BODIES.len();
     let g = M::gravity(p);
-    let bodies: Vec<_> = (0..nb).map(|b| M::body(p, b, &x.q, &x.qd)).collect();
-    let frames: Vec<_> = (0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)).collect();
-    let mut ext_f = vec![Vector3::zeros(); nb];
-    let mut ext_m = vec![Vector3::zeros(); nb];
+    let mut sc = std::mem::take(&mut ws.pins);
+    if sc.order.len() != nb {
+        // Children before parents: deeper bodies first.
+        let depth = |mut b: usize| {
+            let mut d = 0;
+            while let Some(p) = M::BODY_PARENTS[b] {
+                b = p;
+                d += 1;
+            }
+            d
+        };
+        sc.order = (0..nb).collect();
+        sc.order.sort_by_key(|&b| std::cmp::Reverse(depth(b)));
+    }
+    sc.bodies.clear();
+    sc.bodies
+        .extend((0..nb).map(|b| M::body(p, b, &x.q, &x.qd)));
+    sc.frames.clear();
+    sc.frames
+        .extend((0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)));
+    for v in [&mut sc.ext_f, &mut sc.ext_m, &mut sc.link_f, &mut sc.link_m] {
+        v.clear();
+        v.resize(nb, Vector3::zeros());
+    }
     for ev in &ws.evaluations {
         for load in ev.loads.iter().flatten() {
             match *load {
                 BodyLoad::Force { marker, force } => {
                     let b = M::MARKER_BODIES[marker];
                     let r = ws.markers[marker].position;
-                    ext_f[b] += force;
-                    ext_m[b] += (r - bodies[b].cog).cross(&force);
+                    sc.ext_f[b] += force;
+                    sc.ext_m[b] += (r - sc.bodies[b].cog).cross(&force);
                 }
                 BodyLoad::JointMoment { coordinate, moment } => {
                     if let Some(j) = M::JOINTS.iter().position(|j| j.coordinate == coordinate) {
-                        let axis = frames[j].axis;
-                        ext_m[M::JOINTS[j].child] += axis * moment;
-                        ext_m[M::JOINTS[j].parent] -= axis * moment;
+                        let axis = sc.frames[j].axis;
+                        sc.ext_m[M::JOINTS[j].child] += axis * moment;
+                        sc.ext_m[M::JOINTS[j].parent] -= axis * moment;
                     }
                 }
             }
         }
     }
     // Where each body's link to its parent is: the pin, or its CoG.
-    let link_point: Vec<Vector3<f64>> = (0..nb)
-        .map(|b| match M::JOINTS.iter().position(|j| j.child == b) {
-            Some(j) => frames[j].pivot,
-            None => bodies[b].cog,
-        })
-        .collect();
-    // Children before parents: deeper bodies first.
-    let depth = |mut b: usize| {
-        let mut d = 0;
-        while let Some(p) = M::BODY_PARENTS[b] {
-            b = p;
-            d += 1;
-        }
-        d
-    };
-    let mut order: Vec<usize> = (0..nb).collect();
-    order.sort_by_key(|&b| std::cmp::Reverse(depth(b)));
-    let mut link_f = vec![Vector3::zeros(); nb];
-    let mut link_m = vec![Vector3::zeros(); nb];
-    for &b in &order {
-        let k = &bodies[b];
+    sc.link_point.clear();
+    for b in 0..nb {
+        let point = match M::JOINTS.iter().position(|j| j.child == b) {
+            Some(j) => sc.frames[j].pivot,
+            None => sc.bodies[b].cog,
+        };
+        sc.link_point.push(point);
+    }
+    for oi in 0..nb {
+        let b = sc.order[oi];
+        let k = &sc.bodies[b];
         let a = k.acceleration(&qdd);
         let alpha = k.angular_acceleration(&qdd);
         let iw = k.inertia * k.omega;
         let euler = k.rotation * (k.inertia * alpha + k.omega.cross(&iw));
-        let mut f = (a - g) * k.mass - ext_f[b];
-        let mut m = euler - ext_m[b];
+        let mut f = (a - g) * k.mass - sc.ext_f[b];
+        let mut m = euler - sc.ext_m[b];
         for c in (0..nb).filter(|&c| M::BODY_PARENTS[c] == Some(b)) {
-            f += link_f[c];
-            m += link_m[c] + (link_point[c] - k.cog).cross(&link_f[c]);
+            f += sc.link_f[c];
+            m += sc.link_m[c] + (sc.link_point[c] - k.cog).cross(&sc.link_f[c]);
         }
-        m -= (link_point[b] - k.cog).cross(&f);
-        link_f[b] = f;
-        link_m[b] = m;
+        m -= (sc.link_point[b] - k.cog).cross(&f);
+        sc.link_f[b] = f;
+        sc.link_m[b] = m;
     }
-    Ok(M::JOINTS
-        .iter()
-        .zip(&frames)
-        .map(|(j, fr)| {
-            let rt = fr.parent_rotation.transpose();
-            PinReaction {
-                force: rt * link_f[j.child],
-                moment: rt * link_m[j.child],
-            }
-        })
-        .collect())
+    sc.reactions.clear();
+    for (j, fr) in M::JOINTS.iter().zip(&sc.frames) {
+        let rt = fr.parent_rotation.transpose();
+        sc.reactions.push(PinReaction {
+            force: rt * sc.link_f[j.child],
+            moment: rt * sc.link_m[j.child],
+        });
+    }
+    ws.pins = sc;
+    Ok(())
 }

@@ -7,7 +7,7 @@ use nalgebra::SVector;
 
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::integrate::{integrate, Event, Integrator, Statistics};
-use crate::pins::{pin_channels, pin_reactions};
+use crate::pins::{pin_channels, update_pin_reactions};
 use crate::results::{Summary, TimeSeries};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -89,10 +89,10 @@ pub fn output_row<M: Model<N>, const N: usize>(
     row.push(t);
     row.extend(x.q.iter());
     row.extend(x.qd.iter());
-    let pins = pin_reactions(sys, ws, t, x, mode)?;
+    update_pin_reactions(sys, ws, t, x, mode)?;
     row.extend(ws.evaluations.iter().map(|e| e.value));
     let mut axial: f64 = 0.0;
-    for (j, r) in M::JOINTS.iter().zip(&pins) {
+    for (j, r) in M::JOINTS.iter().zip(&ws.pins.reactions) {
         row.extend(r.force.iter());
         for (_, m) in r.bending_moments(j.axis) {
             row.push(m);

@@ -67,6 +67,8 @@ pub struct Workspace<const N: usize> {
     pub indicators: Vec<f64>,
     /// Right-hand-side evaluations so far.
     pub rhs_evaluations: usize,
+    /// Storage of the pin-reaction recursion.
+    pub pins: crate::pins::PinScratch<N>,
 }
 
 /// A machine ready to simulate.
@@ -182,6 +184,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             ],
             indicators: vec![0.0; self.n_indicators],
             rhs_evaluations: 0,
+            pins: Default::default(),
         }
     }
 
@@ -254,6 +257,17 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         mode: &[bool],
     ) -> Result<SVector<f64, N>, DynamicsError> {
         self.update_kinematics(ws, t, x);
+        self.forces(ws, t, x, mode)
+    }
+
+    /// Q from the marker kinematics and road inputs already in `ws`.
+    fn forces(
+        &self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<SVector<f64, N>, DynamicsError> {
         let mut qf = SVector::<f64, N>::zeros();
         let k = Kinematics {
             t,
@@ -276,7 +290,8 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         Ok(qf)
     }
 
-    /// q̈ from M(q)·q̈ = Q − h by Cholesky.
+    /// q̈ from M(q)·q̈ = Q − h by Cholesky. M, h and the markers come from
+    /// the model's fused `dynamics` function.
     pub fn acceleration(
         &self,
         ws: &mut Workspace<N>,
@@ -285,9 +300,11 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         mode: &[bool],
     ) -> Result<SVector<f64, N>, DynamicsError> {
         ws.rhs_evaluations += 1;
-        let qf = self.generalized_forces(ws, t, x, mode)?;
-        let m = M::mass_matrix(&self.params, &x.q);
-        let h = M::bias(&self.params, &x.q, &x.qd);
+        let (m, h) = M::dynamics(&self.params, &x.q, &x.qd, &mut ws.markers);
+        for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
+            *slot = w.eval(t);
+        }
+        let qf = self.forces(ws, t, x, mode)?;
         let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
             t,
             state: state_vec(x),

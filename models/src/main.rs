@@ -67,6 +67,30 @@ enum Command {
         #[arg(long)]
         state: PathBuf,
     },
+    /// Run a parameter sweep: every case of a base scenario in parallel,
+    /// one row of summary figures per case (sweep.csv, sweep.json).
+    Sweep {
+        /// The sweep file (JSON).
+        sweep: PathBuf,
+        /// Output directory [default: results/<sweep name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only every N-th case starting at K (0-based): `K/N`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Join the outputs of a sweep's shards into one.
+    SweepMerge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged sweep.csv and sweep.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Redraw the plots of a results directory, optionally over another
     /// run or a measurement CSV with the same column names.
     Plot {
@@ -270,6 +294,97 @@ fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<()
     Ok(())
 }
 
+fn parse_shard(s: &str) -> Result<(usize, usize), AppError> {
+    let bad = || app_err!("--shard {s}: expected K/N with 0 <= K < N, e.g. 0/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+fn run_sweep(
+    path: &Path,
+    out: Option<PathBuf>,
+    shard: Option<String>,
+    threads: Option<usize>,
+) -> Result<(), AppError> {
+    use models::app::sweep;
+    let shard = match shard {
+        Some(s) => parse_shard(&s)?,
+        None => (0, 1),
+    };
+    let (spec, base, cases) = sweep::load(path)?;
+    let mine = (0..cases.len()).filter(|i| i % shard.1 == shard.0).count();
+    let out = out.unwrap_or_else(|| {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or("sweep".into());
+        PathBuf::from("results").join(stem)
+    });
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(mine as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} sweep [{bar:40}] {pos}/{len} cases, {per_sec}, ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| AppError(e.to_string()))?;
+    let started = std::time::Instant::now();
+    let results = pool.install(|| {
+        sweep::run(path, &spec, &base, &cases, shard, &|| {
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+        })
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let failed = results.rows.iter().filter(|r| r.status != "ok").count();
+    let mut files = vec![
+        ("sweep.csv".to_string(), results.to_csv().into_bytes()),
+        (
+            "sweep.json".to_string(),
+            serde_json::to_string_pretty(&results)
+                .map_err(|e| AppError(e.to_string()))?
+                .into_bytes(),
+        ),
+    ];
+    if let Some(p) = &spec.plot {
+        files.push((
+            "sweep.png".to_string(),
+            models::app::plot::render_sweep(&results, &p.x, &p.y)?,
+        ));
+    }
+    for p in output::write_all(&out, &files)? {
+        println!("wrote {}", p.display());
+    }
+    println!(
+        "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s",
+        results.rows.len(),
+        failed,
+        results.total_cases,
+        wall,
+        pool.current_num_threads(),
+        results.rows.len() as f64 / wall
+    );
+    Ok(())
+}
+
 fn equilibrium_table(v: &Value) {
     println!(
         "Static equilibrium of `{}` ({} Newton iterations, residual {:.2e})",
@@ -403,6 +518,36 @@ fn run(cli: Cli) -> Result<(), AppError> {
             json_out(&r.inspect(&i, &sv, &origin)?)?;
         }
         Command::Plot { dir, compare, out } => plot(&dir, compare, out)?,
+        Command::Sweep {
+            sweep,
+            out,
+            shard,
+            threads,
+        } => run_sweep(&sweep, out, shard, threads)?,
+        Command::SweepMerge { dirs, out } => {
+            let mut parts = Vec::new();
+            for d in &dirs {
+                let p = d.join("sweep.json");
+                parts.push(parse::<models::app::sweep::SweepResults>(
+                    &read(&p)?,
+                    &p.display().to_string(),
+                )?);
+            }
+            let merged = models::app::sweep::SweepResults::merge(parts)?;
+            let files = vec![
+                ("sweep.csv".to_string(), merged.to_csv().into_bytes()),
+                (
+                    "sweep.json".to_string(),
+                    serde_json::to_string_pretty(&merged)
+                        .map_err(|e| AppError(e.to_string()))?
+                        .into_bytes(),
+                ),
+            ];
+            for p in output::write_all(&out, &files)? {
+                println!("wrote {}", p.display());
+            }
+            println!("{} of {} cases", merged.rows.len(), merged.total_cases);
+        }
     }
     Ok(())
 }

@@ -238,3 +238,33 @@ fn joint_frames_of_the_reference_machine() {
         }
     }
 }
+
+/// The fused `dynamics` function computes what the separate ones do.
+fn check_fused<M: Model<N>, const N: usize>(p: &M::Params, r: &mut ChaCha8Rng) {
+    for _ in 0..50 {
+        let q: SVector<f64, N> = random_vector(r, 1.0);
+        let qd: SVector<f64, N> = random_vector(r, 2.0);
+        let mut markers: Vec<_> = (0..M::MARKERS.len())
+            .map(|m| M::marker(p, m, &q, &qd))
+            .collect();
+        let separate = markers.clone();
+        let (m, h) = M::dynamics(p, &q, &qd, &mut markers);
+        assert!((m - M::mass_matrix(p, &q)).abs().max() <= 1e-12 * m.abs().max());
+        assert!((h - M::bias(p, &q, &qd)).abs().max() <= 1e-12 * h.abs().max().max(1.0));
+        for (a, b) in markers.iter().zip(&separate) {
+            assert!((a.position - b.position).norm() <= 1e-14 * (1.0 + b.position.norm()));
+            assert!((a.velocity - b.velocity).norm() <= 1e-13 * (1.0 + b.velocity.norm()));
+            assert!(
+                (a.jacobian - b.jacobian).abs().max() <= 1e-14 * (1.0 + b.jacobian.abs().max())
+            );
+        }
+    }
+}
+
+#[test]
+fn fused_dynamics_matches_the_separate_functions() {
+    let mut r = rng(14);
+    check_fused::<MediumAwp, 5>(&medium_awp(), &mut r);
+    check_fused::<Chain12, 12>(&chain12(), &mut r);
+    check_fused::<TumblingBody, 2>(&tumbling(), &mut r);
+}

@@ -252,13 +252,30 @@ pub fn integrate<M: Model<N>, const N: usize>(
             h = h_try * (SAFETY * step.err.powf(-1.0 / order)).max(FAC_MIN);
             continue;
         }
-        // Did a force law switch within the step?
-        sys.indicators(ws, t + h_try, &step.x1);
-        let changed: Vec<usize> = (0..mode.len())
-            .filter(|&i| (ws.indicators[i] > 0.0) != mode[i])
-            .collect();
+        // Did a force law switch within the step? The end and two interior
+        // points of the dense output are checked, so that an indicator
+        // that dips across zero and back within one step is not missed.
+        let mut changed: Vec<usize> = Vec::new();
+        let mut theta_hi = 1.0;
+        if !mode.is_empty() {
+            for theta in [1.0 / 3.0, 2.0 / 3.0, 1.0] {
+                let xs = if theta == 1.0 {
+                    step.x1
+                } else {
+                    step.dense.at(theta)
+                };
+                sys.indicators(ws, t + theta * h_try, &xs);
+                changed = (0..mode.len())
+                    .filter(|&i| (ws.indicators[i] > 0.0) != mode[i])
+                    .collect();
+                if !changed.is_empty() {
+                    theta_hi = theta;
+                    break;
+                }
+            }
+        }
         if !changed.is_empty() {
-            let (theta, which) = locate(sys, ws, t, h_try, &step.dense, &mode, &changed);
+            let (theta, which) = locate(sys, ws, t, h_try, theta_hi, &step.dense, &mode, &changed);
             let t_event = t + theta * h_try;
             if t_event - t > EVENT_TOL {
                 // Repeat the step so that it ends exactly at the switch.
@@ -408,14 +425,17 @@ fn emit<const N: usize>(
     Ok(())
 }
 
-/// The earliest sign change of the `changed` indicators within the step:
+/// The earliest sign change of the `changed` indicators within the step
+/// (they have changed by θ = `theta_hi`):
 /// its θ (the side where the new sign holds) and every indicator that
 /// changes there.
+#[allow(clippy::too_many_arguments)]
 fn locate<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     t: f64,
     h: f64,
+    theta_hi: f64,
     dense: &Dense<N>,
     mode: &[bool],
     changed: &[usize],
@@ -431,7 +451,7 @@ fn locate<M: Model<N>, const N: usize>(
         // Find where sign(g) first differs from the mode: Illinois.
         let old = mode[i];
         let side = |v: f64| (v > 0.0) == old;
-        let (mut a, mut b) = (0.0f64, 1.0f64);
+        let (mut a, mut b) = (0.0f64, theta_hi);
         let mut ga = g(a, i, ws);
         if !side(ga) {
             // Already on the new side at the start (round-off at a switch).

@@ -5,6 +5,7 @@ pub mod output;
 pub mod plot;
 pub mod runner;
 pub mod scenario;
+pub mod sweep;
 
 /// An error for the user: one clear message.
 #[derive(Debug, Clone, PartialEq)]

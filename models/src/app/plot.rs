@@ -327,3 +327,69 @@ pub fn figures(layout: &Layout) -> Vec<Figure> {
     }
     out
 }
+
+/// One output of a sweep against one of its parameters (failed cases
+/// left out).
+pub fn render_sweep(
+    results: &super::sweep::SweepResults,
+    x: &str,
+    y: &str,
+) -> Result<Vec<u8>, AppError> {
+    register_font()?;
+    let xi = results
+        .parameters
+        .iter()
+        .position(|p| p == x)
+        .ok_or_else(|| app_err!("`{x}` is not a varied parameter"))?;
+    let pts: Vec<(f64, f64)> = results
+        .rows
+        .iter()
+        .filter(|r| r.status == "ok")
+        .filter_map(|r| r.figures.get(y).map(|v| (r.values[xi], *v)))
+        .collect();
+    if pts.is_empty() {
+        return Err(app_err!(
+            "no successful case has the figure `{y}`; the figures are {}",
+            results.figure_names().join(", ")
+        ));
+    }
+    let (w, h) = (1000u32, 650u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let err = |e: &dyn std::fmt::Display| app_err!("cannot draw the sweep plot: {e}");
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (x0, x1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (y0, y1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let px = ((x1 - x0) * 0.05).max(1e-12 * x1.abs().max(1.0));
+        let py = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{y} against {x}"), ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(100)
+            .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x)
+            .y_desc(y)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, PALETTE[0].filled())))
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    encode_png(&buf, w, h).map_err(|e| app_err!("cannot encode the sweep plot: {e}"))
+}

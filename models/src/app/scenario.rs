@@ -338,6 +338,13 @@ fn scenario_from(path: &Path, file: ScenarioFile) -> Result<Scenario, AppError> 
     })
 }
 
+/// A scenario from JSON already in memory, e.g. one case of a sweep:
+/// `path` names it in messages and its folder resolves relative files.
+pub fn scenario_from_json(path: &Path, value: &serde_json::Value) -> Result<Scenario, AppError> {
+    let file: ScenarioFile = from_value(value, &path.display().to_string())?;
+    scenario_from(path, file)
+}
+
 /// Loads a scenario or a parameter file (which names its model with a
 /// top-level `"model"` key).
 pub fn load_input(path: &Path) -> Result<Input, AppError> {
