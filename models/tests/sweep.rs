@@ -1,0 +1,193 @@
+//! Parameter sweeps: the case designs, failing cases, shards and merging.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use models::app::sweep::{self, SweepResults};
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("awp-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("medium_awp");
+    std::fs::copy(m.join("medium_awp.json"), d.join("medium_awp.json")).unwrap();
+    // A short manoeuvre: the front wheels' curb only.
+    let curb = std::fs::read_to_string(m.join("curb.json"))
+        .unwrap()
+        .replace("\"t_end\": 5.0", "\"t_end\": 1.5");
+    std::fs::write(d.join("curb.json"), curb).unwrap();
+    d
+}
+
+fn write(d: &Path, name: &str, text: &str) -> PathBuf {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn grid_and_latin_hypercube_designs() {
+    let d = dir("designs");
+    let p = write(
+        &d,
+        "g.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5], "steps": 5}, "speed": {"values": [1.0, 2.0, 3.0]}}}"#,
+    );
+    let (spec, _, cases) = sweep::load(&p).unwrap();
+    assert_eq!(cases.len(), 15);
+    assert_eq!(cases[0], vec![4e5, 1.0]);
+    assert_eq!(cases[14], vec![8e5, 3.0]);
+    assert_eq!(
+        spec.vary.keys().collect::<Vec<_>>(),
+        ["parameters.tyre.k_t", "speed"]
+    );
+    let p = write(
+        &d,
+        "l.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5]}, "road.left.H": {"range": [0.05, 0.15]}}, "design": {"latin_hypercube": {"samples": 20, "seed": 3}}}"#,
+    );
+    let (_, _, cases) = sweep::load(&p).unwrap();
+    assert_eq!(cases.len(), 20);
+    // One sample in each of the 20 strata of every parameter.
+    for (k, (lo, hi)) in [(4e5, 8e5), (0.05, 0.15)].into_iter().enumerate() {
+        let mut strata: Vec<usize> = cases
+            .iter()
+            .map(|c| ((c[k] - lo) / (hi - lo) * 20.0) as usize)
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..20).collect::<Vec<_>>());
+    }
+    let (_, _, again) = sweep::load(&p).unwrap();
+    assert_eq!(cases, again, "reproducible from the seed");
+}
+
+#[test]
+fn mistakes_in_a_sweep_file_are_named() {
+    let d = dir("mistakes");
+    let p = write(
+        &d,
+        "a.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.kt": {"values": [1.0]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains(
+            "at `vary.parameters.tyre.kt`: no key `parameters.tyre.kt` in the base scenario"
+        ),
+        "{e}"
+    );
+    let p = write(
+        &d,
+        "b.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0]}}, "design": {"latin_hypercube": {"samples": 0, "seed": 1}}}"#,
+    );
+    assert!(sweep::load(&p).unwrap_err().0.contains("samples"));
+    let p = write(
+        &d,
+        "c.json",
+        r#"{"base": "curb.json", "vary": {"speed": {}}}"#,
+    );
+    assert!(sweep::load(&p)
+        .unwrap_err()
+        .0
+        .contains("give either `values`"));
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_the_others_run() {
+    let d = dir("failing");
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [0.5, -0.5, 0.52]}}}"#,
+    );
+    let (spec, base, cases) = sweep::load(&p).unwrap();
+    let r = sweep::run(&p, &spec, &base, &cases, (0, 1), &|| {});
+    assert_eq!(r.rows.len(), 3);
+    assert_eq!(r.rows[0].status, "ok");
+    assert!(
+        r.rows[1]
+            .status
+            .contains("parameter `tyre.R_0`: must be > 0"),
+        "{}",
+        r.rows[1].status
+    );
+    assert!(r.rows[1].figures.is_empty());
+    assert_eq!(r.rows[2].status, "ok");
+    assert!(r.rows[0].figures["F_fl_max"] > 5e4);
+    let csv = r.to_csv();
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("case,parameters.tyre.R_0,status,F_fl_max,F_fl_min,F_fl_lift_off_s"));
+}
+
+#[test]
+fn shards_merge_into_the_whole_sweep() {
+    let d = dir("shards");
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5], "steps": 3}, "speed": {"values": [1.0, 1.5]}}}"#,
+    );
+    let (spec, base, cases) = sweep::load(&p).unwrap();
+    let whole = sweep::run(&p, &spec, &base, &cases, (0, 1), &|| {});
+    let parts: Vec<SweepResults> = (0..4)
+        .map(|k| sweep::run(&p, &spec, &base, &cases, (k, 4), &|| {}))
+        .collect();
+    assert_eq!(
+        parts[0].rows.iter().map(|r| r.case).collect::<Vec<_>>(),
+        [0, 4]
+    );
+    let merged = SweepResults::merge(parts.clone()).unwrap();
+    assert_eq!(merged, whole);
+    assert!(
+        SweepResults::merge(vec![parts[0].clone(), parts[0].clone()])
+            .unwrap_err()
+            .0
+            .contains("appears in two shards")
+    );
+    // The same through the command line.
+    let awp = env!("CARGO_BIN_EXE_awp");
+    for k in 0..2 {
+        let o = Command::new(awp)
+            .args([
+                "sweep",
+                "s.json",
+                "--shard",
+                &format!("{k}/2"),
+                "--out",
+                &format!("part{k}"),
+            ])
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = Command::new(awp)
+        .args(["sweep-merge", "part0", "part1", "--out", "all"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(awp)
+        .args(["sweep", "s.json", "--out", "whole"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let merged = std::fs::read_to_string(d.join("all/sweep.csv")).unwrap();
+    assert_eq!(
+        merged,
+        std::fs::read_to_string(d.join("whole/sweep.csv")).unwrap()
+    );
+    assert_eq!(merged.lines().count(), 7);
+    let o = Command::new(awp)
+        .args(["sweep", "s.json", "--shard", "2/2"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected K/N with 0 <= K < N"));
+}
