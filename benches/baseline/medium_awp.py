@@ -73,7 +73,10 @@ def derive():
     params = [P[n] for n in names]
 
     def lam(expr):
-        return sp.lambdify([qs, qds, params], expr.xreplace(sub), modules="math", cse=True)
+        # Scalar math for the entries, nested lists for the matrices: the
+        # fastest of lambdify's pure-Python backends for a 5×5 system.
+        return sp.lambdify([qs, qds, params], expr.xreplace(sub),
+                           modules=[{"ImmutableDenseMatrix": lambda rows: rows}, "math"], cse=True)
 
     return names, lam(M), lam(forcing), lam(yw), lam(Jw)
 
@@ -209,41 +212,50 @@ def equilibrium(m):
 
 def simulate(m, t_end, rate, rtol, atol):
     """Integration restarted at every switch of a force law (terminal
-    events) and at the road's breakpoints, as the reference solution."""
+    events, the branch frozen in between) and at the road's breakpoints,
+    as the reference solution was computed."""
     x = np.concatenate([equilibrium(m), np.zeros(5)])
     t_out = np.arange(0, round(t_end * rate) + 1) / rate
-    breaks = sorted({(xi - xw) / m.v for prof in (m.left, m.right) if prof["type"] == "curb"
-                     for xi in (prof["xi_0"], prof["xi_0"] + prof["L"], prof["xi_0"] + prof["L"] + prof["W"],
-                                prof["xi_0"] + 2 * prof["L"] + prof["W"])
-                     for xw in m.x if 0 < (xi - xw) / m.v < t_end})
-    stops = breaks + [t_end]
-    t, rows_t, rows_x, nfev = 0.0, [], [], 0
+    breaks = set()
+    for prof in (m.left, m.right):
+        if prof["type"] == "curb":
+            for xi in (prof["xi_0"], prof["xi_0"] + prof["L"], prof["xi_0"] + prof["L"] + prof["W"],
+                       prof["xi_0"] + 2 * prof["L"] + prof["W"]):
+                for xw in m.x:
+                    tb = (xi - xw) / m.v
+                    if 0 < tb < t_end:
+                        breaks.add(tb)
+    stops = sorted(breaks) + [t_end]
+    t, nfev, next_out = 0.0, 0, 0
+    out_t, out_x = [], []
+    mode = [v > 0 for v in m.indicators(t, x[:5], x[5:])]
     while t < t_end - 1e-12:
-        mode = [v > 0 for v in m.indicators(t, x[:5], x[5:])]
-        stop = next(s for s in stops if s > t + 1e-12)
+        stop = min(s for s in stops if s > t + 1e-12)
         events = []
         for k in range(11):
-            def ev(tt, xx, k=k, sign=mode[k]):
+            def ev(tt, xx, k=k, positive=mode[k]):
                 v = m.indicators(tt, xx[:5], xx[5:])[k]
-                return v if sign else -v
+                return v if positive else -v
             ev.terminal = True
             ev.direction = -1
             events.append(ev)
-        te = t_out[(t_out > t - 1e-12) & (t_out <= stop + 1e-12)] if not rows_t else t_out[(t_out > rows_t[-1] + 1e-12) & (t_out <= stop + 1e-12)]
-        sol = solve_ivp(lambda tt, xx: m.rhs(tt, xx, mode), (t, stop), x, method="DOP853",
-                        rtol=rtol, atol=atol, t_eval=te, events=events, dense_output=False)
+        frozen = list(mode)
+        sol = solve_ivp(lambda tt, xx: m.rhs(tt, xx, frozen), (t, stop), x, method="DOP853",
+                        rtol=rtol, atol=atol, events=events, dense_output=True)
         nfev += sol.nfev
-        rows_t += list(sol.t)
-        rows_x += list(sol.y.T)
-        t, x = sol.t_events and next((ev[0] for ev in sol.t_events if len(ev)), None), None
-        if t is None:
-            t, x = stop, sol.y[:, -1] if len(sol.t) and abs(sol.t[-1] - stop) < 1e-12 else None
-            if x is None:
-                x = solve_ivp(lambda tt, xx: m.rhs(tt, xx, mode), (sol.t[-1] if len(sol.t) else t, stop),
-                              sol.y[:, -1] if len(sol.t) else x, method="DOP853", rtol=rtol, atol=atol).y[:, -1]
+        t_new, x_new = sol.t[-1], sol.y[:, -1]
+        while next_out < len(t_out) and t_out[next_out] <= t_new + 1e-12:
+            out_t.append(t_out[next_out])
+            out_x.append(sol.sol(t_out[next_out]))
+            next_out += 1
+        t, x = t_new, x_new
+        if sol.status == 1:
+            for k, te in enumerate(sol.t_events):
+                if len(te) and abs(te[0] - t) < 1e-12:
+                    mode[k] = not mode[k]
         else:
-            x = next(ev[0] for ev in sol.y_events if len(ev))
-    return np.array(rows_t), np.array(rows_x), nfev
+            mode = [v > 0 for v in m.indicators(t, x[:5], x[5:])]
+    return np.array(out_t), np.array(out_x), nfev
 
 
 def main():
