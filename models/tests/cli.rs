@@ -312,3 +312,55 @@ fn inspect_state_with_the_wrong_size() {
         &["state.json: at `q`: expected 5 values"],
     );
 }
+
+#[test]
+fn random_roads_bumps_and_time_histories_through_the_command_line() {
+    let d = scratch("roads");
+    let mut rr = String::from("t,h,hdot\n");
+    for k in 0..=300 {
+        let t = k as f64 * 0.01;
+        let w = 2.0 * std::f64::consts::PI;
+        rr.push_str(&format!(
+            "{t},{},{}\n",
+            0.02 * (w * t).sin(),
+            0.02 * w * (w * t).cos()
+        ));
+    }
+    std::fs::write(d.join("rr.csv"), rr).unwrap();
+    std::fs::write(
+        d.join("roads.json"),
+        r#"{"model": "medium_awp", "parameters": "medium_awp.json", "speed": 2.0,
+            "road": {"left": {"type": "iso8608", "class": "C", "seed": 4, "length": 20.0, "xi_0": 2.0},
+                     "right": {"type": "bump", "H": 0.05, "L": 0.5, "xi_0": 3.0},
+                     "wheels": {"F_rr": {"type": "time_history", "file": "rr.csv"}}},
+            "start": "static_equilibrium", "t_end": 3.0, "output_rate_hz": 200,
+            "integrator": {"method": "sdirk4", "rtol": 1e-6, "atol": 1e-8}}"#,
+    )
+    .unwrap();
+    let o = awp(
+        &["simulate", "roads.json", "--out", "out", "--no-plots"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap())
+            .unwrap();
+    // The rear right wheel follows its 2 cm, 1 Hz time history from t = 0.
+    let rr = &s["channels"]["F_rr"];
+    assert!(
+        rr["max"].as_f64().unwrap() - rr["min"].as_f64().unwrap() > 5000.0,
+        "{rr}"
+    );
+    // The bump reaches the front right wheel at (3.0 − 1.25)/2 s.
+    assert!(s["channels"]["F_fr"]["t_max"].as_f64().unwrap() > 0.87);
+    assert_eq!(s["integrator"]["method"], "sdirk4");
+    // An unknown tyre in `road.wheels` is named with the known ones.
+    let bad = std::fs::read_to_string(d.join("roads.json"))
+        .unwrap()
+        .replace("\"F_rr\"", "\"F_xx\"");
+    std::fs::write(d.join("bad.json"), bad).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "bad.json"], &d),
+        &["at `road.wheels.F_xx`: no tyre `F_xx`; the tyres are F_fl, F_fr, F_rl, F_rr"],
+    );
+}
