@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use nalgebra::{SVector, Vector3};
 
-use super::{add_marker_force, BodyLoad, Evaluation, Kinematics};
+use super::{apply_axial, line_between, BodyLoad, Evaluation, Kinematics};
 
 /// A hydraulic cylinder with both chambers closed.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -155,12 +155,7 @@ pub struct Cylinder {
 
 impl Cylinder {
     fn geometry<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64, Vector3<f64>) {
-        let a = &k.markers[self.marker_a];
-        let b = &k.markers[self.marker_b];
-        let d = a.position - b.position;
-        let l = d.norm();
-        let u = d / l;
-        (l, u.dot(&(a.velocity - b.velocity)), u)
+        line_between(&k.markers[self.marker_a], &k.markers[self.marker_b])
     }
 
     /// The indicator ΔL = L − L₀ (> 0: tension branch).
@@ -181,22 +176,7 @@ impl Cylinder {
             self.compression_stiffness
         };
         let f = -stiffness * (l - self.free_length) - self.damping * ld;
-        let fa = u * f;
-        add_marker_force(&k.markers[self.marker_a], &fa, q_force);
-        add_marker_force(&k.markers[self.marker_b], &(-fa), q_force);
-        Evaluation {
-            value: f,
-            loads: [
-                Some(BodyLoad::Force {
-                    marker: self.marker_a,
-                    force: fa,
-                }),
-                Some(BodyLoad::Force {
-                    marker: self.marker_b,
-                    force: -fa,
-                }),
-            ],
-        }
+        apply_axial(k, self.marker_a, self.marker_b, &u, f, q_force)
     }
 }
 

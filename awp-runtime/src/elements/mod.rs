@@ -174,6 +174,47 @@ impl Element {
     }
 }
 
+/// The line between two markers: its length, the rate of the length and
+/// the unit vector from `b` to `a`.
+#[inline]
+pub(crate) fn line_between<const N: usize>(
+    a: &MarkerKinematics<N>,
+    b: &MarkerKinematics<N>,
+) -> (f64, f64, Vector3<f64>) {
+    let d = a.position - b.position;
+    let l = d.norm();
+    let u = d / l;
+    (l, u.dot(&(a.velocity - b.velocity)), u)
+}
+
+/// An axial force `f` along the line between markers `a` and `b`
+/// (> 0 pushes them apart): +f·u on a, −f·u on b, into Q.
+pub(crate) fn apply_axial<const N: usize>(
+    k: &Kinematics<N>,
+    a: usize,
+    b: usize,
+    u: &Vector3<f64>,
+    f: f64,
+    q_force: &mut SVector<f64, N>,
+) -> Evaluation {
+    let fa = u * f;
+    add_marker_force(&k.markers[a], &fa, q_force);
+    add_marker_force(&k.markers[b], &(-fa), q_force);
+    Evaluation {
+        value: f,
+        loads: [
+            Some(BodyLoad::Force {
+                marker: a,
+                force: fa,
+            }),
+            Some(BodyLoad::Force {
+                marker: b,
+                force: -fa,
+            }),
+        ],
+    }
+}
+
 /// Q += Jᵀ·F for a force F (ground axes) at a marker.
 #[inline]
 pub(crate) fn add_marker_force<const N: usize>(

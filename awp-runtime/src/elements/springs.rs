@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use nalgebra::{SVector, Vector3};
 
-use super::{add_marker_force, BodyLoad, Evaluation, Kinematics};
+use super::{add_marker_force, apply_axial, line_between, BodyLoad, Evaluation, Kinematics};
 
 /// A linear translational spring–damper between two markers:
 /// F = −k·(L − L₀) − c·L̇ along the line a–b (positive pushes apart).
@@ -29,29 +29,9 @@ impl Spring {
         k: &Kinematics<N>,
         q_force: &mut SVector<f64, N>,
     ) -> Evaluation {
-        let a = &k.markers[self.marker_a];
-        let b = &k.markers[self.marker_b];
-        let d = a.position - b.position;
-        let l = d.norm();
-        let u = d / l;
-        let ld = u.dot(&(a.velocity - b.velocity));
+        let (l, ld, u) = line_between(&k.markers[self.marker_a], &k.markers[self.marker_b]);
         let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
-        let fa = u * f;
-        add_marker_force(a, &fa, q_force);
-        add_marker_force(b, &(-fa), q_force);
-        Evaluation {
-            value: f,
-            loads: [
-                Some(BodyLoad::Force {
-                    marker: self.marker_a,
-                    force: fa,
-                }),
-                Some(BodyLoad::Force {
-                    marker: self.marker_b,
-                    force: -fa,
-                }),
-            ],
-        }
+        apply_axial(k, self.marker_a, self.marker_b, &u, f, q_force)
     }
 }
 

@@ -3,6 +3,23 @@
 //! numerics; no crate offers value and slope of a natural spline without
 //! pulling in far more.)
 
+/// At least two points with strictly increasing abscissae.
+fn check_abscissae(x: &[f64]) -> Result<(), String> {
+    if x.len() < 2 {
+        return Err("at least two points are needed".into());
+    }
+    if let Some(k) = (1..x.len()).find(|&k| x[k] <= x[k - 1]) {
+        return Err(format!(
+            "the abscissae must increase strictly; point {} ({}) does not exceed point {} ({})",
+            k + 1,
+            x[k],
+            k,
+            x[k - 1]
+        ));
+    }
+    Ok(())
+}
+
 /// A natural cubic spline through `(x_k, y_k)`, C² inside, with zero
 /// curvature at both ends; constant (the end value) outside the data.
 #[derive(Clone, Debug, PartialEq)]
@@ -19,18 +36,7 @@ impl CubicSpline {
         if x.len() != y.len() {
             return Err("as many x values as y values are needed".into());
         }
-        if x.len() < 2 {
-            return Err("at least two points are needed".into());
-        }
-        if let Some(k) = (1..x.len()).find(|&k| x[k] <= x[k - 1]) {
-            return Err(format!(
-                "the abscissae must increase strictly; point {} ({}) does not exceed point {} ({})",
-                k + 1,
-                x[k],
-                k,
-                x[k - 1]
-            ));
-        }
+        check_abscissae(&x)?;
         let n = x.len();
         let mut m = vec![0.0; n];
         if n > 2 {
@@ -97,18 +103,10 @@ pub struct Hermite {
 impl Hermite {
     /// Needs at least two points with strictly increasing `x`.
     pub fn new(x: Vec<f64>, y: Vec<f64>, s: Vec<f64>) -> Result<Hermite, String> {
-        if x.len() < 2 {
-            return Err("at least two points are needed".into());
+        if x.len() != y.len() || x.len() != s.len() {
+            return Err("as many values and slopes as abscissae are needed".into());
         }
-        if let Some(k) = (1..x.len()).find(|&k| x[k] <= x[k - 1]) {
-            return Err(format!(
-                "the abscissae must increase strictly; point {} ({}) does not exceed point {} ({})",
-                k + 1,
-                x[k],
-                k,
-                x[k - 1]
-            ));
-        }
+        check_abscissae(&x)?;
         Ok(Hermite { x, y, s })
     }
 
