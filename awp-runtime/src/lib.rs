@@ -3,20 +3,26 @@
 //! * [`Model`] — the trait every generated model implements: its equations of
 //!   motion `M(q)·q̈ + h(q, q̇) = Q`, marker and body kinematics, and the
 //!   names of its coordinates, bodies, markers and parameters.
+//! * [`Machine`] — what a model file adds to make a model a machine: its
+//!   [`Wheel`]s and its force [`elements`];
+//! * [`System`] — a machine with its parameters on a [`road`], with scratch
+//!   space in a [`Workspace`]; the algorithms are free functions on it:
+//!   [`simulate`], [`integrate`], [`equilibrium`], [`linear`] (modes),
+//!   [`pins`] (Newton–Euler pin reactions);
+//! * [`results`] — time series and their summary;
 //! * [`ParameterIssue`], [`InvalidParameters`] — refusals of non-physical
-//!   parameter values, naming the parameter.
+//!   parameter values, naming the parameter ([`checks`]).
 
 // Lets the runtime's own tests use `awp_derive::model!`, whose code names
 // this crate by its external path.
 extern crate self as awp_runtime;
 
-#[cfg(test)]
-mod analyses_tests;
 pub mod checks;
 pub mod elements;
 pub mod equilibrium;
 pub mod integrate;
 pub mod linear;
+mod machine;
 mod model;
 pub mod pins;
 pub mod results;
@@ -28,9 +34,10 @@ pub mod system;
 mod test_models;
 
 pub use checks::{InvalidParameters, ParameterIssue};
+pub use machine::{Machine, Wheel};
 pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};
 pub use state::State;
-pub use system::{DynamicsError, Machine, System, Workspace};
+pub use system::{DynamicsError, SetupError, System, Workspace};
 
 /// Re-exports used by generated code; not a public API.
 #[doc(hidden)]

@@ -94,14 +94,16 @@ pub fn pin_reactions<M: Model<N>, const N: usize>(
     x: &State<N>,
     mode: &[bool],
 ) -> Result<Vec<PinReaction>, DynamicsError> {
-    update_pin_reactions(sys, ws, t, x, mode)?;
-    Ok(ws.pins.reactions.clone())
+    let mut scratch = PinScratch::default();
+    update_pin_reactions(sys, ws, &mut scratch, t, x, mode)?;
+    Ok(scratch.reactions)
 }
 
-/// As [`pin_reactions`], into `ws.pins.reactions`.
+/// As [`pin_reactions`], into `sc.reactions`, reusing `sc`'s storage.
 pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
+    sc: &mut PinScratch<N>,
     t: f64,
     x: &State<N>,
     mode: &[bool],
@@ -109,20 +111,8 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     let qdd = sys.acceleration(ws, t, x, mode)?;
     let p = &sys.params;
     let nb = M::BODIES.len();
-    let g = M::gravity(p);
-    let mut sc = std::mem::take(&mut ws.pins);
     if sc.order.len() != nb {
-        // Children before parents: deeper bodies first.
-        let depth = |mut b: usize| {
-            let mut d = 0;
-            while let Some(p) = M::BODY_PARENTS[b] {
-                b = p;
-                d += 1;
-            }
-            d
-        };
-        sc.order = (0..nb).collect();
-        sc.order.sort_by_key(|&b| std::cmp::Reverse(depth(b)));
+        sc.order = children_first::<M, N>();
     }
     sc.bodies.clear();
     sc.bodies
@@ -130,6 +120,38 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     sc.frames.clear();
     sc.frames
         .extend((0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)));
+    gather_element_loads::<M, N>(sc, ws);
+    find_link_points::<M, N>(sc);
+    transmit_links::<M, N>(sc, &qdd, &M::gravity(p));
+    sc.reactions.clear();
+    for (j, fr) in M::JOINTS.iter().zip(&sc.frames) {
+        let rt = fr.parent_rotation.transpose();
+        sc.reactions.push(PinReaction {
+            force: rt * sc.link_f[j.child],
+            moment: rt * sc.link_m[j.child],
+        });
+    }
+    Ok(())
+}
+
+/// The bodies, children before parents: deeper bodies first.
+fn children_first<M: Model<N>, const N: usize>() -> Vec<usize> {
+    let depth = |mut b: usize| {
+        let mut d = 0;
+        while let Some(p) = M::BODY_PARENTS[b] {
+            b = p;
+            d += 1;
+        }
+        d
+    };
+    let mut order: Vec<usize> = (0..M::BODIES.len()).collect();
+    order.sort_by_key(|&b| std::cmp::Reverse(depth(b)));
+    order
+}
+
+/// The elements' loads on each body: forces, and moments about its CoG.
+fn gather_element_loads<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>, ws: &Workspace<N>) {
+    let nb = M::BODIES.len();
     for v in [&mut sc.ext_f, &mut sc.ext_m, &mut sc.link_f, &mut sc.link_m] {
         v.clear();
         v.resize(nb, Vector3::zeros());
@@ -153,25 +175,37 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
             }
         }
     }
-    // Where each body's link to its parent is: the pin, or its CoG.
+}
+
+/// Where each body's link to its parent is: the pin, or its CoG.
+fn find_link_points<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>) {
     sc.link_point.clear();
-    for b in 0..nb {
+    for b in 0..M::BODIES.len() {
         let point = match M::JOINTS.iter().position(|j| j.child == b) {
             Some(j) => sc.frames[j].pivot,
             None => sc.bodies[b].cog,
         };
         sc.link_point.push(point);
     }
-    for oi in 0..nb {
+}
+
+/// Newton–Euler from the leaves: what each body receives through its link
+/// (force, and moment about the link point), ground axes.
+fn transmit_links<M: Model<N>, const N: usize>(
+    sc: &mut PinScratch<N>,
+    qdd: &nalgebra::SVector<f64, N>,
+    g: &Vector3<f64>,
+) {
+    for oi in 0..M::BODIES.len() {
         let b = sc.order[oi];
         let k = &sc.bodies[b];
-        let a = k.acceleration(&qdd);
-        let alpha = k.angular_acceleration(&qdd);
+        let a = k.acceleration(qdd);
+        let alpha = k.angular_acceleration(qdd);
         let iw = k.inertia * k.omega;
         let euler = k.rotation * (k.inertia * alpha + k.omega.cross(&iw));
         let mut f = (a - g) * k.mass - sc.ext_f[b];
         let mut m = euler - sc.ext_m[b];
-        for c in (0..nb).filter(|&c| M::BODY_PARENTS[c] == Some(b)) {
+        for c in (0..M::BODIES.len()).filter(|&c| M::BODY_PARENTS[c] == Some(b)) {
             f += sc.link_f[c];
             m += sc.link_m[c] + (sc.link_point[c] - k.cog).cross(&sc.link_f[c]);
         }
@@ -179,14 +213,4 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
         sc.link_f[b] = f;
         sc.link_m[b] = m;
     }
-    sc.reactions.clear();
-    for (j, fr) in M::JOINTS.iter().zip(&sc.frames) {
-        let rt = fr.parent_rotation.transpose();
-        sc.reactions.push(PinReaction {
-            force: rt * sc.link_f[j.child],
-            moment: rt * sc.link_m[j.child],
-        });
-    }
-    ws.pins = sc;
-    Ok(())
 }

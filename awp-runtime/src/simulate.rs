@@ -7,7 +7,7 @@ use nalgebra::SVector;
 
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::integrate::{integrate, Event, Integrator, Statistics};
-use crate::pins::{pin_channels, update_pin_reactions};
+use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
 use crate::results::{Summary, TimeSeries};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -80,6 +80,7 @@ pub fn channels<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Vec<String> 
 pub fn output_row<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
+    pins: &mut PinScratch<N>,
     t: f64,
     x: &State<N>,
     mode: &[bool],
@@ -89,10 +90,10 @@ pub fn output_row<M: Model<N>, const N: usize>(
     row.push(t);
     row.extend(x.q.iter());
     row.extend(x.qd.iter());
-    update_pin_reactions(sys, ws, t, x, mode)?;
+    update_pin_reactions(sys, ws, pins, t, x, mode)?;
     row.extend(ws.evaluations.iter().map(|e| e.value));
     let mut axial: f64 = 0.0;
-    for (j, r) in M::JOINTS.iter().zip(&ws.pins.reactions) {
+    for (j, r) in M::JOINTS.iter().zip(&pins.reactions) {
         row.extend(r.force.iter());
         for (_, m) in r.bending_moments(j.axis) {
             row.push(m);
@@ -150,6 +151,7 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     let times = output_times(settings.t_end, settings.output_rate_hz);
     let mut series = TimeSeries::new(names);
     let mut ws = sys.workspace();
+    let mut pins = PinScratch::default();
     let mut row = Vec::with_capacity(series.channels.len());
     let mut axial: f64 = 0.0;
     let mut mode0 = None;
@@ -157,7 +159,7 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
         if mode0.is_none() {
             mode0 = Some(mode.to_vec());
         }
-        axial = axial.max(output_row(sys, ws, t, x, mode, &mut row)?);
+        axial = axial.max(output_row(sys, ws, &mut pins, t, x, mode, &mut row)?);
         series.push(&row);
         progress(t);
         Ok(())
@@ -174,24 +176,18 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     )?;
     let mut statistics = run.statistics;
     statistics.rhs_evaluations = ws.rhs_evaluations;
-    // Tyres off the ground at the start.
+    // Tyres off the ground at the start: the tyres are the first
+    // elements, one per wheel, and their first indicator is contact.
     let initially_off: Vec<String> = {
         let mode = sys.mode_at(&mut ws, 0.0, &x0, false);
-        sys.elements
+        sys.wheels
             .iter()
             .enumerate()
-            .filter(|(e, el)| {
-                matches!(el, crate::elements::Element::Tyre(_)) && !sys.element_mode(*e, &mode)[0]
-            })
-            .map(|(_, el)| el.channel().to_string())
+            .filter(|(e, _)| !sys.element_mode(*e, &mode)[0])
+            .map(|(_, w)| w.channel.clone())
             .collect()
     };
-    let tyres: Vec<String> = sys
-        .elements
-        .iter()
-        .filter(|e| matches!(e, crate::elements::Element::Tyre(_)))
-        .map(|e| e.channel().to_string())
-        .collect();
+    let tyres: Vec<String> = sys.wheels.iter().map(|w| w.channel.clone()).collect();
     let summary = Summary::new(
         &series,
         &run.events,

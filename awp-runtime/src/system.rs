@@ -3,16 +3,27 @@
 
 use nalgebra::SVector;
 
-use crate::elements::{Element, Evaluation, Kinematics};
+use std::sync::Arc;
+
+use crate::elements::{Element, Evaluation, Kinematics, Tyre};
+use crate::machine::{Machine, Wheel};
 use crate::road::Road;
 use crate::{InvalidParameters, MarkerKinematics, Model, State};
 
-/// A model together with the force elements that act on it: what a model
-/// file adds to its `model!` to make it a machine the runtime can drive.
-pub trait Machine<const N: usize>: Model<N> {
-    /// The force elements for a parameter set, in output-channel order.
-    fn elements(p: &Self::Params) -> Result<Vec<Element>, InvalidParameters>;
+/// Why a system could not be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    /// Non-physical parameter values, each named.
+    #[error(transparent)]
+    InvalidParameters(#[from] InvalidParameters),
+    /// Elements, wheels and road that do not fit the model or each other.
+    #[error("{0}")]
+    Inconsistent(String),
 }
+
+/// A numerically singular mass matrix: a Cholesky pivot² at or below this
+/// fraction of the largest diagonal entry (here or in the design pose).
+const SINGULAR_PIVOT: f64 = 1e-14;
 
 /// Why the dynamics could not be evaluated or integrated further.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -67,14 +78,16 @@ pub struct Workspace<const N: usize> {
     pub indicators: Vec<f64>,
     /// Right-hand-side evaluations so far.
     pub rhs_evaluations: usize,
-    /// Storage of the pin-reaction recursion.
-    pub pins: crate::pins::PinScratch<N>,
 }
 
 /// A machine ready to simulate.
 pub struct System<M: Model<N>, const N: usize> {
     pub params: M::Params,
-    pub elements: Vec<Element>,
+    /// The machine's wheels; wheel i runs on road input i.
+    pub wheels: Vec<Wheel>,
+    /// Every force element: one tyre per wheel first, in the order of the
+    /// wheels, then the machine's other elements.
+    pub elements: Vec<Element<N>>,
     pub road: Road,
     used_markers: Vec<usize>,
     /// Offset of each element's indicators in the indicator vector.
@@ -89,6 +102,7 @@ impl<M: Model<N>, const N: usize> Clone for System<M, N> {
     fn clone(&self) -> Self {
         System {
             params: self.params.clone(),
+            wheels: self.wheels.clone(),
             elements: self.elements.clone(),
             road: self.road.clone(),
             used_markers: self.used_markers.clone(),
@@ -100,68 +114,61 @@ impl<M: Model<N>, const N: usize> Clone for System<M, N> {
     }
 }
 
+impl<M: Machine<N>, const N: usize> System<M, N> {
+    /// The machine `M` with parameters `params` on flat ground: the
+    /// parameters validated (once, here), then its wheels and elements.
+    pub fn for_machine(params: M::Params) -> Result<Self, SetupError> {
+        M::validate(&params)?;
+        let wheels = M::wheels(&params);
+        let elements = M::elements(&params)?;
+        let road = Road::flat(wheels.len());
+        Self::assemble(params, wheels, elements, road)
+    }
+}
+
 impl<M: Model<N>, const N: usize> System<M, N> {
-    /// Checks the parameters and that every element refers to existing
-    /// markers, coordinates and road inputs.
+    /// Checks the parameters and that every wheel and element refers to
+    /// existing markers and coordinates, and that the road has one input
+    /// per wheel. `elements` are the elements other than the tyres.
     pub fn new(
         params: M::Params,
-        elements: Vec<Element>,
+        wheels: Vec<Wheel>,
+        elements: Vec<Element<N>>,
         road: Road,
-    ) -> Result<Self, DynamicsError> {
-        M::validate(&params).map_err(|e| DynamicsError::Setup(e.to_string()))?;
-        let mut used = Vec::new();
-        let mut offsets = Vec::new();
-        let mut owners = Vec::new();
-        let mut n_ind = 0;
-        for e in &elements {
-            for m in e.markers() {
-                if m >= M::MARKERS.len() {
-                    return Err(DynamicsError::Setup(format!(
-                        "element `{}` refers to marker {m}, but `{}` has {} markers",
-                        e.channel(),
-                        M::NAME,
-                        M::MARKERS.len()
-                    )));
-                }
-                if !used.contains(&m) {
-                    used.push(m);
-                }
-            }
-            if let Some(c) = e.coordinate() {
-                if c >= N {
-                    return Err(DynamicsError::Setup(format!(
-                        "element `{}` acts on coordinate {c}, but `{}` has {N}",
-                        e.channel(),
-                        M::NAME
-                    )));
-                }
-            }
-            if let Element::Tyre(t) = e {
-                if t.wheel >= road.wheels.len() {
-                    return Err(DynamicsError::Setup(format!(
-                        "tyre `{}` runs on road input {}, but the road has {} wheel inputs",
-                        t.channel,
-                        t.wheel,
-                        road.wheels.len()
-                    )));
-                }
-            }
-            offsets.push(n_ind);
-            for k in 0..e.n_indicators() {
-                owners.push((offsets.len() - 1, k));
-            }
-            n_ind += e.n_indicators();
-        }
+    ) -> Result<Self, SetupError> {
+        M::validate(&params)?;
+        Self::assemble(params, wheels, elements, road)
+    }
+
+    /// The same system on another road (one input per wheel).
+    pub fn with_road(mut self, road: Road) -> Result<Self, SetupError> {
+        check_road(self.wheels.len(), &road)?;
+        self.road = road;
+        Ok(self)
+    }
+
+    fn assemble(
+        params: M::Params,
+        wheels: Vec<Wheel>,
+        others: Vec<Element<N>>,
+        road: Road,
+    ) -> Result<Self, SetupError> {
+        check_road(wheels.len(), &road)?;
+        let mut elements = tyres(&wheels);
+        elements.extend(others);
+        let layout = IndicatorLayout::of(&elements);
+        let used_markers = used_markers::<M, N>(&elements)?;
         let mass_scale = M::mass_matrix(&params, &SVector::zeros()).diagonal().max();
         Ok(System {
             mass_scale,
             params,
+            wheels,
             elements,
             road,
-            used_markers: used,
-            offsets,
-            owners,
-            n_indicators: n_ind,
+            used_markers,
+            offsets: layout.offsets,
+            owners: layout.owners,
+            n_indicators: layout.count,
         })
     }
 
@@ -175,16 +182,9 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         Workspace {
             markers: vec![zero; M::MARKERS.len()],
             road: vec![(0.0, 0.0); self.road.wheels.len()],
-            evaluations: vec![
-                Evaluation {
-                    value: 0.0,
-                    loads: [None, None]
-                };
-                self.elements.len()
-            ],
+            evaluations: vec![Evaluation::ZERO; self.elements.len()],
             indicators: vec![0.0; self.n_indicators],
             rhs_evaluations: 0,
-            pins: Default::default(),
         }
     }
 
@@ -310,7 +310,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             state: state_vec(x),
         };
         let chol = m.cholesky().ok_or_else(npd)?;
-        // Numerically singular: a Cholesky pivot ~1e-14 of the largest
+        // Numerically singular: a Cholesky pivot² ≤ SINGULAR_PIVOT of the largest
         // diagonal entry here or in the design pose — a configuration
         // where a coordinate moves (almost) no mass.
         let scale = m.diagonal().max().max(self.mass_scale);
@@ -318,7 +318,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             .l_dirty()
             .diagonal()
             .iter()
-            .any(|&v| v * v <= 1e-14 * scale)
+            .any(|&v| v * v <= SINGULAR_PIVOT * scale)
         {
             return Err(npd());
         }
@@ -354,5 +354,87 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             .iter()
             .map(|e| e.channel().to_string())
             .collect()
+    }
+}
+
+/// The tyre of each wheel, wheel i on road input i.
+fn tyres<const N: usize>(wheels: &[Wheel]) -> Vec<Element<N>> {
+    wheels
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            Arc::new(Tyre {
+                channel: w.channel.clone(),
+                marker: w.marker,
+                wheel: i,
+                law: w.tyre,
+            }) as Element<N>
+        })
+        .collect()
+}
+
+fn check_road(n_wheels: usize, road: &Road) -> Result<(), SetupError> {
+    if road.wheels.len() != n_wheels {
+        return Err(SetupError::Inconsistent(format!(
+            "the road has {} wheel inputs, but the machine has {n_wheels} wheels",
+            road.wheels.len()
+        )));
+    }
+    Ok(())
+}
+
+/// The markers the elements use, each once; an error for a marker or
+/// coordinate the model does not have.
+fn used_markers<M: Model<N>, const N: usize>(
+    elements: &[Element<N>],
+) -> Result<Vec<usize>, SetupError> {
+    let mut used = Vec::new();
+    for e in elements {
+        for m in e.markers() {
+            if m >= M::MARKERS.len() {
+                return Err(SetupError::Inconsistent(format!(
+                    "element `{}` refers to marker {m}, but `{}` has {} markers",
+                    e.channel(),
+                    M::NAME,
+                    M::MARKERS.len()
+                )));
+            }
+            if !used.contains(&m) {
+                used.push(m);
+            }
+        }
+        if let Some(c) = e.coordinate().filter(|&c| c >= N) {
+            return Err(SetupError::Inconsistent(format!(
+                "element `{}` acts on coordinate {c}, but `{}` has {N}",
+                e.channel(),
+                M::NAME
+            )));
+        }
+    }
+    Ok(used)
+}
+
+/// Where each element's indicators sit in the system's indicator vector.
+struct IndicatorLayout {
+    /// Offset of each element's first indicator.
+    offsets: Vec<usize>,
+    /// For each indicator, its element and its index within the element.
+    owners: Vec<(usize, usize)>,
+    count: usize,
+}
+
+impl IndicatorLayout {
+    fn of<const N: usize>(elements: &[Element<N>]) -> IndicatorLayout {
+        let mut layout = IndicatorLayout {
+            offsets: Vec::with_capacity(elements.len()),
+            owners: Vec::new(),
+            count: 0,
+        };
+        for (i, e) in elements.iter().enumerate() {
+            layout.offsets.push(layout.count);
+            layout.owners.extend((0..e.n_indicators()).map(|k| (i, k)));
+            layout.count += e.n_indicators();
+        }
+        layout
     }
 }

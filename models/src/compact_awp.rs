@@ -2,9 +2,11 @@
 //! axle oscillates freely within its free play and then meets stops, the
 //! rear axle is rigid with the chassis. 4 DOF.
 
-use awp_runtime::elements::{Element, FreePlayStops, Tyre};
+use std::sync::Arc;
+
+use awp_runtime::elements::{Element, FreePlayStops, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model};
+use awp_runtime::{InvalidParameters, Machine, Model, Wheel};
 
 awp_derive::model! {
     /// Compact rough-terrain boom lift: oscillating front axle on free-play
@@ -49,33 +51,37 @@ awp_derive::model! {
 }
 
 impl Machine<4> for CompactAwp {
-    fn elements(p: &CompactAwpParams) -> Result<Vec<Element>, InvalidParameters> {
-        let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
-        let tyre = |channel: &str, m: &str, wheel: usize, side: Side, x: f64| {
-            Element::Tyre(Tyre {
-                channel: channel.into(),
-                marker: marker(m),
-                wheel,
-                side,
-                x,
-                k: p.tyre.k_t,
-                c: p.tyre.c_t,
-                r0: p.tyre.R_0,
-            })
+    /// The front wheels run at the front pivot's x, the rear ones at the
+    /// rear axle's.
+    fn wheels(p: &CompactAwpParams) -> Vec<Wheel> {
+        let tyre = TyreLaw {
+            k: p.tyre.k_t,
+            c: p.tyre.c_t,
+            r0: p.tyre.R_0,
         };
-        Ok(vec![
-            tyre("F_fl", "w_fl", 0, Side::Left, p.fa.pivot[0]),
-            tyre("F_fr", "w_fr", 1, Side::Right, p.fa.pivot[0]),
-            tyre("F_rl", "w_rl", 2, Side::Left, p.chassis.rear_axle_x),
-            tyre("F_rr", "w_rr", 3, Side::Right, p.chassis.rear_axle_x),
-            Element::FreePlayStops(FreePlayStops {
-                channel: "M_f".into(),
-                coordinate: Self::coordinate_index("alpha_f").expect("coordinate"),
-                clearance: p.front_stops.A_S,
-                stiffness: p.front_stops.k_c,
-                damping: p.front_stops.c_c,
-                pivot_damping: p.front_stops.c_p,
-            }),
-        ])
+        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+            channel: channel.into(),
+            marker: Self::marker_index(marker).expect("marker of the model file"),
+            side,
+            x,
+            tyre,
+        };
+        vec![
+            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", "w_rl", Side::Left, p.chassis.rear_axle_x),
+            wheel("F_rr", "w_rr", Side::Right, p.chassis.rear_axle_x),
+        ]
+    }
+
+    fn elements(p: &CompactAwpParams) -> Result<Vec<Element<4>>, InvalidParameters> {
+        Ok(vec![Arc::new(FreePlayStops {
+            channel: "M_f".into(),
+            coordinate: Self::coordinate_index("alpha_f").expect("coordinate"),
+            clearance: p.front_stops.A_S,
+            stiffness: p.front_stops.k_c,
+            damping: p.front_stops.c_c,
+            pivot_damping: p.front_stops.c_p,
+        })])
     }
 }

@@ -63,15 +63,39 @@ awp_derive::model! {
     marker w_rr on ra at [0, -wheels.e_w, wheels.track / 2];
 }
 
-use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, HydraulicCylinder, Tyre};
+use std::sync::Arc;
+
+use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue};
+use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue, Wheel};
 
 /// The force elements of SPEC §3: four tyres (§3.1), the front lock
 /// cylinders as a torsional spring on `alpha_f` (§3.2), free play and
 /// stops on `alpha_r` (§3.3). Output channels as SPEC §6 names them.
 impl Machine<5> for MediumAwp {
-    fn elements(p: &MediumAwpParams) -> Result<Vec<Element>, InvalidParameters> {
+    /// Each wheel runs at the x of the pivot it hangs on (SPEC §4).
+    fn wheels(p: &MediumAwpParams) -> Vec<Wheel> {
+        let tyre = TyreLaw {
+            k: p.tyre.k_t,
+            c: p.tyre.c_t,
+            r0: p.tyre.R_0,
+        };
+        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+            channel: channel.into(),
+            marker: Self::marker_index(marker).expect("marker of the model file"),
+            side,
+            x,
+            tyre,
+        };
+        vec![
+            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", "w_rl", Side::Left, p.ra.pivot[0]),
+            wheel("F_rr", "w_rr", Side::Right, p.ra.pivot[0]),
+        ]
+    }
+
+    fn elements(p: &MediumAwpParams) -> Result<Vec<Element<5>>, InvalidParameters> {
         let c = &p.front_cylinders;
         let cylinder = HydraulicCylinder {
             beta: c.beta,
@@ -87,28 +111,10 @@ impl Machine<5> for MediumAwp {
                 problem,
             }])
         })?;
-        let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
         let coordinate =
             |name: &str| Self::coordinate_index(name).expect("coordinate of the model file");
-        // Wheel i runs at the x of the pivot it hangs on (SPEC §4).
-        let tyre = |channel: &str, m: &str, wheel: usize, side: Side, x: f64| {
-            Element::Tyre(Tyre {
-                channel: channel.into(),
-                marker: marker(m),
-                wheel,
-                side,
-                x,
-                k: p.tyre.k_t,
-                c: p.tyre.c_t,
-                r0: p.tyre.R_0,
-            })
-        };
         Ok(vec![
-            tyre("F_fl", "w_fl", 0, Side::Left, p.fa.pivot[0]),
-            tyre("F_fr", "w_fr", 1, Side::Right, p.fa.pivot[0]),
-            tyre("F_rl", "w_rl", 2, Side::Left, p.ra.pivot[0]),
-            tyre("F_rr", "w_rr", 3, Side::Right, p.ra.pivot[0]),
-            Element::CylinderPair(CylinderPair::from_cylinders(
+            Arc::new(CylinderPair::from_cylinders(
                 "M_f",
                 coordinate("alpha_f"),
                 &cylinder,
@@ -116,7 +122,7 @@ impl Machine<5> for MediumAwp {
                 c.b_CD,
                 c.C_txx,
             )),
-            Element::FreePlayStops(FreePlayStops {
+            Arc::new(FreePlayStops {
                 channel: "M_r".into(),
                 coordinate: coordinate("alpha_r"),
                 clearance: p.rear_stops.A_S,

@@ -4,9 +4,11 @@
 //! (K_t) — the non-linearity the reference study linearised into one
 //! torsional spring. Everything else is SPEC §1–3.
 
-use awp_runtime::elements::{Cylinder, Element, FreePlayStops, HydraulicCylinder, Tyre};
+use std::sync::Arc;
+
+use awp_runtime::elements::{Cylinder, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue};
+use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue, Wheel};
 
 awp_derive::model! {
     /// Medium boom lift with the front oscillation-lock cylinders as two
@@ -66,7 +68,29 @@ awp_derive::model! {
 }
 
 impl Machine<5> for MediumAwpCylinders {
-    fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element>, InvalidParameters> {
+    /// Each wheel runs at the x of the pivot it hangs on (SPEC §4).
+    fn wheels(p: &MediumAwpCylindersParams) -> Vec<Wheel> {
+        let tyre = TyreLaw {
+            k: p.tyre.k_t,
+            c: p.tyre.c_t,
+            r0: p.tyre.R_0,
+        };
+        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+            channel: channel.into(),
+            marker: Self::marker_index(marker).expect("marker of the model file"),
+            side,
+            x,
+            tyre,
+        };
+        vec![
+            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", "w_rl", Side::Left, p.ra.pivot[0]),
+            wheel("F_rr", "w_rr", Side::Right, p.ra.pivot[0]),
+        ]
+    }
+
+    fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element<5>>, InvalidParameters> {
         let c = &p.front_cylinders;
         let cylinder = HydraulicCylinder {
             beta: c.beta,
@@ -83,23 +107,11 @@ impl Machine<5> for MediumAwpCylinders {
             }])
         })?;
         let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
-        let tyre = |channel: &str, m: &str, wheel: usize, side: Side, x: f64| {
-            Element::Tyre(Tyre {
-                channel: channel.into(),
-                marker: marker(m),
-                wheel,
-                side,
-                x,
-                k: p.tyre.k_t,
-                c: p.tyre.c_t,
-                r0: p.tyre.R_0,
-            })
-        };
         // The pair's torsional damping C_txx shared so that the two
         // cylinders together give the same: c·(b_AB² + b_CD²) = C_txx.
         let damping = c.C_txx / (c.b_AB * c.b_AB + c.b_CD * c.b_CD);
-        let cyl = |channel: &str, chassis: &str, axle: &str| {
-            Element::Cylinder(Cylinder {
+        let cyl = |channel: &str, chassis: &str, axle: &str| -> Element<5> {
+            Arc::new(Cylinder {
                 channel: channel.into(),
                 marker_a: marker(chassis),
                 marker_b: marker(axle),
@@ -110,13 +122,9 @@ impl Machine<5> for MediumAwpCylinders {
             })
         };
         Ok(vec![
-            tyre("F_fl", "w_fl", 0, Side::Left, p.fa.pivot[0]),
-            tyre("F_fr", "w_fr", 1, Side::Right, p.fa.pivot[0]),
-            tyre("F_rl", "w_rl", 2, Side::Left, p.ra.pivot[0]),
-            tyre("F_rr", "w_rr", 3, Side::Right, p.ra.pivot[0]),
             cyl("F_cyl_AB", "ab_chassis", "ab_axle"),
             cyl("F_cyl_CD", "cd_chassis", "cd_axle"),
-            Element::FreePlayStops(FreePlayStops {
+            Arc::new(FreePlayStops {
                 channel: "M_r".into(),
                 coordinate: Self::coordinate_index("alpha_r").expect("coordinate"),
                 clearance: p.rear_stops.A_S,

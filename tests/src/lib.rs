@@ -116,9 +116,8 @@ pub fn chain_model(n: usize) -> proc_macro2::TokenStream {
 /// The reference machine on the reference curb (SPEC §5), as the
 /// validation tests and the benchmarks use it.
 pub fn reference_system() -> awp_runtime::System<models::MediumAwp, 5> {
-    use awp_runtime::Machine;
     let p: models::MediumAwpParams = serde_json::from_str(models::MEDIUM_AWP_JSON).unwrap();
-    let elements = models::MediumAwp::elements(&p).unwrap();
+    let sys = awp_runtime::System::for_machine(p).unwrap();
     let curb: serde_json::Value = serde_json::from_str(models::MEDIUM_AWP_CURB_JSON).unwrap();
     let side = |s: &str| {
         let spec: awp_runtime::road::ProfileSpec =
@@ -126,6 +125,7 @@ pub fn reference_system() -> awp_runtime::System<models::MediumAwp, 5> {
         std::sync::Arc::new(spec.load(std::path::Path::new(".")).unwrap())
     };
     let speed = curb["speed"].as_f64().unwrap();
-    let road = awp_runtime::road::Road::for_tyres(&elements, side("left"), side("right"), speed);
-    awp_runtime::System::new(p, elements, road).unwrap()
+    let stations = sys.wheels.iter().map(|w| (w.side, w.x));
+    let road = awp_runtime::road::Road::driven(stations, side("left"), side("right"), speed);
+    sys.with_road(road).unwrap()
 }

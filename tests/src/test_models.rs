@@ -40,11 +40,11 @@ awp_derive::model! {
 
 awp_derive::model! {
     /// A rigid bar (mass m, pitch inertia J) that bounces (z) and pitches
-    /// (theta), to sit on two springs at distances a (front) and b (rear)
-    /// from its CoG.
+    /// (theta), to sit on two springs or tyres at distances a (front) and b
+    /// (rear) from its CoG.
     pub struct BounceBar;
     coordinates { z, theta }
-    parameters { bar: { m > 0, J > 0, a > 0, b > 0 }, g }
+    parameters { bar: { m > 0, J > 0, a >= 0, b >= 0 }, g }
     gravity [0, -g, 0];
     body bar {
         mass: bar.m,
@@ -85,4 +85,24 @@ awp_derive::model! {
     body l11 { mass: m, inertia: diag(J, J, J), cog: [0, -l / 2, 0], place: revolute(l10, at: [0, -l, 0], axis: z, angle: a11) }
     body l12 { mass: m, inertia: diag(J, J, J), cog: [0, -l / 2, 0], place: revolute(l11, at: [0, -l, 0], axis: z, angle: a12) }
     marker tip on l12 at [0, -l, 0];
+}
+
+awp_derive::model! {
+    /// A point mass moving vertically, its centre a marker.
+    pub struct PointMass;
+    coordinates { y }
+    parameters { m > 0, g }
+    gravity [0, -g, 0];
+    body mass { mass: m, place: ground.translate([0, y, 0]) }
+    marker centre on mass at [0, 0, 0];
+}
+
+awp_derive::model! {
+    /// A slider driven by a crank angle q: x = l·sin q, so that
+    /// M = m·l²·cos²q vanishes at q = π/2 (a singular configuration).
+    pub struct Crank;
+    coordinates { q }
+    parameters { m > 0, l > 0 }
+    gravity [0, 0, 0];
+    body slider { mass: m, place: ground.translate([l * sin(q), 0, 0]) }
 }

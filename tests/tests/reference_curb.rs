@@ -3,29 +3,16 @@
 //! within 0.1 % of its range, with every integrator; the equilibrium, the
 //! natural frequencies and the switch times too.
 
-use std::path::Path;
-use std::sync::Arc;
-
 use awp_runtime::integrate::Integrator;
-use awp_runtime::road::{ProfileSpec, Road};
 use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
-use awp_runtime::{equilibrium, linear, Machine, System};
-use models::{MediumAwp, MediumAwpParams, MEDIUM_AWP_CURB_JSON, MEDIUM_AWP_JSON};
+use awp_runtime::{equilibrium, linear, System};
+use models::MediumAwp;
 
 const REFERENCE_CSV: &str = include_str!("../../models/medium_awp/reference/curb_timeseries.csv");
 const REFERENCE_JSON: &str = include_str!("../../models/medium_awp/reference/curb_reference.json");
 
 fn system() -> System<MediumAwp, 5> {
-    let p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
-    let elements = MediumAwp::elements(&p).unwrap();
-    let curb: serde_json::Value = serde_json::from_str(MEDIUM_AWP_CURB_JSON).unwrap();
-    let side = |s: &str| {
-        let spec: ProfileSpec = serde_json::from_value(curb["road"][s].clone()).unwrap();
-        Arc::new(spec.load(Path::new(".")).unwrap())
-    };
-    let speed = curb["speed"].as_f64().unwrap();
-    let road = Road::for_tyres(&elements, side("left"), side("right"), speed);
-    System::new(p, elements, road).unwrap()
+    tests::reference_system()
 }
 
 struct Reference {

@@ -4,8 +4,7 @@
 use std::f64::consts::PI;
 
 use awp_runtime::pins::pin_reactions;
-use awp_runtime::road::Road;
-use awp_runtime::{equilibrium, Machine, State, System};
+use awp_runtime::{equilibrium, State, System};
 use models::{MediumAwp, MediumAwpParams, MEDIUM_AWP_JSON};
 use nalgebra::{Matrix3, SVector, Vector3};
 
@@ -19,9 +18,7 @@ fn rz(a: f64) -> Matrix3<f64> {
 #[test]
 fn static_equilibrium_and_pin_reactions_by_hand() {
     let p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
-    let sys =
-        System::<MediumAwp, 5>::new(p.clone(), MediumAwp::elements(&p).unwrap(), Road::flat(4))
-            .unwrap();
+    let sys = System::<MediumAwp, 5>::for_machine(p.clone()).unwrap();
     let eq = equilibrium::static_equilibrium(&sys, 0.0, SVector::zeros()).unwrap();
     let q = eq.q;
     let (y, phi, theta) = (q[0], q[1], q[2]);

@@ -6,7 +6,10 @@ use std::f64::consts::PI;
 
 use nalgebra::{SVector, Vector3};
 
-use super::{apply_axial, line_between, BodyLoad, Evaluation, Kinematics};
+use super::law::{
+    apply_axial, apply_joint_moment, line_between, Evaluation, ForceElement, IndicatorMeaning,
+    Kinematics,
+};
 
 /// A hydraulic cylinder with both chambers closed.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -112,25 +115,21 @@ impl CylinderPair {
             damping,
         }
     }
+}
 
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+impl<const N: usize> ForceElement<N> for CylinderPair {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn coordinate(&self) -> Option<usize> {
+        Some(self.coordinate)
+    }
+
+    fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let m = -self.stiffness * k.q[i] - self.damping * k.qd[i];
-        q_force[i] += m;
-        Evaluation {
-            value: m,
-            loads: [
-                Some(BodyLoad::JointMoment {
-                    coordinate: i,
-                    moment: m,
-                }),
-                None,
-            ],
-        }
+        apply_joint_moment(i, m, q_force)
     }
 }
 
@@ -157,18 +156,33 @@ impl Cylinder {
     fn geometry<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64, Vector3<f64>) {
         line_between(&k.markers[self.marker_a], &k.markers[self.marker_b])
     }
+}
+
+/// ΔL = L − L₀ changing sign: from tension to compression and back.
+const CYLINDER_INDICATORS: [IndicatorMeaning; 1] = [IndicatorMeaning {
+    falling: "compression",
+    rising: "tension",
+}];
+
+impl<const N: usize> ForceElement<N> for Cylinder {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn markers(&self) -> Vec<usize> {
+        vec![self.marker_a, self.marker_b]
+    }
+
+    fn indicator_meanings(&self) -> &'static [IndicatorMeaning] {
+        &CYLINDER_INDICATORS
+    }
 
     /// The indicator ΔL = L − L₀ (> 0: tension branch).
-    pub fn indicators<const N: usize>(&self, k: &Kinematics<N>, out: &mut [f64]) {
+    fn indicators(&self, k: &Kinematics<N>, out: &mut [f64]) {
         out[0] = self.geometry(k).0 - self.free_length;
     }
 
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        mode: &[bool],
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+    fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (l, ld, u) = self.geometry(k);
         let stiffness = if mode[0] {
             self.tension_stiffness
@@ -247,7 +261,7 @@ mod tests {
             road: &[],
         };
         let mut qf = SVector::zeros();
-        let e = pair.apply(&k, &mut qf);
+        let e = pair.apply(&k, &[], &mut qf);
         assert!((e.value - (-1e7 * 0.01 + 2e4 * 0.5)).abs() < 1e-9);
         assert_eq!(qf[0], 0.0);
         assert_eq!(qf[1], e.value);

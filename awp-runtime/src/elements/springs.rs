@@ -5,7 +5,10 @@ use std::sync::Arc;
 
 use nalgebra::{SVector, Vector3};
 
-use super::{add_marker_force, apply_axial, line_between, BodyLoad, Evaluation, Kinematics};
+use super::law::{
+    apply_axial, apply_joint_moment, apply_marker_force, line_between, Evaluation, ForceElement,
+    Kinematics,
+};
 
 /// A linear translational spring–damper between two markers:
 /// F = −k·(L − L₀) − c·L̇ along the line a–b (positive pushes apart).
@@ -23,12 +26,16 @@ pub struct Spring {
     pub damping: f64,
 }
 
-impl Spring {
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+impl<const N: usize> ForceElement<N> for Spring {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn markers(&self) -> Vec<usize> {
+        vec![self.marker_a, self.marker_b]
+    }
+
+    fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (l, ld, u) = line_between(&k.markers[self.marker_a], &k.markers[self.marker_b]);
         let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
         apply_axial(k, self.marker_a, self.marker_b, &u, f, q_force)
@@ -47,25 +54,19 @@ pub struct TorsionalSpring {
     pub damping: f64,
 }
 
-impl TorsionalSpring {
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+impl<const N: usize> ForceElement<N> for TorsionalSpring {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn coordinate(&self) -> Option<usize> {
+        Some(self.coordinate)
+    }
+
+    fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let m = -self.stiffness * (k.q[i] - self.free_angle) - self.damping * k.qd[i];
-        q_force[i] += m;
-        Evaluation {
-            value: m,
-            loads: [
-                Some(BodyLoad::JointMoment {
-                    coordinate: i,
-                    moment: m,
-                }),
-                None,
-            ],
-        }
+        apply_joint_moment(i, m, q_force)
     }
 }
 
@@ -93,24 +94,18 @@ impl PartialEq for ExternalForce {
     }
 }
 
-impl ExternalForce {
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+impl<const N: usize> ForceElement<N> for ExternalForce {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn markers(&self) -> Vec<usize> {
+        vec![self.marker]
+    }
+
+    fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let f = (self.force)(k.t);
-        add_marker_force(&k.markers[self.marker], &f, q_force);
-        Evaluation {
-            value: f.norm(),
-            loads: [
-                Some(BodyLoad::Force {
-                    marker: self.marker,
-                    force: f,
-                }),
-                None,
-            ],
-        }
+        apply_marker_force(k, self.marker, f, f.norm(), q_force)
     }
 }
 
@@ -156,7 +151,7 @@ mod tests {
             damping: 100.0,
         };
         let mut qf = SVector::zeros();
-        let e = s.apply(&k, &mut qf);
+        let e = s.apply(&k, &[], &mut qf);
         assert!((e.value - (1e4 * 0.1 + 100.0 * 0.2)).abs() < 1e-9);
         assert!((qf[0] - e.value).abs() < 1e-9 && (qf[1] + e.value).abs() < 1e-9);
         let t = TorsionalSpring {
@@ -167,14 +162,14 @@ mod tests {
             damping: 1.0,
         };
         let mut qf = SVector::zeros();
-        assert!((t.apply(&k, &mut qf).value - (-3.0 - 0.3)).abs() < 1e-12);
+        assert!((t.apply(&k, &[], &mut qf).value - (-3.0 - 0.3)).abs() < 1e-12);
         let f = ExternalForce {
             channel: "P".into(),
             marker: 0,
             force: Arc::new(|t| Vector3::new(0.0, -t, 0.0)),
         };
         let mut qf = SVector::zeros();
-        assert_eq!(f.apply(&k, &mut qf).value, 2.0);
+        assert_eq!(f.apply(&k, &[], &mut qf).value, 2.0);
         assert_eq!(qf[0], -2.0);
     }
 }

@@ -2,7 +2,7 @@
 
 use nalgebra::SVector;
 
-use super::{BodyLoad, Evaluation, Kinematics};
+use super::law::{apply_joint_moment, Evaluation, ForceElement, IndicatorMeaning, Kinematics};
 
 /// A joint that turns freely within ±A_S, then meets stops:
 /// pen = |Δ| − A_S; M_c = −sign(Δ)·max(0, k_c·pen + c_c·sign(Δ)·Δ̇) if
@@ -35,28 +35,62 @@ impl FreePlayStops {
         };
         mc - self.pivot_damping * rate
     }
+}
+
+/// On the positive stop, on the negative stop, the stop's clamp.
+const STOP_INDICATORS: [IndicatorMeaning; 3] = [
+    IndicatorMeaning {
+        falling: "leaves positive stop",
+        rising: "hits positive stop",
+    },
+    IndicatorMeaning {
+        falling: "leaves negative stop",
+        rising: "hits negative stop",
+    },
+    IndicatorMeaning {
+        falling: "stop clamp on",
+        rising: "stop clamp off",
+    },
+];
+
+/// Below this fraction of the free play from the centre, the clamp
+/// indicator is held negative: it only means something near a stop.
+const CLAMP_REGION: f64 = 0.5;
+
+impl<const N: usize> ForceElement<N> for FreePlayStops {
+    fn channel(&self) -> &str {
+        &self.channel
+    }
+
+    fn coordinate(&self) -> Option<usize> {
+        Some(self.coordinate)
+    }
+
+    fn indicator_meanings(&self) -> &'static [IndicatorMeaning] {
+        &STOP_INDICATORS
+    }
 
     /// Indicators: Δ − A_S (on the positive stop), −Δ − A_S (on the
     /// negative stop), k_c·pen + c_c·sign(Δ)·Δ̇ (stop pushing, not
     /// pulling; only meaningful near a stop).
-    pub fn indicators<const N: usize>(&self, k: &Kinematics<N>, out: &mut [f64]) {
+    fn indicators(&self, k: &Kinematics<N>, out: &mut [f64]) {
         let d = k.q[self.coordinate];
         let r = k.qd[self.coordinate];
         out[0] = d - self.clearance;
         out[1] = -d - self.clearance;
-        out[2] = if d.abs() > 0.5 * self.clearance {
+        out[2] = if d.abs() > CLAMP_REGION * self.clearance {
             self.stiffness * (d.abs() - self.clearance) + self.damping * d.signum() * r
         } else {
             -self.stiffness * self.clearance
         };
     }
 
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        mode: &[bool],
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+    /// The clamp only matters while a stop is in contact.
+    fn switch_matters(&self, k: usize, mode: &[bool]) -> bool {
+        k != 2 || mode[0] || mode[1]
+    }
+
+    fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let (d, r) = (k.q[i], k.qd[i]);
         let contact = if mode[0] {
@@ -73,18 +107,7 @@ impl FreePlayStops {
             }
             _ => 0.0,
         };
-        let m = mc - self.pivot_damping * r;
-        q_force[i] += m;
-        Evaluation {
-            value: m,
-            loads: [
-                Some(BodyLoad::JointMoment {
-                    coordinate: i,
-                    moment: m,
-                }),
-                None,
-            ],
-        }
+        apply_joint_moment(i, mc - self.pivot_damping * r, q_force)
     }
 }
 

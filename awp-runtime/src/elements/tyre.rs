@@ -3,22 +3,13 @@
 
 use nalgebra::{SVector, Vector3};
 
-use super::{add_marker_force, BodyLoad, Evaluation, Kinematics};
-use crate::road::Side;
+use super::law::{
+    add_marker_force, BodyLoad, Evaluation, ForceElement, IndicatorMeaning, Kinematics,
+};
 
-/// A tyre under a wheel-centre marker.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Tyre {
-    /// Output channel, e.g. `F_fl` (N, up positive).
-    pub channel: String,
-    /// The wheel-centre marker.
-    pub marker: usize,
-    /// Index of the wheel's road input.
-    pub wheel: usize,
-    /// Side of the machine, for side road profiles.
-    pub side: Side,
-    /// Nominal longitudinal position x_i (m): where on the road it runs.
-    pub x: f64,
+/// The radial law of a tyre: stiffness, damping and unloaded radius.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct TyreLaw {
     /// Radial stiffness k_t (N/m).
     pub k: f64,
     /// Radial damping c_t (N·s/m).
@@ -27,39 +18,86 @@ pub struct Tyre {
     pub r0: f64,
 }
 
-impl Tyre {
-    /// Deflection δ = h + R_0 − y_w and its rate δ̇ = ḣ − ẏ_w.
-    pub fn deflection<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64) {
-        let m = &k.markers[self.marker];
-        let (h, hd) = k.road[self.wheel];
-        (h + self.r0 - m.position[1], hd - m.velocity[1])
+impl TyreLaw {
+    /// The spring–damper force k·δ + c·δ̇ (N) without lift-off or clamp.
+    #[inline]
+    pub fn spring_damper(&self, delta: f64, delta_dot: f64) -> f64 {
+        self.k * delta + self.c * delta_dot
     }
 
     /// SPEC §3.1 as written: F = max(0, k·δ + c·δ̇) if δ > 0, else 0.
     pub fn force_law(&self, delta: f64, delta_dot: f64) -> f64 {
         if delta > 0.0 {
-            (self.k * delta + self.c * delta_dot).max(0.0)
+            self.spring_damper(delta, delta_dot).max(0.0)
         } else {
             0.0
         }
     }
+}
 
-    /// Indicators: δ (contact) and k·δ + c·δ̇ (not pulling).
-    pub fn indicators<const N: usize>(&self, k: &Kinematics<N>, out: &mut [f64]) {
-        let (d, dd) = self.deflection(k);
-        out[0] = d;
-        out[1] = self.k * d + self.c * dd;
+/// A tyre under a wheel-centre marker. A machine declares its wheels
+/// ([`crate::Wheel`]); the system makes one tyre of each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tyre {
+    /// Output channel, e.g. `F_fl` (N, up positive).
+    pub channel: String,
+    /// The wheel-centre marker.
+    pub marker: usize,
+    /// Index of the wheel's road input.
+    pub wheel: usize,
+    pub law: TyreLaw,
+}
+
+/// Contact (δ > 0) and the clamp (k·δ + c·δ̇ > 0: not pulling).
+const TYRE_INDICATORS: [IndicatorMeaning; 2] = [
+    IndicatorMeaning {
+        falling: "lift-off",
+        rising: "touch-down",
+    },
+    IndicatorMeaning {
+        falling: "force clamp on",
+        rising: "force clamp off",
+    },
+];
+
+impl Tyre {
+    /// Deflection δ = h + R_0 − y_w (m) and its rate δ̇ = ḣ − ẏ_w (m/s).
+    pub fn deflection<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64) {
+        let m = &k.markers[self.marker];
+        let (h, hd) = k.road[self.wheel];
+        (h + self.law.r0 - m.position[1], hd - m.velocity[1])
+    }
+}
+
+impl<const N: usize> ForceElement<N> for Tyre {
+    fn channel(&self) -> &str {
+        &self.channel
     }
 
-    pub fn apply<const N: usize>(
-        &self,
-        k: &Kinematics<N>,
-        mode: &[bool],
-        q_force: &mut SVector<f64, N>,
-    ) -> Evaluation {
+    fn markers(&self) -> Vec<usize> {
+        vec![self.marker]
+    }
+
+    fn indicator_meanings(&self) -> &'static [IndicatorMeaning] {
+        &TYRE_INDICATORS
+    }
+
+    /// Indicators: δ (contact) and k·δ + c·δ̇ (not pulling).
+    fn indicators(&self, k: &Kinematics<N>, out: &mut [f64]) {
+        let (d, dd) = self.deflection(k);
+        out[0] = d;
+        out[1] = self.law.spring_damper(d, dd);
+    }
+
+    /// The clamp only matters while the tyre touches the road.
+    fn switch_matters(&self, k: usize, mode: &[bool]) -> bool {
+        k != 1 || mode[0]
+    }
+
+    fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (d, dd) = self.deflection(k);
         let f = if mode[0] && mode[1] {
-            self.k * d + self.c * dd
+            self.law.spring_damper(d, dd)
         } else {
             0.0
         };
@@ -82,7 +120,7 @@ impl Tyre {
 
 #[cfg(test)]
 mod tests {
-    use super::super::test_support::vertical_marker;
+    use super::super::law::test_support::vertical_marker;
     use super::*;
 
     fn tyre() -> Tyre {
@@ -90,11 +128,11 @@ mod tests {
             channel: "F".into(),
             marker: 0,
             wheel: 0,
-            side: Side::Left,
-            x: 0.0,
-            k: 6.0e5,
-            c: 3.0e3,
-            r0: 0.5,
+            law: TyreLaw {
+                k: 6.0e5,
+                c: 3.0e3,
+                r0: 0.5,
+            },
         }
     }
 
@@ -150,7 +188,10 @@ mod tests {
             (0.02, -0.5),
         ] {
             let (f, _) = force(0.5 - d, -dd, 0.0, 0.0);
-            assert!((f - t.force_law(d, dd)).abs() < 1e-9, "δ = {d}, δ̇ = {dd}");
+            assert!(
+                (f - t.law.force_law(d, dd)).abs() < 1e-9,
+                "δ = {d}, δ̇ = {dd}"
+            );
         }
     }
 

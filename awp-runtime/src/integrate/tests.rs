@@ -3,14 +3,15 @@ use std::sync::Arc;
 use nalgebra::{SVector, Vector3};
 
 use super::*;
-use crate::elements::{Element, ExternalForce, TorsionalSpring, Tyre};
+use crate::elements::{Element, ExternalForce, TorsionalSpring, TyreLaw};
 use crate::road::{Road, Side};
 use crate::test_models::{PointMass, PointMassParams};
+use crate::Wheel;
 
 /// x'' = −ω²·x with ω = 2π: m = 1, k = 4π², no gravity.
 fn oscillator() -> System<PointMass, 1> {
     let k = 4.0 * std::f64::consts::PI.powi(2);
-    let spring = Element::TorsionalSpring(TorsionalSpring {
+    let spring: Element<1> = Arc::new(TorsionalSpring {
         channel: "F".into(),
         coordinate: 0,
         free_angle: 0.0,
@@ -23,6 +24,7 @@ fn oscillator() -> System<PointMass, 1> {
             m: 1.0,
             g: 0.0,
         },
+        vec![],
         vec![spring],
         Road::default(),
     )
@@ -151,16 +153,17 @@ fn adaptive_integrators_meet_their_tolerance_and_output_exactly() {
 
 fn drop_onto_tyre(integrator: Integrator) -> (Run, Vec<(f64, f64)>) {
     // A 500 kg mass released 5 cm above touching a tyre (R_0 = 0.5).
-    let tyre = Element::Tyre(Tyre {
+    let tyre = Wheel {
         channel: "F".into(),
         marker: 0,
-        wheel: 0,
         side: Side::Left,
         x: 0.0,
-        k: 2.0e5,
-        c: 2.0e3,
-        r0: 0.5,
-    });
+        tyre: TyreLaw {
+            k: 2.0e5,
+            c: 2.0e3,
+            r0: 0.5,
+        },
+    };
     let sys = System::<PointMass, 1>::new(
         PointMassParams {
             model: None,
@@ -168,6 +171,7 @@ fn drop_onto_tyre(integrator: Integrator) -> (Run, Vec<(f64, f64)>) {
             g: 9.81,
         },
         vec![tyre],
+        vec![],
         Road::flat(1),
     )
     .unwrap();
@@ -238,7 +242,7 @@ fn events_are_located_exactly() {
 #[test]
 fn divergence_stops_with_time_and_state() {
     // A force that grows without bound as t → 1 s.
-    let push = Element::ExternalForce(ExternalForce {
+    let push: Element<1> = Arc::new(ExternalForce {
         channel: "P".into(),
         marker: 0,
         force: Arc::new(|t| Vector3::new(0.0, 1.0 / (1.0 - t).powi(3), 0.0)),
@@ -249,6 +253,7 @@ fn divergence_stops_with_time_and_state() {
             m: 1.0,
             g: 0.0,
         },
+        vec![],
         vec![push],
         Road::default(),
     )
@@ -283,6 +288,7 @@ fn a_singular_mass_matrix_stops_with_time_and_state() {
             m: 1.0,
             l: 1.0,
         },
+        vec![],
         vec![],
         Road::default(),
     )

@@ -96,34 +96,27 @@ impl Road {
 pub type Columns = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
 impl Road {
-    /// One input per tyre of `elements` (by its wheel index): the side
-    /// profile of its side at its nominal position, driven at `speed`.
-    pub fn for_tyres(
-        elements: &[crate::elements::Element],
+    /// One input per wheel station (its side and nominal longitudinal
+    /// position x, m): the profile of its side at x, driven at `speed`
+    /// (m/s).
+    pub fn driven(
+        stations: impl IntoIterator<Item = (Side, f64)>,
         left: Arc<Profile>,
         right: Arc<Profile>,
         speed: f64,
     ) -> Road {
-        let mut wheels: Vec<(usize, WheelInput)> = elements
-            .iter()
-            .filter_map(|e| match e {
-                crate::elements::Element::Tyre(t) => Some((
-                    t.wheel,
-                    WheelInput::Profile {
-                        profile: match t.side {
-                            Side::Left => left.clone(),
-                            Side::Right => right.clone(),
-                        },
-                        x: t.x,
-                        speed,
-                    },
-                )),
-                _ => None,
-            })
-            .collect();
-        wheels.sort_by_key(|(w, _)| *w);
         Road {
-            wheels: wheels.into_iter().map(|(_, w)| w).collect(),
+            wheels: stations
+                .into_iter()
+                .map(|(side, x)| WheelInput::Profile {
+                    profile: match side {
+                        Side::Left => left.clone(),
+                        Side::Right => right.clone(),
+                    },
+                    x,
+                    speed,
+                })
+                .collect(),
         }
     }
 }

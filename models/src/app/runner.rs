@@ -5,14 +5,13 @@
 use std::marker::PhantomData;
 use std::sync::Arc;
 
-use awp_runtime::elements::Element;
 use awp_runtime::equilibrium::static_equilibrium;
 use awp_runtime::linear::{linearize, modes};
 use awp_runtime::pins::pin_reactions;
 use awp_runtime::results::TimeSeries;
 use awp_runtime::road::{Road, TimeHistory, WheelInput};
 use awp_runtime::simulate::{simulate_with_progress, Settings, Start};
-use awp_runtime::{Machine, State, System};
+use awp_runtime::{Machine, SetupError, State, System, Wheel};
 use nalgebra::SVector;
 use serde_json::{json, Map, Value};
 
@@ -48,37 +47,30 @@ impl<M, const N: usize> Default for Entry<M, N> {
     }
 }
 
-fn params_and_elements<M: Machine<N>, const N: usize>(
+/// The machine `M` with the parameters of `json`, validated once by the
+/// runtime; every refused parameter on its own line, naming `origin`.
+fn machine_system<M: Machine<N>, const N: usize>(
     json: &Value,
     origin: &str,
-) -> Result<(M::Params, Vec<Element>), AppError> {
+) -> Result<System<M, N>, AppError> {
     let p: M::Params = from_value(json, origin)?;
-    M::validate(&p).map_err(|e| {
-        let lines: Vec<String> =
-            e.0.iter()
-                .map(|i| format!("{origin}: parameter `{}`: {}", i.parameter, i.problem))
-                .collect();
-        AppError(lines.join("\n"))
-    })?;
-    let elements = M::elements(&p).map_err(|e| {
-        let lines: Vec<String> =
-            e.0.iter()
-                .map(|i| format!("{origin}: parameter `{}`: {}", i.parameter, i.problem))
-                .collect();
-        AppError(lines.join("\n"))
-    })?;
-    Ok((p, elements))
+    System::for_machine(p).map_err(|e| match e {
+        SetupError::InvalidParameters(e) => {
+            let lines: Vec<String> =
+                e.0.iter()
+                    .map(|i| format!("{origin}: parameter `{}`: {}", i.parameter, i.problem))
+                    .collect();
+            AppError(lines.join("\n"))
+        }
+        e => app_err!("{origin}: {e}"),
+    })
 }
 
-fn tyre_channels(elements: &[Element]) -> Vec<String> {
-    elements
-        .iter()
-        .filter(|e| matches!(e, Element::Tyre(_)))
-        .map(|e| e.channel().to_string())
-        .collect()
+fn tyre_channels(wheels: &[Wheel]) -> Vec<String> {
+    wheels.iter().map(|w| w.channel.clone()).collect()
 }
 
-fn build_road(s: &Scenario, elements: &[Element]) -> Result<Road, AppError> {
+fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
     let origin = s.path.display();
     let load = |spec: &awp_runtime::road::ProfileSpec, side: &str| {
         spec.load(&s.base)
@@ -91,16 +83,12 @@ fn build_road(s: &Scenario, elements: &[Element]) -> Result<Road, AppError> {
     if !speed.is_finite() {
         return Err(app_err!("{origin}: at `speed`: must be a finite number"));
     }
-    let mut road = Road::for_tyres(elements, left, right, speed);
-    let tyres = tyre_channels(elements);
+    let mut road = Road::driven(wheels.iter().map(|w| (w.side, w.x)), left, right, speed);
     for (name, spec) in &s.file.road.wheels {
-        let Some(wheel) = elements.iter().find_map(|e| match e {
-            Element::Tyre(t) if &t.channel == name => Some(t.wheel),
-            _ => None,
-        }) else {
+        let Some(wheel) = wheels.iter().position(|w| &w.channel == name) else {
             return Err(app_err!(
                 "{origin}: at `road.wheels.{name}`: no tyre `{name}`; the tyres are {}",
-                tyres.join(", ")
+                tyre_channels(wheels).join(", ")
             ));
         };
         match spec {
@@ -116,18 +104,14 @@ fn build_road(s: &Scenario, elements: &[Element]) -> Result<Road, AppError> {
 fn system_for<M: Machine<N>, const N: usize>(input: &Input) -> Result<System<M, N>, AppError> {
     match input {
         Input::Scenario(s) => {
-            let (p, elements) = params_and_elements::<M, N>(&s.parameters, &s.parameters_origin)?;
-            let road = build_road(s, &elements)?;
-            System::new(p, elements, road).map_err(|e| app_err!("{}: {e}", s.path.display()))
+            let sys = machine_system::<M, N>(&s.parameters, &s.parameters_origin)?;
+            let road = build_road(s, &sys.wheels)?;
+            sys.with_road(road)
+                .map_err(|e| app_err!("{}: {e}", s.path.display()))
         }
         Input::Parameters {
             path, parameters, ..
-        } => {
-            let origin = path.display().to_string();
-            let (p, elements) = params_and_elements::<M, N>(parameters, &origin)?;
-            let n = tyre_channels(&elements).len();
-            System::new(p, elements, Road::flat(n)).map_err(|e| app_err!("{origin}: {e}"))
-        }
+        } => machine_system::<M, N>(parameters, &path.display().to_string()),
     }
 }
 
@@ -238,11 +222,11 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
         let layout = super::plot::Layout {
             coordinates: M::COORDINATES.iter().map(|s| s.to_string()).collect(),
             coordinate_units: M::COORDINATE_UNITS.iter().map(|s| s.to_string()).collect(),
-            tyres: tyre_channels(&sys.elements),
+            tyres: tyre_channels(&sys.wheels),
             elements: sys
                 .elements
                 .iter()
-                .filter(|e| !matches!(e, Element::Tyre(_)))
+                .skip(sys.wheels.len())
                 .map(|e| {
                     let unit = match e.coordinate() {
                         Some(c) if M::COORDINATE_UNITS[c] == "rad" => "N·m",

@@ -4,8 +4,8 @@ the ratio of their wall times for (a) one right-hand-side evaluation,
 checks that the two trajectories agree within 0.1 % of each channel's
 range. Exit status 1 if they do not.
 
-    benches/baseline/install.sh
-    benches/baseline/.venv/bin/python benches/baseline/compare.py
+    tests/benches/baseline/install.sh
+    tests/benches/baseline/.venv/bin/python tests/benches/baseline/compare.py
 """
 
 import json
@@ -14,7 +14,7 @@ import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
 MODEL = os.path.join(ROOT, "models", "medium_awp")
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the Python baseline (SymPy, SciPy, NumPy) into benches/baseline/.venv.
+# Installs the Python baseline (SymPy, SciPy, NumPy) into tests/benches/baseline/.venv.
 set -euo pipefail
 cd "$(dirname "$0")"
 python3 -m venv .venv

@@ -5,24 +5,25 @@ use std::f64::consts::PI;
 
 use nalgebra::{Matrix2, SVector};
 
-use crate::elements::{Element, Tyre};
-use crate::equilibrium::static_equilibrium;
-use crate::linear::{linearize, modes};
-use crate::road::{Road, Side};
-use crate::test_models::{BouncePitch, BouncePitchParams, PointMass, PointMassParams};
-use crate::System;
+use awp_runtime::elements::TyreLaw;
+use awp_runtime::equilibrium::static_equilibrium;
+use awp_runtime::linear::{linearize, modes};
+use awp_runtime::road::{Road, Side};
+use awp_runtime::{System, Wheel};
+use tests::test_models::{
+    BounceBar, BounceBarParams, BounceBarParamsBar, PointMass, PointMassParams,
+};
 
-fn tyre(channel: &str, marker: usize, wheel: usize, k: f64, c: f64, r0: f64) -> Element {
-    Element::Tyre(Tyre {
+/// A wheel at `marker` with a tyre of stiffness `k`, damping `c` and
+/// radius `r0`.
+fn tyre(channel: &str, marker: usize, k: f64, c: f64, r0: f64) -> Wheel {
+    Wheel {
         channel: channel.into(),
         marker,
-        wheel,
         side: Side::Left,
         x: 0.0,
-        k,
-        c,
-        r0,
-    })
+        tyre: TyreLaw { k, c, r0 },
+    }
 }
 
 #[test]
@@ -30,7 +31,8 @@ fn one_dof_mass_on_a_tyre() {
     let (m, k, c, g) = (800.0, 3.0e5, 4.0e3, 9.81);
     let sys = System::<PointMass, 1>::new(
         PointMassParams { model: None, m, g },
-        vec![tyre("F", 0, 0, k, c, 0.5)],
+        vec![tyre("F", 0, k, c, 0.5)],
+        vec![],
         Road::flat(1),
     )
     .unwrap();
@@ -58,19 +60,14 @@ fn two_dof_bounce_pitch_closed_form() {
     // two springs at a and b.
     let (m, j, a, b) = (1200.0, 1800.0, 1.1, 1.6);
     let (k1, k2, c1, c2) = (2.0e5, 2.6e5, 1.0e3, 1.5e3);
-    let sys = System::<BouncePitch, 2>::new(
-        BouncePitchParams {
+    let sys = System::<BounceBar, 2>::new(
+        BounceBarParams {
             model: None,
-            m,
-            J: j,
-            a,
-            b,
+            bar: BounceBarParamsBar { m, J: j, a, b },
             g: 0.0,
         },
-        vec![
-            tyre("F_f", 0, 0, k1, c1, 0.0),
-            tyre("F_r", 1, 1, k2, c2, 0.0),
-        ],
+        vec![tyre("F_f", 0, k1, c1, 0.0), tyre("F_r", 1, k2, c2, 0.0)],
+        vec![],
         Road::flat(2),
     )
     .unwrap();
@@ -127,16 +124,19 @@ fn two_dof_bounce_pitch_closed_form() {
 #[test]
 fn an_unrestrained_direction_is_reported_as_zero_stiffness() {
     // A bar on one tyre under its CoG: pitch has no stiffness.
-    let sys = System::<BouncePitch, 2>::new(
-        BouncePitchParams {
+    let sys = System::<BounceBar, 2>::new(
+        BounceBarParams {
             model: None,
-            m: 1000.0,
-            J: 1000.0,
-            a: 0.0,
-            b: 1.0,
+            bar: BounceBarParamsBar {
+                m: 1000.0,
+                J: 1000.0,
+                a: 0.0,
+                b: 1.0,
+            },
             g: 0.0,
         },
-        vec![tyre("F", 0, 0, 1.0e5, 0.0, 0.0)],
+        vec![tyre("F", 0, 1.0e5, 0.0, 0.0)],
+        vec![],
         Road::flat(1),
     )
     .unwrap();

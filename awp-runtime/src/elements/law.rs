@@ -1,0 +1,223 @@
+//! What every force law shares: the [`ForceElement`] trait, what an
+//! element sees of the machine ([`Kinematics`]), what it returns
+//! ([`Evaluation`], [`BodyLoad`]), and the helpers that turn a force at a
+//! marker, along a line or about a joint into generalised forces.
+
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use nalgebra::{SVector, Vector3};
+
+use crate::MarkerKinematics;
+
+/// What an element sees of the machine at one instant.
+pub struct Kinematics<'a, const N: usize> {
+    /// Time (s).
+    pub t: f64,
+    pub q: &'a SVector<f64, N>,
+    pub qd: &'a SVector<f64, N>,
+    /// Kinematics of every marker the elements use, by marker index
+    /// (entries of unused markers are not computed).
+    pub markers: &'a [MarkerKinematics<N>],
+    /// Road height (m) and rate (m/s) under each wheel, by wheel index.
+    pub road: &'a [(f64, f64)],
+}
+
+/// A load an element puts on a body, for Newton–Euler pin reactions.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum BodyLoad {
+    /// A force (N, ground axes) at a marker.
+    Force { marker: usize, force: Vector3<f64> },
+    /// A moment (N·m) about a coordinate that is a revolute joint angle:
+    /// +moment·axis on the joint's child, −moment·axis on its parent.
+    JointMoment { coordinate: usize, moment: f64 },
+}
+
+/// The result of evaluating one element.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The output channel's value (force N or moment N·m).
+    pub value: f64,
+    /// The loads it puts on bodies (at most two).
+    pub loads: [Option<BodyLoad>; 2],
+}
+
+impl Evaluation {
+    /// Nothing evaluated yet.
+    pub const ZERO: Evaluation = Evaluation {
+        value: 0.0,
+        loads: [None, None],
+    };
+}
+
+/// What a sign change of one indicator means, for the event list.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct IndicatorMeaning {
+    /// The switch from positive to negative, e.g. `lift-off`.
+    pub falling: &'static str,
+    /// The switch from negative to positive, e.g. `touch-down`.
+    pub rising: &'static str,
+}
+
+/// A force law acting on a model with `N` coordinates.
+///
+/// `mode` is the law's branch selection frozen over a step: one flag per
+/// indicator, `true` where the indicator is > 0.
+pub trait ForceElement<const N: usize>: Debug + Send + Sync {
+    /// The output channel's name, e.g. `F_fl` or `M_f`.
+    fn channel(&self) -> &str;
+
+    /// The coordinate the element acts on directly, if it does (its
+    /// channel is then in N·m on an angle, N on a length).
+    fn coordinate(&self) -> Option<usize> {
+        None
+    }
+
+    /// The markers whose kinematics this element needs.
+    fn markers(&self) -> Vec<usize> {
+        Vec::new()
+    }
+
+    /// The meaning of each indicator; their number is the law's number of
+    /// indicators.
+    fn indicator_meanings(&self) -> &'static [IndicatorMeaning] {
+        &[]
+    }
+
+    /// Writes the indicators into `out` (one per
+    /// [`ForceElement::indicator_meanings`]).
+    fn indicators(&self, _k: &Kinematics<N>, _out: &mut [f64]) {}
+
+    /// Whether a switch of indicator `k` matters with the element's
+    /// branches `mode` (e.g. a tyre's clamp only while it touches the
+    /// road). Irrelevant switches are not reported as events.
+    fn switch_matters(&self, _k: usize, _mode: &[bool]) -> bool {
+        true
+    }
+
+    /// Adds the generalised force to `q_force` with the law's branches
+    /// frozen as `mode`.
+    fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation;
+
+    /// How many indicators the law has.
+    fn n_indicators(&self) -> usize {
+        self.indicator_meanings().len()
+    }
+
+    /// What indicator `k`'s sign change means: (`positive → negative`,
+    /// `negative → positive`).
+    fn indicator_meaning(&self, k: usize) -> (&'static str, &'static str) {
+        let m = self.indicator_meanings()[k];
+        (m.falling, m.rising)
+    }
+}
+
+/// A force element of a machine, shared between the clones of a system.
+pub type Element<const N: usize> = Arc<dyn ForceElement<N>>;
+
+/// The line between two markers: its length, the rate of the length and
+/// the unit vector from `b` to `a`.
+#[inline]
+pub(crate) fn line_between<const N: usize>(
+    a: &MarkerKinematics<N>,
+    b: &MarkerKinematics<N>,
+) -> (f64, f64, Vector3<f64>) {
+    let d = a.position - b.position;
+    let l = d.norm();
+    let u = d / l;
+    (l, u.dot(&(a.velocity - b.velocity)), u)
+}
+
+/// An axial force `f` along the line between markers `a` and `b`
+/// (> 0 pushes them apart): +f·u on a, −f·u on b, into Q.
+pub(crate) fn apply_axial<const N: usize>(
+    k: &Kinematics<N>,
+    a: usize,
+    b: usize,
+    u: &Vector3<f64>,
+    f: f64,
+    q_force: &mut SVector<f64, N>,
+) -> Evaluation {
+    let fa = u * f;
+    add_marker_force(&k.markers[a], &fa, q_force);
+    add_marker_force(&k.markers[b], &(-fa), q_force);
+    Evaluation {
+        value: f,
+        loads: [
+            Some(BodyLoad::Force {
+                marker: a,
+                force: fa,
+            }),
+            Some(BodyLoad::Force {
+                marker: b,
+                force: -fa,
+            }),
+        ],
+    }
+}
+
+/// A force `f` (N, ground axes) at marker `marker`, into Q; its channel
+/// value is `value`.
+pub(crate) fn apply_marker_force<const N: usize>(
+    k: &Kinematics<N>,
+    marker: usize,
+    f: Vector3<f64>,
+    value: f64,
+    q_force: &mut SVector<f64, N>,
+) -> Evaluation {
+    add_marker_force(&k.markers[marker], &f, q_force);
+    Evaluation {
+        value,
+        loads: [Some(BodyLoad::Force { marker, force: f }), None],
+    }
+}
+
+/// A moment `m` about coordinate `coordinate` (N·m on a joint angle: +m on
+/// the joint's child, −m on its parent), into Q.
+pub(crate) fn apply_joint_moment<const N: usize>(
+    coordinate: usize,
+    m: f64,
+    q_force: &mut SVector<f64, N>,
+) -> Evaluation {
+    q_force[coordinate] += m;
+    Evaluation {
+        value: m,
+        loads: [
+            Some(BodyLoad::JointMoment {
+                coordinate,
+                moment: m,
+            }),
+            None,
+        ],
+    }
+}
+
+/// Q += Jᵀ·F for a force F (ground axes) at a marker.
+#[inline]
+pub(crate) fn add_marker_force<const N: usize>(
+    m: &MarkerKinematics<N>,
+    f: &Vector3<f64>,
+    q_force: &mut SVector<f64, N>,
+) {
+    for j in 0..N {
+        q_force[j] +=
+            m.jacobian[(0, j)] * f[0] + m.jacobian[(1, j)] * f[1] + m.jacobian[(2, j)] * f[2];
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod test_support {
+    use super::*;
+    use nalgebra::SMatrix;
+
+    /// A marker at height `y` moving at `yd`, whose height is coordinate 0.
+    pub fn vertical_marker(y: f64, yd: f64) -> MarkerKinematics<2> {
+        let mut jac = SMatrix::<f64, 3, 2>::zeros();
+        jac[(1, 0)] = 1.0;
+        MarkerKinematics {
+            position: Vector3::new(0.0, y, 0.0),
+            velocity: Vector3::new(0.0, yd, 0.0),
+            jacobian: jac,
+        }
+    }
+}
