@@ -1,9 +1,9 @@
 //! Results: the time series of every output channel, its summary, and
-//! atomic CSV/JSON writers.
+//! writing a set of result files all or nothing.
 
 use indexmap::IndexMap;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -48,25 +48,6 @@ impl TimeSeries {
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let k = self.index(name)?;
         Some((0..self.rows()).map(|i| self.row(i)[k]).collect())
-    }
-
-    /// As JSON: `{"channels": [...], "rows": [[...], ...]}`.
-    pub fn to_json(&self) -> serde_json::Value {
-        let rows: Vec<serde_json::Value> = (0..self.rows())
-            .map(|i| serde_json::json!(self.row(i)))
-            .collect();
-        serde_json::json!({ "channels": self.channels, "rows": rows })
-    }
-
-    /// Writes the CSV atomically.
-    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        write_atomic(path, self.to_csv().as_bytes())
-    }
-
-    /// Writes the JSON atomically.
-    pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
-        let text = serde_json::to_string(&self.to_json()).map_err(std::io::Error::other)?;
-        write_atomic(path, text.as_bytes())
     }
 
     /// As CSV text with a header row; numbers in shortest round-trip form.
@@ -170,28 +151,68 @@ impl Summary {
     }
 }
 
-/// Writes `contents` to `path` atomically: a temporary file beside it,
-/// flushed, then renamed over it. A failure leaves no partial file.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+/// Why a set of result files could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error("cannot create the output directory {}: {source}", dir.display())]
+    CreateDir {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// Writes `files` (name, contents) into `dir`, creating it if needed, so
+/// that a failure leaves none of them half-written: each is first written
+/// in full and flushed to a temporary file beside its target, and only
+/// when all are complete are they renamed into place. Returns the paths
+/// written.
+pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, WriteError> {
+    std::fs::create_dir_all(dir).map_err(|source| WriteError::CreateDir {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
+    for (name, contents) in files {
+        let target = dir.join(name);
+        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        if let Err(source) = write_flushed(&tmp, contents) {
+            let _ = std::fs::remove_file(&tmp);
+            remove_staged(&staged);
+            return Err(WriteError::Write {
+                path: target,
+                source,
+            });
+        }
+        staged.push((tmp, target));
     }
-    result
+    for (tmp, target) in &staged {
+        if let Err(source) = std::fs::rename(tmp, target) {
+            remove_staged(&staged);
+            return Err(WriteError::Write {
+                path: target.clone(),
+                source,
+            });
+        }
+    }
+    Ok(staged.into_iter().map(|(_, target)| target).collect())
+}
+
+fn write_flushed(path: &Path, contents: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::File::create(path)?;
+    f.write_all(contents)?;
+    f.sync_all()
+}
+
+/// Removes the temporary files still in place.
+fn remove_staged(staged: &[(PathBuf, PathBuf)]) {
+    for (tmp, _) in staged {
+        let _ = std::fs::remove_file(tmp);
+    }
 }
 
 #[cfg(test)]
@@ -235,9 +256,6 @@ mod tests {
         assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
         assert_eq!(s.column("F_fl").unwrap(), vec![5.0, 0.0, -1.0, 7.0]);
-        let j = s.to_json();
-        assert_eq!(j["channels"][1], "F_fl");
-        assert_eq!(j["rows"][2][1], -1.0);
         // The summary round-trips through JSON.
         let text = serde_json::to_string(&sum).unwrap();
         let back: Summary = serde_json::from_str(&text).unwrap();
@@ -245,21 +263,40 @@ mod tests {
     }
 
     #[test]
-    fn atomic_writes_leave_nothing_behind_on_failure() {
+    fn writes_are_all_or_nothing() {
         let dir = std::env::temp_dir().join(format!("awp-atomic-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join("out.csv");
-        write_atomic(&p, b"a,b\n").unwrap();
-        assert_eq!(std::fs::read_to_string(&p).unwrap(), "a,b\n");
-        // Into a directory that does not exist: an error, and no file.
-        let bad = dir.join("missing").join("out.csv");
-        assert!(write_atomic(&bad, b"x").is_err());
-        assert!(!bad.exists());
-        let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        let _ = std::fs::remove_dir_all(&dir);
+        let files = vec![
+            ("out.csv".to_string(), b"a,b\n".to_vec()),
+            ("out.json".to_string(), b"{}".to_vec()),
+        ];
+        // Creates the directory, writes every file.
+        let written = write_all(&dir, &files).unwrap();
+        assert_eq!(written, [dir.join("out.csv"), dir.join("out.json")]);
+        assert_eq!(
+            std::fs::read_to_string(dir.join("out.csv")).unwrap(),
+            "a,b\n"
+        );
+        // A directory where the directory should be: an error naming it.
+        let blocker = dir.join("blocker");
+        std::fs::write(&blocker, "a file").unwrap();
+        let e = write_all(&blocker.join("sub"), &files).unwrap_err();
+        assert!(e
+            .to_string()
+            .starts_with("cannot create the output directory"));
+        // The second file cannot be staged (a directory is in the way of
+        // its temporary file): an error, and neither file is written.
+        let d2 = dir.join("d2");
+        std::fs::create_dir_all(d2.join(format!(".out.json.tmp-{}", std::process::id()))).unwrap();
+        let e = write_all(&d2, &files).unwrap_err();
+        assert!(e.to_string().starts_with("cannot write"), "{e}");
+        assert!(!d2.join("out.csv").exists() && !d2.join("out.json").exists());
+        let leftovers: Vec<_> = std::fs::read_dir(&d2)
             .unwrap()
             .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+            .filter(|e| e.file_name().to_string_lossy().contains(".out.csv.tmp-"))
             .collect();
         assert!(leftovers.is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

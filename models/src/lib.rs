@@ -7,8 +7,10 @@
 //!   two individual tension/compression cylinders.
 //! * [`compact_awp`] — a compact machine: front axle on free-play stops,
 //!   rigid rear axle, 4 coordinates.
+//! * [`registry`] — every machine by type, for a [`registry::MachineVisitor`].
+//!
+//! The command line that runs them is the `awp-cli` crate.
 
-pub mod app;
 pub mod compact_awp;
 pub mod medium_awp;
 pub mod medium_awp_cylinders;

@@ -3,16 +3,17 @@
 
 use std::path::Path;
 
-use models::app::scenario::{load_input, load_scenario};
-use models::registry;
+use awp_cli::report::SimOutput;
+use awp_cli::runner;
+use awp_cli::scenario::{load_input, load_scenario};
 
 fn models_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"))
 }
 
-fn run(scenario: &str) -> models::app::runner::SimOutput {
+fn run(scenario: &str) -> SimOutput {
     let s = load_scenario(&models_dir().join(scenario)).unwrap();
-    registry::find(&s.file.model)
+    runner::find(&s.file.model)
         .unwrap()
         .simulate(&s, &mut |_| {})
         .unwrap()
@@ -20,9 +21,9 @@ fn run(scenario: &str) -> models::app::runner::SimOutput {
 
 #[test]
 fn every_variant_is_registered() {
-    let names: Vec<&str> = registry::all().iter().map(|m| m.name).collect();
+    let names: Vec<&str> = runner::all().iter().map(|m| m.name).collect();
     assert_eq!(names, ["medium_awp", "medium_awp_cylinders", "compact_awp"]);
-    assert!(registry::find("nope")
+    assert!(runner::find("nope")
         .err()
         .unwrap()
         .0
@@ -81,25 +82,25 @@ fn individual_cylinders_give_nearly_the_reference_results() {
         100.0 * d
     );
     // Each cylinder switches between compression and tension.
-    let events = cylinders.summary["events"].as_array().unwrap();
+    let events = &cylinders.summary.run.events;
     assert!(events
         .iter()
-        .any(|e| e["element"] == "F_cyl_AB" && e["what"] == "tension"));
+        .any(|e| e.element == "F_cyl_AB" && e.what == "tension"));
     assert!(events
         .iter()
-        .any(|e| e["element"] == "F_cyl_CD" && e["what"] == "compression"));
+        .any(|e| e.element == "F_cyl_CD" && e.what == "compression"));
 }
 
 #[test]
 fn compact_machine_stands_and_crosses_a_pothole() {
     let input = load_input(&models_dir().join("compact_awp/compact_awp.json")).unwrap();
-    let eq = registry::find("compact_awp")
+    let eq = runner::find("compact_awp")
         .unwrap()
         .equilibrium(&input)
         .unwrap();
     let sum: f64 = ["F_fl", "F_fr", "F_rl", "F_rr"]
         .iter()
-        .map(|t| eq["elements"][t].as_f64().unwrap())
+        .map(|t| eq.elements[*t])
         .sum();
     let weight = (4200.0 + 260.0) * 9.81;
     assert!((sum - weight).abs() < 1e-9 * weight, "{sum} vs {weight}");
@@ -107,10 +108,13 @@ fn compact_machine_stands_and_crosses_a_pothole() {
     assert_eq!(out.series.rows(), 5001);
     // The right front wheel drops into the pothole (at ξ = 2 m, t ≈ 0.85 s)
     // and the diagonal left front tyre unloads.
-    let lift = &out.summary["lift_off"];
+    let lift = &out.summary.run.lift_off;
     let any_lift = ["F_fl", "F_fr", "F_rl", "F_rr"]
         .iter()
-        .any(|t| !lift[t].as_array().unwrap().is_empty());
-    assert!(any_lift, "{lift}");
-    assert_eq!(out.layout.coordinates, ["y", "phi", "theta", "alpha_f"]);
+        .any(|t| !lift[*t].is_empty());
+    assert!(any_lift, "{lift:?}");
+    assert_eq!(
+        out.summary.layout.coordinates,
+        ["y", "phi", "theta", "alpha_f"]
+    );
 }

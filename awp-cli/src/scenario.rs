@@ -1,16 +1,17 @@
-//! Scenario and parameter files: reading them with errors that name the
-//! file, the line and column or the JSON path, and what was expected.
+//! Scenario, parameter and state files, each read once into a typed value
+//! with errors that name the file, the line and column or the JSON path,
+//! and what was expected.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::road::ProfileSpec;
-use serde::de::DeserializeOwned;
 use serde::Deserialize;
 
-use super::AppError;
 use crate::app_err;
+use crate::error::AppError;
+use crate::files::{from_value, load, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -246,53 +247,6 @@ pub struct Scenario {
     pub parameters_origin: String,
 }
 
-/// Reads a file, naming it in the error.
-pub fn read(path: &Path) -> Result<String, AppError> {
-    std::fs::read_to_string(path).map_err(|e| app_err!("cannot read {}: {e}", path.display()))
-}
-
-/// Parses JSON text into `T`; errors name the origin, the line and column
-/// of a syntax error, or the JSON path of a wrong or missing key and what
-/// was expected.
-pub fn parse<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, AppError> {
-    // Syntax first, so that its message carries line and column only.
-    if let Err(e) = serde_json::from_str::<serde_json::Value>(text) {
-        return Err(app_err!(
-            "{origin}: malformed JSON at line {}, column {}: {}",
-            e.line(),
-            e.column(),
-            strip_position(&e.to_string())
-        ));
-    }
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| path_error(origin, &e))
-}
-
-/// Deserialises a JSON value into `T` with the same kind of errors.
-pub fn from_value<T: DeserializeOwned>(
-    value: &serde_json::Value,
-    origin: &str,
-) -> Result<T, AppError> {
-    serde_path_to_error::deserialize(value).map_err(|e| path_error(origin, &e))
-}
-
-fn path_error<E: std::fmt::Display>(origin: &str, e: &serde_path_to_error::Error<E>) -> AppError {
-    let path = e.path().to_string();
-    let inner = strip_position(&e.inner().to_string());
-    if path == "." || path.is_empty() {
-        app_err!("{origin}: {inner}")
-    } else {
-        app_err!("{origin}: at `{path}`: {inner}")
-    }
-}
-
-fn strip_position(s: &str) -> String {
-    match s.rfind(" at line ") {
-        Some(k) => s[..k].to_string(),
-        None => s.to_string(),
-    }
-}
-
 /// What a PARAMS_OR_SCENARIO argument turned out to be.
 pub enum Input {
     Scenario(Box<Scenario>),
@@ -304,56 +258,76 @@ pub enum Input {
     },
 }
 
+impl Input {
+    /// The model it names.
+    pub fn model(&self) -> &str {
+        match self {
+            Input::Scenario(s) => &s.file.model,
+            Input::Parameters { model, .. } => model,
+        }
+    }
+}
+
+/// A state file for `awp inspect`: `{"t": …, "q": […], "q_dot": […]}`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateFile {
+    /// Time (s), default 0.
+    #[serde(default)]
+    pub t: f64,
+    /// Coordinates (m, rad).
+    pub q: Vec<f64>,
+    /// Their rates (m/s, rad/s), default 0.
+    #[serde(default)]
+    pub q_dot: Option<Vec<f64>>,
+}
+
 /// Loads a scenario file and its parameters.
 pub fn load_scenario(path: &Path) -> Result<Scenario, AppError> {
-    let text = read(path)?;
-    let origin = path.display().to_string();
-    let file: ScenarioFile = parse(&text, &origin)?;
-    scenario_from(path, file)
+    let file: ScenarioFile = load(path)?;
+    Scenario::new(path, file)
 }
 
-fn scenario_from(path: &Path, file: ScenarioFile) -> Result<Scenario, AppError> {
-    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let origin = path.display().to_string();
-    let (parameters, parameters_origin) = match &file.parameters {
-        serde_json::Value::String(p) => {
-            let pp = base.join(p);
-            let text = read(&pp)?;
-            let v: serde_json::Value = parse(&text, &pp.display().to_string())?;
-            (v, pp.display().to_string())
-        }
-        serde_json::Value::Object(_) => (file.parameters.clone(), format!("{origin} (parameters)")),
-        _ => {
-            return Err(app_err!(
-                "{origin}: at `parameters`: expected a parameter file's path or the parameters as an object"
-            ))
-        }
-    };
-    Ok(Scenario {
-        path: path.to_path_buf(),
-        base,
-        file,
-        parameters,
-        parameters_origin,
-    })
-}
-
-/// A scenario from JSON already in memory, e.g. one case of a sweep:
-/// `path` names it in messages and its folder resolves relative files.
-pub fn scenario_from_json(path: &Path, value: &serde_json::Value) -> Result<Scenario, AppError> {
-    let file: ScenarioFile = from_value(value, &path.display().to_string())?;
-    scenario_from(path, file)
+impl Scenario {
+    /// The scenario `file`, read from `path` (or standing for it, e.g. one
+    /// case of a sweep): `path` names it in messages and its folder
+    /// resolves relative files; a parameter file is read here.
+    pub fn new(path: &Path, file: ScenarioFile) -> Result<Scenario, AppError> {
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let origin = path.display().to_string();
+        let (parameters, parameters_origin) = match &file.parameters {
+            serde_json::Value::String(p) => {
+                let pp = base.join(p);
+                let origin = pp.display().to_string();
+                (parse_json(&read(&pp)?, &origin)?, origin)
+            }
+            serde_json::Value::Object(_) => {
+                (file.parameters.clone(), format!("{origin} (parameters)"))
+            }
+            _ => {
+                return Err(app_err!(
+                    "{origin}: at `parameters`: expected a parameter file's path or the parameters as an object"
+                ))
+            }
+        };
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            base,
+            file,
+            parameters,
+            parameters_origin,
+        })
+    }
 }
 
 /// Loads a scenario or a parameter file (which names its model with a
-/// top-level `"model"` key).
+/// top-level `"model"` key), parsing the file once.
 pub fn load_input(path: &Path) -> Result<Input, AppError> {
-    let text = read(path)?;
     let origin = path.display().to_string();
-    let value: serde_json::Value = parse(&text, &origin)?;
+    let value = parse_json(&read(path)?, &origin)?;
     if value.get("parameters").is_some() {
-        let file: ScenarioFile = parse(&text, &origin)?;
-        return Ok(Input::Scenario(Box::new(scenario_from(path, file)?)));
+        let file: ScenarioFile = from_value(&value, &origin)?;
+        return Ok(Input::Scenario(Box::new(Scenario::new(path, file)?)));
     }
     match value.get("model") {
         Some(serde_json::Value::String(m)) => Ok(Input::Parameters {

@@ -3,13 +3,14 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use models::app::sweep::{self, SweepResults};
+use awp_cli::report::SweepResults;
+use awp_cli::sweep;
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("awp-sweep-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("medium_awp");
+    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp");
     std::fs::copy(m.join("medium_awp.json"), d.join("medium_awp.json")).unwrap();
     // A short manoeuvre: the front wheels' curb only.
     let curb = std::fs::read_to_string(m.join("curb.json"))
@@ -33,7 +34,9 @@ fn grid_and_latin_hypercube_designs() {
         "g.json",
         r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5], "steps": 5}, "speed": {"values": [1.0, 2.0, 3.0]}}}"#,
     );
-    let (spec, _, cases) = sweep::load(&p).unwrap();
+    let sweep::Sweep {
+        file: spec, cases, ..
+    } = sweep::load(&p).unwrap();
     assert_eq!(cases.len(), 15);
     assert_eq!(cases[0], vec![4e5, 1.0]);
     assert_eq!(cases[14], vec![8e5, 3.0]);
@@ -46,7 +49,7 @@ fn grid_and_latin_hypercube_designs() {
         "l.json",
         r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5]}, "road.left.H": {"range": [0.05, 0.15]}}, "design": {"latin_hypercube": {"samples": 20, "seed": 3}}}"#,
     );
-    let (_, _, cases) = sweep::load(&p).unwrap();
+    let cases = sweep::load(&p).unwrap().cases;
     assert_eq!(cases.len(), 20);
     // One sample in each of the 20 strata of every parameter.
     for (k, (lo, hi)) in [(4e5, 8e5), (0.05, 0.15)].into_iter().enumerate() {
@@ -57,7 +60,7 @@ fn grid_and_latin_hypercube_designs() {
         strata.sort();
         assert_eq!(strata, (0..20).collect::<Vec<_>>());
     }
-    let (_, _, again) = sweep::load(&p).unwrap();
+    let again = sweep::load(&p).unwrap().cases;
     assert_eq!(cases, again, "reproducible from the seed");
 }
 
@@ -101,8 +104,7 @@ fn a_failing_case_is_recorded_and_the_others_run() {
         "s.json",
         r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [0.5, -0.5, 0.52]}}}"#,
     );
-    let (spec, base, cases) = sweep::load(&p).unwrap();
-    let r = sweep::run(&p, &spec, &base, &cases, (0, 1), &|| {});
+    let r = sweep::load(&p).unwrap().run((0, 1), &|| {});
     assert_eq!(r.rows.len(), 3);
     assert_eq!(r.rows[0].status, "ok");
     assert!(
@@ -131,11 +133,9 @@ fn shards_merge_into_the_whole_sweep() {
         "s.json",
         r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"range": [4e5, 8e5], "steps": 3}, "speed": {"values": [1.0, 1.5]}}}"#,
     );
-    let (spec, base, cases) = sweep::load(&p).unwrap();
-    let whole = sweep::run(&p, &spec, &base, &cases, (0, 1), &|| {});
-    let parts: Vec<SweepResults> = (0..4)
-        .map(|k| sweep::run(&p, &spec, &base, &cases, (k, 4), &|| {}))
-        .collect();
+    let s = sweep::load(&p).unwrap();
+    let whole = s.run((0, 1), &|| {});
+    let parts: Vec<SweepResults> = (0..4).map(|k| s.run((k, 4), &|| {})).collect();
     assert_eq!(
         parts[0].rows.iter().map(|r| r.case).collect::<Vec<_>>(),
         [0, 4]

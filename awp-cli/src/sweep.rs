@@ -4,17 +4,21 @@
 
 use std::path::{Path, PathBuf};
 
+use awp_runtime::results::ChannelSummary;
+use indexmap::IndexMap;
+
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::Value;
 
-use super::runner::SimOutput;
-use super::scenario::{parse, read, scenario_from_json};
-use super::AppError;
 use crate::app_err;
-use crate::registry;
+use crate::error::AppError;
+use crate::files::{from_value, load as load_json};
+use crate::report::{CaseRow, SimOutput, SweepResults};
+use crate::runner;
+use crate::scenario::{Scenario, ScenarioFile};
 
 /// How one parameter varies.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -61,7 +65,7 @@ pub struct SweepFile {
     /// Dotted paths into the base scenario (parameters are reached
     /// through `parameters.`, e.g. `parameters.tyre.k_t`, `speed`,
     /// `road.left.H`) and how each varies. Kept in file order.
-    pub vary: indexmap::IndexMap<String, Variation>,
+    pub vary: IndexMap<String, Variation>,
     #[serde(default)]
     pub design: Design,
     /// Overrides the base scenario's integrator for every case.
@@ -69,26 +73,6 @@ pub struct SweepFile {
     pub integrator: Option<awp_runtime::integrate::Integrator>,
     #[serde(default)]
     pub plot: Option<PlotSpec>,
-}
-
-/// One case's result row.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CaseRow {
-    pub case: usize,
-    /// The varied parameters' values, in the sweep file's order.
-    pub values: Vec<f64>,
-    /// `ok`, or the error that stopped the case.
-    pub status: String,
-    /// Summary figures by name (empty for a failed case).
-    pub figures: indexmap::IndexMap<String, f64>,
-}
-
-/// A whole sweep's (or shard's) results.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SweepResults {
-    pub parameters: Vec<String>,
-    pub total_cases: usize,
-    pub rows: Vec<CaseRow>,
 }
 
 /// The cases: one value per varied parameter.
@@ -178,15 +162,23 @@ fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), String> {
 /// The summary figures of a run: per tyre its peak and minimum force and
 /// the time it spent off the ground; per pin the peak |force| and
 /// |moment| components; per coordinate in rad the peak |angle|.
-pub fn figures(out: &SimOutput) -> indexmap::IndexMap<String, f64> {
-    let ch = &out.summary["channels"];
-    let get = |c: &str, k: &str| ch[c][k].as_f64().unwrap_or(f64::NAN);
-    let mut f = indexmap::IndexMap::new();
-    for t in &out.layout.tyres {
-        f.insert(format!("{t}_max"), get(t, "max"));
-        f.insert(format!("{t}_min"), get(t, "min"));
-        let off: f64 = out
-            .layout
+pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
+    let channels = &out.summary.run.channels;
+    let layout = &out.summary.layout;
+    // A missing or non-finite extreme is NaN (JSON has no infinities).
+    let get = |c: &str, k: fn(&ChannelSummary) -> f64| {
+        channels
+            .get(c)
+            .map(k)
+            .filter(|v| v.is_finite())
+            .unwrap_or(f64::NAN)
+    };
+    let absmax = |c: &str| get(c, |s| s.max).abs().max(get(c, |s| s.min).abs());
+    let mut f = IndexMap::new();
+    for t in &layout.tyres {
+        f.insert(format!("{t}_max"), get(t, |s| s.max));
+        f.insert(format!("{t}_min"), get(t, |s| s.min));
+        let off: f64 = layout
             .lift_off
             .iter()
             .filter(|(n, _)| n == t)
@@ -194,36 +186,35 @@ pub fn figures(out: &SimOutput) -> indexmap::IndexMap<String, f64> {
             .fold(0.0, |acc, d| acc + d);
         f.insert(format!("{t}_lift_off_s"), off);
     }
-    for p in &out.layout.pins {
-        f.insert(
-            format!("{p}_absmax"),
-            get(p, "max").abs().max(get(p, "min").abs()),
-        );
+    for p in &layout.pins {
+        f.insert(format!("{p}_absmax"), absmax(p));
     }
-    for (c, u) in out
-        .layout
-        .coordinates
-        .iter()
-        .zip(&out.layout.coordinate_units)
-    {
+    for (c, u) in layout.coordinates.iter().zip(&layout.coordinate_units) {
         if u == "rad" {
-            f.insert(
-                format!("{c}_absmax"),
-                get(c, "max").abs().max(get(c, "min").abs()),
-            );
+            f.insert(format!("{c}_absmax"), absmax(c));
         }
     }
     f
 }
 
+/// A loaded sweep: the file, its base scenario as JSON with the
+/// parameters inline, and the cases.
+pub struct Sweep {
+    pub file: SweepFile,
+    /// The base scenario's path, which names every case in messages.
+    pub base_path: PathBuf,
+    pub base: Value,
+    pub cases: Vec<Vec<f64>>,
+}
+
 /// Loads a sweep: the file, its base scenario as JSON with the
 /// parameters inline, and the cases.
-pub fn load(path: &Path) -> Result<(SweepFile, Value, Vec<Vec<f64>>), AppError> {
+pub fn load(path: &Path) -> Result<Sweep, AppError> {
     let origin = path.display().to_string();
-    let sweep: SweepFile = parse(&read(path)?, &origin)?;
+    let sweep: SweepFile = load_json(path)?;
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base_path = base_dir.join(&sweep.base);
-    let mut base: Value = parse(&read(&base_path)?, &base_path.display().to_string())?;
+    let mut base: Value = load_json(&base_path)?;
     // Inline the parameter file so that `parameters.…` paths reach it.
     if let Some(Value::String(p)) = base.get("parameters").cloned() {
         let pp = base_path
@@ -231,11 +222,13 @@ pub fn load(path: &Path) -> Result<(SweepFile, Value, Vec<Vec<f64>>), AppError> 
             .map(Path::to_path_buf)
             .unwrap_or_default()
             .join(p);
-        let params: Value = parse(&read(&pp)?, &pp.display().to_string())?;
-        base["parameters"] = params;
+        base["parameters"] = load_json(&pp)?;
     }
-    if let Some(i) = &sweep.integrator {
-        base["integrator"] = serde_json::to_value(i).map_err(|e| AppError(e.to_string()))?;
+    if sweep.integrator.is_some() {
+        // Replaced in every case (see `Sweep::scenario`).
+        if let Some(o) = base.as_object_mut() {
+            o.remove("integrator");
+        }
     }
     let cases = cases(&sweep, &origin)?;
     for name in sweep.vary.keys() {
@@ -250,126 +243,67 @@ pub fn load(path: &Path) -> Result<(SweepFile, Value, Vec<Vec<f64>>), AppError> 
             ));
         }
     }
-    Ok((sweep, base, cases))
+    Ok(Sweep {
+        file: sweep,
+        base_path,
+        base,
+        cases,
+    })
 }
 
-/// Runs the cases `index % shards.1 == shards.0`, in parallel; a failing
-/// case is recorded with its error and does not stop the others.
-pub fn run(
-    path: &Path,
-    sweep: &SweepFile,
-    base: &Value,
-    cases: &[Vec<f64>],
-    shard: (usize, usize),
-    progress: &(dyn Fn() + Sync),
-) -> SweepResults {
-    let base_scenario = path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_default()
-        .join(&sweep.base);
-    let names: Vec<String> = sweep.vary.keys().cloned().collect();
-    let mine: Vec<usize> = (0..cases.len())
-        .filter(|i| i % shard.1 == shard.0)
-        .collect();
-    let rows: Vec<CaseRow> = mine
-        .par_iter()
-        .map(|&i| {
-            let values = cases[i].clone();
-            let result = (|| -> Result<indexmap::IndexMap<String, f64>, AppError> {
-                let mut v = base.clone();
-                for (n, x) in names.iter().zip(&values) {
-                    set_path(&mut v, n, *x).map_err(AppError)?;
-                }
-                let s = scenario_from_json(&base_scenario, &v)?;
-                let runner = registry::find(&s.file.model)?;
-                let out = runner.simulate(&s, &mut |_| {})?;
-                Ok(figures(&out))
-            })();
-            progress();
-            match result {
-                Ok(figures) => CaseRow {
-                    case: i,
-                    values,
-                    status: "ok".into(),
-                    figures,
-                },
-                Err(e) => CaseRow {
-                    case: i,
-                    values,
-                    status: e.0.replace('\n', "; "),
-                    figures: Default::default(),
-                },
-            }
-        })
-        .collect();
-    SweepResults {
-        parameters: names,
-        total_cases: cases.len(),
-        rows,
-    }
-}
-
-impl SweepResults {
-    /// The figure names (from the first successful row).
-    pub fn figure_names(&self) -> Vec<String> {
-        self.rows
-            .iter()
-            .find(|r| r.status == "ok")
-            .map(|r| r.figures.keys().cloned().collect())
-            .unwrap_or_default()
+impl Sweep {
+    /// The indices of the cases of shard `(k, n)`: `index % n == k`.
+    pub fn shard(&self, (k, n): (usize, usize)) -> Vec<usize> {
+        (0..self.cases.len()).filter(|i| i % n == k).collect()
     }
 
-    /// One row per case: case, the parameters, status, the figures.
-    pub fn to_csv(&self) -> String {
-        let figs = self.figure_names();
-        let mut s = String::from("case,");
-        s.push_str(&self.parameters.join(","));
-        s.push_str(",status,");
-        s.push_str(&figs.join(","));
-        s.push('\n');
-        for r in &self.rows {
-            let mut cells: Vec<String> = vec![r.case.to_string()];
-            cells.extend(r.values.iter().map(|v| v.to_string()));
-            let status = if r.status.contains(',') || r.status.contains('"') {
-                format!("\"{}\"", r.status.replace('"', "\"\""))
-            } else {
-                r.status.clone()
-            };
-            cells.push(status);
-            for f in &figs {
-                cells.push(r.figures.get(f).map(|v| v.to_string()).unwrap_or_default());
-            }
-            s.push_str(&cells.join(","));
-            s.push('\n');
+    /// Case `i` as a scenario: the base with the case's values set, read
+    /// once; the sweep's integrator, if it names one, replaces the base's.
+    fn scenario(&self, i: usize) -> Result<Scenario, AppError> {
+        let mut v = self.base.clone();
+        for (n, x) in self.file.vary.keys().zip(&self.cases[i]) {
+            set_path(&mut v, n, *x).map_err(AppError)?;
         }
-        s
+        let mut file: ScenarioFile = from_value(&v, &self.base_path.display().to_string())?;
+        if self.file.integrator.is_some() {
+            file.integrator = self.file.integrator;
+        }
+        Scenario::new(&self.base_path, file)
     }
 
-    /// Joins shards: every case once, in case order.
-    pub fn merge(parts: Vec<SweepResults>) -> Result<SweepResults, AppError> {
-        let Some(first) = parts.first() else {
-            return Err(app_err!("nothing to merge"));
+    fn run_case(&self, i: usize) -> CaseRow {
+        let result = self.scenario(i).and_then(|s| {
+            let out = runner::find(&s.file.model)?.simulate(&s, &mut |_| {})?;
+            Ok(figures(&out))
+        });
+        let (status, figures) = match result {
+            Ok(figures) => (CaseRow::OK.to_string(), figures),
+            Err(e) => (e.0.replace('\n', "; "), Default::default()),
         };
-        let parameters = first.parameters.clone();
-        let total = first.total_cases;
-        let mut rows = Vec::new();
-        for p in &parts {
-            if p.parameters != parameters || p.total_cases != total {
-                return Err(app_err!(
-                    "the shards are of different sweeps (parameters or case counts differ)"
-                ));
-            }
-            rows.extend(p.rows.iter().cloned());
+        CaseRow {
+            case: i,
+            values: self.cases[i].clone(),
+            status,
+            figures,
         }
-        rows.sort_by_key(|r| r.case);
-        if let Some(w) = rows.windows(2).find(|w| w[0].case == w[1].case) {
-            return Err(app_err!("case {} appears in two shards", w[0].case));
-        }
-        Ok(SweepResults {
-            parameters,
-            total_cases: total,
+    }
+
+    /// Runs the cases of `shard` in parallel; a failing case is recorded
+    /// with its error and does not stop the others.
+    pub fn run(&self, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -> SweepResults {
+        let rows: Vec<CaseRow> = self
+            .shard(shard)
+            .par_iter()
+            .map(|&i| {
+                let row = self.run_case(i);
+                progress();
+                row
+            })
+            .collect();
+        SweepResults {
+            parameters: self.file.vary.keys().cloned().collect(),
+            total_cases: self.cases.len(),
             rows,
-        })
+        }
     }
 }

@@ -1,13 +1,7 @@
-//! The command line's machinery, usable as a library: scenario files,
-//! running any compiled-in model, plots and result files.
+//! The command line's one error type: a message for the user.
 
-pub mod output;
-pub mod plot;
-pub mod runner;
-pub mod scenario;
-pub mod sweep;
-
-/// An error for the user: one clear message.
+/// An error for the user: one clear message (possibly several lines, one
+/// per problem).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AppError(pub String);
 
@@ -25,8 +19,8 @@ impl AppError {
     }
 }
 
-/// `Err(AppError(...))` from a format string.
+/// `AppError(format!(...))`.
 #[macro_export]
 macro_rules! app_err {
-    ($($t:tt)*) => { $crate::app::AppError(format!($($t)*)) };
+    ($($t:tt)*) => { $crate::error::AppError(format!($($t)*)) };
 }

@@ -13,8 +13,9 @@ fn awp(args: &[&str], dir: &Path) -> Output {
         .expect("the awp binary runs")
 }
 
+/// The `models` folder, with the shipped parameter files and scenarios.
 fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
 }
 
 /// A scratch directory with copies of the reference files.

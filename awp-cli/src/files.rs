@@ -1,0 +1,121 @@
+//! Files in and out: JSON read into typed values with errors that name the
+//! file and the line and column (malformed JSON) or the JSON path and what
+//! was expected; CSV time series; result files written all or nothing.
+
+use std::path::{Path, PathBuf};
+
+use awp_runtime::results::TimeSeries;
+use serde::de::DeserializeOwned;
+
+use crate::app_err;
+use crate::error::AppError;
+
+/// Reads a file, naming it in the error.
+pub fn read(path: &Path) -> Result<String, AppError> {
+    std::fs::read_to_string(path).map_err(|e| app_err!("cannot read {}: {e}", path.display()))
+}
+
+/// Parses JSON text once into a JSON value; a syntax error names the
+/// origin, the line and the column.
+pub fn parse_json(text: &str, origin: &str) -> Result<serde_json::Value, AppError> {
+    serde_json::from_str(text).map_err(|e| {
+        app_err!(
+            "{origin}: malformed JSON at line {}, column {}: {}",
+            e.line(),
+            e.column(),
+            strip_position(&e.to_string())
+        )
+    })
+}
+
+/// Parses JSON text into `T`: syntax first (line and column), then the
+/// JSON path of a wrong or missing key and what was expected.
+pub fn parse<T: DeserializeOwned>(text: &str, origin: &str) -> Result<T, AppError> {
+    from_value(&parse_json(text, origin)?, origin)
+}
+
+/// Reads and parses a JSON file into `T`.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, AppError> {
+    parse(&read(path)?, &path.display().to_string())
+}
+
+/// Deserialises a JSON value into `T`; errors name the JSON path.
+pub fn from_value<T: DeserializeOwned>(
+    value: &serde_json::Value,
+    origin: &str,
+) -> Result<T, AppError> {
+    serde_path_to_error::deserialize(value).map_err(|e| path_error(origin, &e))
+}
+
+fn path_error<E: std::fmt::Display>(origin: &str, e: &serde_path_to_error::Error<E>) -> AppError {
+    let path = e.path().to_string();
+    let inner = strip_position(&e.inner().to_string());
+    if path == "." || path.is_empty() {
+        app_err!("{origin}: {inner}")
+    } else {
+        app_err!("{origin}: at `{path}`: {inner}")
+    }
+}
+
+fn strip_position(s: &str) -> String {
+    match s.rfind(" at line ") {
+        Some(k) => s[..k].to_string(),
+        None => s.to_string(),
+    }
+}
+
+/// Serialises a result as pretty JSON.
+pub fn pretty<T: serde::Serialize>(value: &T) -> Result<String, AppError> {
+    serde_json::to_string_pretty(value).map_err(|e| AppError(e.to_string()))
+}
+
+/// Writes `files` (name, contents) into `dir`, all or nothing (see
+/// [`awp_runtime::results::write_all`]).
+pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, AppError> {
+    awp_runtime::results::write_all(dir, files).map_err(|e| AppError(e.to_string()))
+}
+
+/// Reads a CSV file with a header row (which must have a `t` column) into
+/// a time series.
+pub fn read_series(path: &Path) -> Result<TimeSeries, AppError> {
+    let text = read(path)?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| app_err!("{}: empty file", path.display()))?;
+    let channels: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
+    if !channels.iter().any(|c| c == "t") {
+        return Err(app_err!(
+            "{}: line 1: no `t` column in the header",
+            path.display()
+        ));
+    }
+    let mut series = TimeSeries::new(channels.clone());
+    for (i, line) in lines {
+        let values: Result<Vec<f64>, _> =
+            line.split(',').map(|v| v.trim().parse::<f64>()).collect();
+        match values {
+            Ok(v) if v.len() == channels.len() => series.push(&v),
+            Ok(v) => {
+                return Err(app_err!(
+                    "{}, line {}: {} values where the header has {} columns",
+                    path.display(),
+                    i + 1,
+                    v.len(),
+                    channels.len()
+                ))
+            }
+            Err(_) => {
+                return Err(app_err!(
+                    "{}, line {}: expected numbers",
+                    path.display(),
+                    i + 1
+                ))
+            }
+        }
+    }
+    Ok(series)
+}

@@ -1,0 +1,32 @@
+//! `awp-cli`: the command line of awp (the `awp` binary), usable as a
+//! library by tests. Layered bottom to top, each module using only those
+//! above it in this list:
+//!
+//! * [`error`] — [`AppError`], one message for the user;
+//! * [`files`] — reading JSON (errors naming file, line and column or JSON
+//!   path) and CSV files, writing a set of result files all or nothing;
+//! * [`report`] — the typed results (`summary.json`, the equilibrium,
+//!   modes and inspect reports, sweep rows), serialised only at the edge;
+//! * [`scenario`] — scenario, parameter and state files as typed values;
+//! * [`machine`] — parameters → force elements → road → `System`: the one
+//!   place that knows how a system is put together;
+//! * [`runner`] — any compiled-in model behind a trait object, and the
+//!   models by name;
+//! * [`plot`], [`sweep`] — PNG figures; parameter sweeps in parallel;
+//! * [`progress`] — progress bars on a terminal;
+//! * [`tables`] — the printouts: tables of the reports, the model listing.
+//!
+//! The commands themselves are in `main.rs`.
+
+pub mod error;
+pub mod files;
+pub mod machine;
+pub mod plot;
+pub mod progress;
+pub mod report;
+pub mod runner;
+pub mod scenario;
+pub mod sweep;
+pub mod tables;
+
+pub use error::AppError;

@@ -1,0 +1,334 @@
+//! `awp`: the command line of the awp toolkit.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use awp_cli::error::AppError;
+use awp_cli::files::{load, pretty, read_series, write_all};
+use awp_cli::plot::{figures, render, render_sweep};
+use awp_cli::progress::{SimulationProgress, SweepProgress};
+use awp_cli::report::{SavedSummary, SweepResults};
+use awp_cli::runner::{self, Runner};
+use awp_cli::scenario::{load_input, load_scenario, Input, StateFile};
+use awp_cli::{app_err, sweep, tables};
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Dynamic loads on aerial work platforms: models, equations, simulations.
+#[derive(Parser)]
+#[command(name = "awp", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the compiled-in models: coordinates, bodies, markers, parameters.
+    Models,
+    /// Simulate a scenario; write timeseries.csv, summary.json and plots.
+    Simulate {
+        /// The scenario file (JSON).
+        scenario: PathBuf,
+        /// Output directory [default: results/<scenario name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Do not draw the plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Static equilibrium: q*, element forces, pin reactions (JSON).
+    Equilibrium {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A readable table instead of JSON.
+        #[arg(long)]
+        table: bool,
+    },
+    /// Linear modes about the static equilibrium (JSON).
+    Modes {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A readable table instead of JSON.
+        #[arg(long)]
+        table: bool,
+    },
+    /// Print the derived equations of motion of a model.
+    Equations {
+        /// Model name, e.g. medium_awp.
+        model: String,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// M, h, Q and q̈ at one state, to check a model by hand (JSON).
+    Inspect {
+        /// A parameter file (with its "model") or a scenario.
+        input: PathBuf,
+        /// A state file: {"t": …, "q": […], "q_dot": […]}.
+        #[arg(long)]
+        state: PathBuf,
+    },
+    /// Run a parameter sweep: every case of a base scenario in parallel,
+    /// one row of summary figures per case (sweep.csv, sweep.json).
+    Sweep {
+        /// The sweep file (JSON).
+        sweep: PathBuf,
+        /// Output directory [default: results/<sweep name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only every N-th case starting at K (0-based): `K/N`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Join the outputs of a sweep's shards into one.
+    SweepMerge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged sweep.csv and sweep.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Redraw the plots of a results directory, optionally over another
+    /// run or a measurement CSV with the same column names.
+    Plot {
+        /// A results directory written by `awp simulate`.
+        dir: PathBuf,
+        /// Another results directory, or a CSV file, to overlay (dashed).
+        #[arg(long)]
+        compare: Option<PathBuf>,
+        /// Where to write the PNGs [default: DIR].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(Copy, Clone, ValueEnum)]
+enum Format {
+    Text,
+    Latex,
+}
+
+/// `results/<file stem>`, or `results/<fallback>`.
+fn default_out(path: &Path, fallback: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or(fallback.into());
+    PathBuf::from("results").join(stem)
+}
+
+/// Prints every path written.
+fn print_written(files: &[PathBuf]) {
+    for p in files {
+        println!("wrote {}", p.display());
+    }
+}
+
+fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(), AppError> {
+    let s = load_scenario(scenario)?;
+    let runner = runner::find(&s.file.model)
+        .map_err(|e| app_err!("{}: at `model`: {e}", scenario.display()))?;
+    let out = out.unwrap_or_else(|| default_out(scenario, "run"));
+    let progress = SimulationProgress::new(s.file.t_end);
+    let result = runner.simulate(&s, &mut |t| progress.at(t));
+    progress.finish();
+    let sim = result?;
+    let mut files = vec![
+        (
+            "timeseries.csv".to_string(),
+            sim.series.to_csv().into_bytes(),
+        ),
+        (
+            "summary.json".to_string(),
+            pretty(&sim.summary)?.into_bytes(),
+        ),
+    ];
+    if !no_plots {
+        for f in figures(&sim.summary.layout) {
+            let png = render(&f, &sim.series, None)?;
+            files.push((f.file.clone(), png));
+        }
+    }
+    let written = write_all(&out, &files)?;
+    print!("{}", tables::run(&sim));
+    print_written(&written);
+    Ok(())
+}
+
+fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<(), AppError> {
+    let series = read_series(&dir.join("timeseries.csv"))?;
+    let layout = load::<SavedSummary>(&dir.join("summary.json"))?.layout;
+    let other = match &compare {
+        Some(p) if p.is_dir() => Some(read_series(&p.join("timeseries.csv"))?),
+        Some(p) => Some(read_series(p)?),
+        None => None,
+    };
+    let label = compare
+        .as_ref()
+        .and_then(|p| p.file_name())
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let mut files = Vec::new();
+    for f in figures(&layout) {
+        let png = render(&f, &series, other.as_ref().map(|o| (o, label.as_str())))?;
+        let name = if other.is_some() {
+            format!("compare_{}", f.file)
+        } else {
+            f.file.clone()
+        };
+        files.push((name, png));
+    }
+    let out = out.unwrap_or_else(|| dir.to_path_buf());
+    print_written(&write_all(&out, &files)?);
+    Ok(())
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), AppError> {
+    let bad = || app_err!("--shard {s}: expected K/N with 0 <= K < N, e.g. 0/4");
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// sweep.csv and sweep.json of some results.
+fn sweep_files(results: &SweepResults) -> Result<Vec<(String, Vec<u8>)>, AppError> {
+    Ok(vec![
+        ("sweep.csv".to_string(), results.to_csv().into_bytes()),
+        ("sweep.json".to_string(), pretty(results)?.into_bytes()),
+    ])
+}
+
+fn run_sweep(
+    path: &Path,
+    out: Option<PathBuf>,
+    shard: Option<String>,
+    threads: Option<usize>,
+) -> Result<(), AppError> {
+    let shard = match shard {
+        Some(s) => parse_shard(&s)?,
+        None => (0, 1),
+    };
+    let sweep = sweep::load(path)?;
+    let out = out.unwrap_or_else(|| default_out(path, "sweep"));
+    let progress = SweepProgress::new(sweep.shard(shard).len());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| AppError(e.to_string()))?;
+    let started = std::time::Instant::now();
+    let results = pool.install(|| sweep.run(shard, &|| progress.case_done()));
+    progress.finish();
+    let wall = started.elapsed().as_secs_f64();
+    let failed = results.rows.iter().filter(|r| !r.is_ok()).count();
+    let mut files = sweep_files(&results)?;
+    if let Some(p) = &sweep.file.plot {
+        files.push(("sweep.png".to_string(), render_sweep(&results, &p.x, &p.y)?));
+    }
+    print_written(&write_all(&out, &files)?);
+    println!(
+        "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s",
+        results.rows.len(),
+        failed,
+        results.total_cases,
+        wall,
+        pool.current_num_threads(),
+        results.rows.len() as f64 / wall
+    );
+    Ok(())
+}
+
+fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {
+    let parts = dirs
+        .iter()
+        .map(|d| load::<SweepResults>(&d.join("sweep.json")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let merged = SweepResults::merge(parts)?;
+    print_written(&write_all(out, &sweep_files(&merged)?)?);
+    println!("{} of {} cases", merged.rows.len(), merged.total_cases);
+    Ok(())
+}
+
+/// A parameter file or scenario, and the runner of the model it names.
+fn input_and_runner(input: &Path) -> Result<(Input, Box<dyn Runner>), AppError> {
+    let i = load_input(input)?;
+    let r =
+        runner::find(i.model()).map_err(|e| app_err!("{}: at `model`: {e}", input.display()))?;
+    Ok((i, r))
+}
+
+/// Prints a report as a table, or as pretty JSON.
+fn print_report<T: serde::Serialize>(
+    report: &T,
+    table: Option<fn(&T) -> String>,
+) -> Result<(), AppError> {
+    match table {
+        Some(table) => print!("{}", table(report)),
+        None => println!("{}", pretty(report)?),
+    }
+    Ok(())
+}
+
+fn equations(model: &str, format: Format) -> Result<(), AppError> {
+    let m = runner::find(model)?.info();
+    match format {
+        Format::Text => print!("{}", tables::equations(&m)),
+        Format::Latex => print!("{}", m.equations_latex),
+    }
+    Ok(())
+}
+
+fn inspect(input: &Path, state: &Path) -> Result<(), AppError> {
+    let (i, r) = input_and_runner(input)?;
+    let sf: StateFile = load(state)?;
+    print_report(&r.inspect(&i, &sf, &state.display().to_string())?, None)
+}
+
+fn run(cli: Cli) -> Result<(), AppError> {
+    match cli.command {
+        Command::Models => print!("{}", tables::models(&runner::all())),
+        Command::Simulate {
+            scenario,
+            out,
+            no_plots,
+        } => simulate(&scenario, out, no_plots)?,
+        Command::Equilibrium { input, table } => {
+            let (i, r) = input_and_runner(&input)?;
+            let table = table.then_some(tables::equilibrium as fn(&_) -> String);
+            print_report(&r.equilibrium(&i)?, table)?
+        }
+        Command::Modes { input, table } => {
+            let (i, r) = input_and_runner(&input)?;
+            let table = table.then_some(tables::modes as fn(&_) -> String);
+            print_report(&r.modes(&i)?, table)?
+        }
+        Command::Equations { model, format } => equations(&model, format)?,
+        Command::Inspect { input, state } => inspect(&input, &state)?,
+        Command::Plot { dir, compare, out } => plot(&dir, compare, out)?,
+        Command::Sweep {
+            sweep,
+            out,
+            shard,
+            threads,
+        } => run_sweep(&sweep, out, shard, threads)?,
+        Command::SweepMerge { dirs, out } => sweep_merge(&dirs, &out)?,
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,451 @@
+//! PNG plots of a run (plotters' bitmap backend with an embedded font, so
+//! that they render on a machine without any font library).
+
+use std::sync::OnceLock;
+
+use awp_runtime::results::TimeSeries;
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::app_err;
+use crate::error::AppError;
+use crate::report::{Layout, SweepResults};
+
+/// DejaVu Sans (free licence, see `assets/DejaVuSans-LICENSE.txt`).
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() -> Result<(), AppError> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| "cannot load the embedded font".to_string())
+    })
+    .clone()
+    .map_err(AppError)
+}
+
+const WIDTH: u32 = 1400;
+const PANEL_HEIGHT: u32 = 360;
+
+/// One panel: channels sharing an axis.
+pub struct Panel {
+    pub title: String,
+    /// Axis label with unit, e.g. `force (N)`.
+    pub y_label: String,
+    pub channels: Vec<String>,
+    /// Intervals to shade per channel (lift-off).
+    pub shaded: Vec<(String, Vec<[f64; 2]>)>,
+}
+
+/// What to plot: a file name and its panels.
+pub struct Figure {
+    pub file: String,
+    pub title: String,
+    pub panels: Vec<Panel>,
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+fn column(series: &TimeSeries, name: &str) -> Option<Vec<(f64, f64)>> {
+    let t = series.column("t")?;
+    let v = series.column(name)?;
+    Some(t.into_iter().zip(v).collect())
+}
+
+/// Named lines of (t, value) points.
+type Lines = Vec<(String, Vec<(f64, f64)>)>;
+
+/// A panel's chart: time (s) against the panel's quantity.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Turns a drawing error into a message naming what was drawn.
+type DrawError<'a> = &'a dyn Fn(&dyn std::fmt::Display) -> AppError;
+
+/// Relative margin above and below the lines of a panel.
+const Y_PADDING: f64 = 0.05;
+
+/// Smallest half height of a panel's y range, relative to its values, so
+/// that a constant line still gets an axis.
+const MIN_RELATIVE_Y_PAD: f64 = 1e-9;
+
+/// Renders one figure to PNG bytes; `compare` is overlaid dashed with
+/// its label.
+pub fn render(
+    figure: &Figure,
+    series: &TimeSeries,
+    compare: Option<(&TimeSeries, &str)>,
+) -> Result<Vec<u8>, AppError> {
+    register_font()?;
+    let height = PANEL_HEIGHT * figure.panels.len() as u32 + 50;
+    let mut buf = vec![255u8; (WIDTH * height * 3) as usize];
+    let err = |e: &dyn std::fmt::Display| app_err!("cannot draw {}: {e}", figure.file);
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (top, body) = root.split_vertically(50);
+        top.titled(&figure.title, ("sans-serif", 26))
+            .map_err(|e| err(&e))?;
+        let areas = body.split_evenly((figure.panels.len(), 1));
+        for (panel, area) in figure.panels.iter().zip(areas) {
+            draw_panel(&area, panel, series, compare, &err)?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    encode_png(&buf, WIDTH, height).map_err(|e| app_err!("cannot encode {}: {e}", figure.file))
+}
+
+fn panel_lines(panel: &Panel, series: &TimeSeries) -> Lines {
+    panel
+        .channels
+        .iter()
+        .filter_map(|c| column(series, c).map(|v| (c.clone(), v)))
+        .collect()
+}
+
+/// The time range and the padded value range of some lines, if they
+/// have any point.
+fn extent(lines: &Lines, others: &Lines) -> Option<(f64, f64, f64, f64)> {
+    let all = lines.iter().chain(others).flat_map(|(_, v)| v.iter());
+    let (mut t0, mut t1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(t, y) in all {
+        t0 = t0.min(t);
+        t1 = t1.max(t);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !t0.is_finite() {
+        return None;
+    }
+    if t1 <= t0 {
+        t1 = t0 + 1.0;
+    }
+    let pad = ((y1 - y0) * Y_PADDING).max(MIN_RELATIVE_Y_PAD * y1.abs().max(1.0));
+    Some((t0, t1, y0 - pad, y1 + pad))
+}
+
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    panel: &Panel,
+    series: &TimeSeries,
+    compare: Option<(&TimeSeries, &str)>,
+    err: DrawError,
+) -> Result<(), AppError> {
+    let lines = panel_lines(panel, series);
+    let others = match compare {
+        Some((other, _)) => panel_lines(panel, other),
+        None => Vec::new(),
+    };
+    let Some((t0, t1, y0, y1)) = extent(&lines, &others) else {
+        return Ok(());
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(95)
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc(panel.y_label.as_str())
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(|e| err(&e))?;
+    draw_shaded(&mut chart, panel, &lines, (y0, y1), err)?;
+    draw_lines(&mut chart, panel, &lines, err)?;
+    if let Some((_, other_label)) = compare {
+        draw_compared(&mut chart, &lines, &others, other_label, err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(&e))
+}
+
+/// Each line's colour: by its place in the panel.
+fn colour_of(lines: &Lines, name: &str) -> Option<RGBColor> {
+    lines
+        .iter()
+        .position(|(c, _)| c == name)
+        .map(|i| PALETTE[i % PALETTE.len()])
+}
+
+fn draw_shaded(
+    chart: &mut Chart,
+    panel: &Panel,
+    lines: &Lines,
+    (y0, y1): (f64, f64),
+    err: DrawError,
+) -> Result<(), AppError> {
+    for (k, (name, intervals)) in panel.shaded.iter().enumerate() {
+        let colour = colour_of(lines, name).unwrap_or(PALETTE[k % PALETTE.len()]);
+        chart
+            .draw_series(
+                intervals
+                    .iter()
+                    .map(|[a, b]| Rectangle::new([(*a, y0), (*b, y1)], colour.mix(0.15).filled())),
+            )
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}
+
+fn draw_lines(
+    chart: &mut Chart,
+    panel: &Panel,
+    lines: &Lines,
+    err: DrawError,
+) -> Result<(), AppError> {
+    for (i, (name, pts)) in lines.iter().enumerate() {
+        let colour = PALETTE[i % PALETTE.len()];
+        let label = if panel.shaded.iter().any(|(c, v)| c == name && !v.is_empty()) {
+            format!("{name} (shaded: off the ground)")
+        } else {
+            name.clone()
+        };
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
+            });
+    }
+    Ok(())
+}
+
+/// The compared run's lines, dashed, in the colours of the same channels.
+fn draw_compared(
+    chart: &mut Chart,
+    lines: &Lines,
+    others: &Lines,
+    other_label: &str,
+    err: DrawError,
+) -> Result<(), AppError> {
+    for (name, pts) in others {
+        let colour = colour_of(lines, name).unwrap_or(PALETTE[0]);
+        chart
+            .draw_series(DashedLineSeries::new(
+                pts.iter().copied(),
+                8,
+                5,
+                colour.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?
+            .label(format!("{name} ({other_label})"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 10, y)], colour.stroke_width(2))
+            });
+    }
+    Ok(())
+}
+
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(rgb)?;
+    }
+    Ok(out)
+}
+
+/// The standard figures: coordinates (as the study's Figure 12), tyre
+/// forces with lift-off shaded (Figure 13), pin reactions, and the force
+/// elements' moments.
+pub fn figures(layout: &Layout) -> Vec<Figure> {
+    let mut out = vec![coordinate_figure(layout)];
+    out.extend(tyre_figure(layout));
+    out.extend(pin_figure(layout));
+    out.extend(element_figure(layout));
+    out
+}
+
+fn panel(title: &str, y_label: &str, channels: Vec<String>) -> Panel {
+    Panel {
+        title: title.into(),
+        y_label: y_label.into(),
+        channels,
+        shaded: vec![],
+    }
+}
+
+/// The coordinates in unit `unit`.
+fn coordinates_in(layout: &Layout, unit: &str) -> Vec<String> {
+    layout
+        .coordinates
+        .iter()
+        .zip(&layout.coordinate_units)
+        .filter(|(_, u)| u.as_str() == unit)
+        .map(|(c, _)| c.clone())
+        .collect()
+}
+
+fn coordinate_figure(layout: &Layout) -> Figure {
+    let lin = coordinates_in(layout, "m");
+    let ang = coordinates_in(layout, "rad");
+    let mut panels = Vec::new();
+    if !lin.is_empty() {
+        panels.push(panel("Displacements", "displacement (m)", lin));
+    }
+    if !ang.is_empty() {
+        panels.push(panel("Rotations", "angle (rad)", ang));
+    }
+    Figure {
+        file: "coordinates.png".into(),
+        title: "Generalised coordinates".into(),
+        panels,
+    }
+}
+
+fn tyre_figure(layout: &Layout) -> Option<Figure> {
+    if layout.tyres.is_empty() {
+        return None;
+    }
+    Some(Figure {
+        file: "tyre_forces.png".into(),
+        title: "Tyre forces".into(),
+        panels: vec![Panel {
+            shaded: layout.lift_off.clone(),
+            ..panel(
+                "Vertical tyre forces (shaded: wheel off the ground)",
+                "force (N)",
+                layout.tyres.clone(),
+            )
+        }],
+    })
+}
+
+fn pin_figure(layout: &Layout) -> Option<Figure> {
+    if layout.pins.is_empty() {
+        return None;
+    }
+    let containing = |part: &str| -> Vec<String> {
+        layout
+            .pins
+            .iter()
+            .filter(|c| c.contains(part))
+            .cloned()
+            .collect()
+    };
+    Some(Figure {
+        file: "pin_reactions.png".into(),
+        title: "Pin reactions (in the parent body's axes)".into(),
+        panels: vec![
+            panel("Pin forces", "force (N)", containing("_F")),
+            panel("Pin bending moments", "moment (N·m)", containing("_M")),
+        ],
+    })
+}
+
+fn element_figure(layout: &Layout) -> Option<Figure> {
+    let mut panels = Vec::new();
+    for (unit, title, label) in [
+        ("N·m", "Element moments on the axles", "moment (N·m)"),
+        ("N", "Element forces", "force (N)"),
+    ] {
+        let ch: Vec<String> = layout
+            .elements
+            .iter()
+            .filter(|(_, u)| u == unit)
+            .map(|(c, _)| c.clone())
+            .collect();
+        if !ch.is_empty() {
+            panels.push(panel(title, label, ch));
+        }
+    }
+    if panels.is_empty() {
+        return None;
+    }
+    Some(Figure {
+        file: "element_moments.png".into(),
+        title: "Force elements".into(),
+        panels,
+    })
+}
+
+/// One output of a sweep against one of its parameters (failed cases
+/// left out).
+pub fn render_sweep(results: &SweepResults, x: &str, y: &str) -> Result<Vec<u8>, AppError> {
+    register_font()?;
+    let xi = results
+        .parameters
+        .iter()
+        .position(|p| p == x)
+        .ok_or_else(|| app_err!("`{x}` is not a varied parameter"))?;
+    let pts: Vec<(f64, f64)> = results
+        .rows
+        .iter()
+        .filter(|r| r.is_ok())
+        .filter_map(|r| r.figures.get(y).map(|v| (r.values[xi], *v)))
+        .collect();
+    if pts.is_empty() {
+        return Err(app_err!(
+            "no successful case has the figure `{y}`; the figures are {}",
+            results.figure_names().join(", ")
+        ));
+    }
+    let (w, h) = (1000u32, 650u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    let err = |e: &dyn std::fmt::Display| app_err!("cannot draw the sweep plot: {e}");
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (x0, x1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.0), b.max(p.0))
+            });
+        let (y0, y1) = pts
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        let px = ((x1 - x0) * 0.05).max(1e-12 * x1.abs().max(1.0));
+        let py = ((y1 - y0) * 0.05).max(1e-12 * y1.abs().max(1.0));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("{y} against {x}"), ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(100)
+            .build_cartesian_2d((x0 - px)..(x1 + px), (y0 - py)..(y1 + py))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x)
+            .y_desc(y)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .draw()
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, PALETTE[0].filled())))
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    encode_png(&buf, w, h).map_err(|e| app_err!("cannot encode the sweep plot: {e}"))
+}

@@ -1,0 +1,234 @@
+//! The typed results of every command, turned into JSON or CSV only when
+//! written: `summary.json` ([`SimSummary`]), the `equilibrium`, `modes`
+//! and `inspect` reports, and a sweep's rows ([`SweepResults`]). Tables,
+//! figures and printouts read their fields.
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::results::{Summary, TimeSeries};
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+
+use crate::app_err;
+use crate::error::AppError;
+
+/// Values by name (coordinates, element channels, force components), in
+/// the model's order.
+pub type Named = IndexMap<String, f64>;
+
+/// The channel groups of a run, as `summary.json` records them.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Layout {
+    pub coordinates: Vec<String>,
+    /// `m` or `rad`, one per coordinate.
+    pub coordinate_units: Vec<String>,
+    /// The tyres' force channels (N).
+    pub tyres: Vec<String>,
+    /// Other elements with their units (`N` or `N·m`).
+    pub elements: Vec<(String, String)>,
+    /// The pin reaction channels (N, N·m in the parent body's axes).
+    pub pins: Vec<String>,
+    /// Per tyre, the intervals [t_off, t_on] (s) it was off the ground.
+    pub lift_off: Vec<(String, Vec<[f64; 2]>)>,
+}
+
+/// The static equilibrium a run started from.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StartEquilibrium {
+    /// q* by coordinate (m, rad).
+    pub q: Named,
+    pub iterations: usize,
+    /// max |Q − h| at q* (N or N·m).
+    pub residual: f64,
+}
+
+/// Everything of `summary.json`: the runtime's summary of the run, then
+/// what the command line adds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimSummary {
+    #[serde(flatten)]
+    pub run: Summary,
+    pub model: String,
+    /// The scenario file.
+    pub scenario: String,
+    pub integrator: Integrator,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub equilibrium: Option<StartEquilibrium>,
+    /// Largest |moment along a pin axis| (N·m): ≈ 0, a check.
+    pub max_axial_pin_moment: f64,
+    /// Every switch of a force law's branch (s).
+    pub switch_times: Vec<f64>,
+    pub layout: Layout,
+}
+
+/// What `awp plot` needs of a `summary.json`.
+#[derive(Clone, Debug, Deserialize)]
+pub struct SavedSummary {
+    pub layout: Layout,
+}
+
+/// A finished simulation, ready to be written.
+#[derive(Clone, Debug)]
+pub struct SimOutput {
+    pub series: TimeSeries,
+    pub summary: SimSummary,
+}
+
+/// `awp equilibrium`: q*, the element forces and the pin reactions.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EquilibriumReport {
+    pub model: String,
+    pub q: Named,
+    /// By element channel (N or N·m).
+    pub elements: Named,
+    /// By joint: `Fx`, `Fy`, `Fz` (N) and the bending moments (N·m), in
+    /// the parent body's axes.
+    pub pin_reactions: IndexMap<String, Named>,
+    pub iterations: usize,
+    pub residual: f64,
+}
+
+/// One undamped mode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UndampedReport {
+    pub frequency_hz: f64,
+    pub zero_stiffness: bool,
+    /// ω² (rad²/s²).
+    pub omega_squared: f64,
+    pub shape: Named,
+}
+
+/// One damped mode.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DampedReport {
+    pub natural_frequency_hz: f64,
+    pub damped_frequency_hz: f64,
+    pub damping_ratio: f64,
+    /// [real, imaginary] (1/s).
+    pub eigenvalue: [f64; 2],
+    /// Per coordinate, [real, imaginary].
+    pub shape: IndexMap<String, [f64; 2]>,
+}
+
+/// `awp modes`: the linear modes about the static equilibrium.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModesReport {
+    pub model: String,
+    pub equilibrium_q: Named,
+    pub undamped: Vec<UndampedReport>,
+    pub damped: Vec<DampedReport>,
+    pub stiffness_asymmetry: f64,
+}
+
+/// `awp inspect`: the equations' terms at one state.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InspectReport {
+    pub model: String,
+    pub coordinates: Vec<String>,
+    /// Time (s).
+    pub t: f64,
+    pub q: Vec<f64>,
+    pub q_dot: Vec<f64>,
+    /// The mass matrix M(q), by rows.
+    #[serde(rename = "M")]
+    pub mass: Vec<Vec<f64>>,
+    /// h(q, q̇): gravity and velocity terms.
+    pub h: Vec<f64>,
+    /// The generalised forces of the elements.
+    #[serde(rename = "Q")]
+    pub forces: Vec<f64>,
+    pub q_ddot: Vec<f64>,
+    pub elements: Named,
+}
+
+/// One sweep case's result row.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseRow {
+    pub case: usize,
+    /// The varied parameters' values, in the sweep file's order.
+    pub values: Vec<f64>,
+    /// `ok`, or the error that stopped the case.
+    pub status: String,
+    /// Summary figures by name (empty for a failed case).
+    pub figures: IndexMap<String, f64>,
+}
+
+impl CaseRow {
+    /// The status of a case that ran.
+    pub const OK: &'static str = "ok";
+
+    pub fn is_ok(&self) -> bool {
+        self.status == CaseRow::OK
+    }
+}
+
+/// A whole sweep's (or shard's) results.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepResults {
+    pub parameters: Vec<String>,
+    pub total_cases: usize,
+    pub rows: Vec<CaseRow>,
+}
+
+impl SweepResults {
+    /// The figure names (from the first successful row).
+    pub fn figure_names(&self) -> Vec<String> {
+        self.rows
+            .iter()
+            .find(|r| r.is_ok())
+            .map(|r| r.figures.keys().cloned().collect())
+            .unwrap_or_default()
+    }
+
+    /// One row per case: case, the parameters, status, the figures.
+    pub fn to_csv(&self) -> String {
+        let figs = self.figure_names();
+        let mut s = String::from("case,");
+        s.push_str(&self.parameters.join(","));
+        s.push_str(",status,");
+        s.push_str(&figs.join(","));
+        s.push('\n');
+        for r in &self.rows {
+            let mut cells: Vec<String> = vec![r.case.to_string()];
+            cells.extend(r.values.iter().map(|v| v.to_string()));
+            let status = if r.status.contains(',') || r.status.contains('"') {
+                format!("\"{}\"", r.status.replace('"', "\"\""))
+            } else {
+                r.status.clone()
+            };
+            cells.push(status);
+            for f in &figs {
+                cells.push(r.figures.get(f).map(|v| v.to_string()).unwrap_or_default());
+            }
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// Joins shards: every case once, in case order.
+    pub fn merge(parts: Vec<SweepResults>) -> Result<SweepResults, AppError> {
+        let Some(first) = parts.first() else {
+            return Err(app_err!("nothing to merge"));
+        };
+        let parameters = first.parameters.clone();
+        let total = first.total_cases;
+        let mut rows = Vec::new();
+        for p in &parts {
+            if p.parameters != parameters || p.total_cases != total {
+                return Err(app_err!(
+                    "the shards are of different sweeps (parameters or case counts differ)"
+                ));
+            }
+            rows.extend(p.rows.iter().cloned());
+        }
+        rows.sort_by_key(|r| r.case);
+        if let Some(w) = rows.windows(2).find(|w| w[0].case == w[1].case) {
+            return Err(app_err!("case {} appears in two shards", w[0].case));
+        }
+        Ok(SweepResults {
+            parameters,
+            total_cases: total,
+            rows,
+        })
+    }
+}

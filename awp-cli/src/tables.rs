@@ -1,0 +1,157 @@
+//! The command line's printouts: readable tables of the typed reports,
+//! the model listing, the equations and a run's one-paragraph summary.
+//! Each function returns the text; the caller prints it.
+
+use std::fmt::Write;
+
+use crate::report::{EquilibriumReport, ModesReport, SimOutput};
+use crate::runner::ModelInfo;
+
+/// `x`, or `or` where JSON would have had no number (NaN, ±∞).
+fn shown(x: f64, or: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        or
+    }
+}
+
+/// `awp models`: every model's description, coordinates with units,
+/// bodies, joints, markers and parameters.
+pub fn models(models: &[ModelInfo]) -> String {
+    let mut s = String::new();
+    for m in models {
+        let _ = writeln!(s, "{}", m.name);
+        for line in m.description.lines() {
+            let _ = writeln!(s, "    {line}");
+        }
+        let coords: Vec<String> = m
+            .coordinates
+            .iter()
+            .zip(&m.coordinate_units)
+            .map(|(c, u)| format!("{c} ({u})"))
+            .collect();
+        let _ = writeln!(s, "  coordinates: {}", coords.join(", "));
+        let _ = writeln!(s, "  bodies:      {}", m.bodies.join(", "));
+        let _ = writeln!(s, "  joints:      {}", m.joints.join(", "));
+        let _ = writeln!(s, "  markers:     {}", m.markers.join(", "));
+        let _ = writeln!(s, "  parameters:  {}", m.parameters.join(", "));
+    }
+    s
+}
+
+/// `awp equations`: the derived equations, then the operation count of
+/// every generated function.
+pub fn equations(m: &ModelInfo) -> String {
+    let mut s = m.equations_text.to_string();
+    let _ = writeln!(s, "\nOperation counts of the generated functions:");
+    for o in m.op_counts {
+        let _ = writeln!(
+            s,
+            "  {:36} {:5} ops ({} add, {} mul, {} div, {} trig)",
+            o.function,
+            o.total(),
+            o.add,
+            o.mul,
+            o.div,
+            o.trig
+        );
+    }
+    s
+}
+
+/// After `awp simulate`: the run's statistics and each tyre's extremes.
+pub fn run(sim: &SimOutput) -> String {
+    let summary = &sim.summary;
+    let stats = &summary.run.statistics;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} rows, {} steps ({} rejected), {} right-hand-side evaluations, {} events, {:.3} s wall",
+        summary.model,
+        sim.series.rows(),
+        stats.steps,
+        stats.rejected_steps,
+        stats.rhs_evaluations,
+        stats.events,
+        shown(summary.run.wall_time_s, 0.0)
+    );
+    for tyre in &summary.layout.tyres {
+        let c = summary.run.channels.get(tyre);
+        let field = |f: fn(&awp_runtime::results::ChannelSummary) -> f64| {
+            c.map(f).map_or(f64::NAN, |x| shown(x, f64::NAN))
+        };
+        let _ = writeln!(
+            s,
+            "  {tyre}: min {:.1} N at {:.4} s, max {:.1} N at {:.4} s",
+            field(|c| c.min),
+            field(|c| c.t_min),
+            field(|c| c.max),
+            field(|c| c.t_max)
+        );
+    }
+    s
+}
+
+/// `awp equilibrium --table`.
+pub fn equilibrium(r: &EquilibriumReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Static equilibrium of `{}` ({} Newton iterations, residual {:.2e})",
+        r.model,
+        r.iterations,
+        shown(r.residual, 0.0)
+    );
+    let _ = writeln!(s, "\n  coordinate        value");
+    for (k, x) in &r.q {
+        let _ = writeln!(s, "  {k:12} {:>14.6e}", shown(*x, f64::NAN));
+    }
+    let _ = writeln!(s, "\n  element           value");
+    for (k, x) in &r.elements {
+        let _ = writeln!(s, "  {k:12} {:>14.3}", shown(*x, f64::NAN));
+    }
+    for (j, comps) in &r.pin_reactions {
+        let _ = writeln!(s, "\n  pin {j} (parent axes)");
+        for (k, x) in comps {
+            let _ = writeln!(s, "    {k:4} {:>14.3}", shown(*x, f64::NAN));
+        }
+    }
+    s
+}
+
+/// `awp modes --table`.
+pub fn modes(r: &ModesReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Linear modes of `{}` about its static equilibrium",
+        r.model
+    );
+    let _ = writeln!(s, "\n  undamped   f (Hz)     shape");
+    for (i, m) in r.undamped.iter().enumerate() {
+        let shape: Vec<String> = m
+            .shape
+            .iter()
+            .map(|(k, x)| format!("{k} {:+.3}", shown(*x, 0.0)))
+            .collect();
+        let f = if m.zero_stiffness {
+            "  zero stiffness".to_string()
+        } else {
+            format!("{:>10.4}", shown(m.frequency_hz, 0.0))
+        };
+        let _ = writeln!(s, "  {:>4}  {f}   {}", i + 1, shape.join(", "));
+    }
+    let _ = writeln!(s, "\n  damped    f_n (Hz)   f_d (Hz)   zeta");
+    for (i, m) in r.damped.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  {:>4}  {:>10.4} {:>10.4} {:>8.4}",
+            i + 1,
+            shown(m.natural_frequency_hz, 0.0),
+            shown(m.damped_frequency_hz, 0.0),
+            shown(m.damping_ratio, 0.0)
+        );
+    }
+    s
+}
