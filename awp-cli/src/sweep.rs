@@ -199,6 +199,7 @@ pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
 
 /// A loaded sweep: the file, its base scenario as JSON with the
 /// parameters inline, and the cases.
+#[derive(Clone, Debug)]
 pub struct Sweep {
     pub file: SweepFile,
     /// The base scenario's path, which names every case in messages.
