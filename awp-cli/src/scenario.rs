@@ -42,174 +42,17 @@ pub enum WheelSpec {
 }
 
 /// The road per side, and optional per-wheel inputs by tyre channel.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RoadSpec {
-    #[serde(default = "flat", deserialize_with = "profile")]
+    /// Default flat.
+    #[serde(default)]
     pub left: ProfileSpec,
-    #[serde(default = "flat", deserialize_with = "profile")]
+    /// Default flat.
+    #[serde(default)]
     pub right: ProfileSpec,
     #[serde(default)]
     pub wheels: BTreeMap<String, WheelSpec>,
-}
-
-fn flat() -> ProfileSpec {
-    ProfileSpec::Flat
-}
-
-impl Default for RoadSpec {
-    fn default() -> RoadSpec {
-        RoadSpec {
-            left: ProfileSpec::Flat,
-            right: ProfileSpec::Flat,
-            wheels: BTreeMap::new(),
-        }
-    }
-}
-
-/// The keys of each profile type and what they hold.
-#[derive(Copy, Clone, PartialEq)]
-enum Kind {
-    Number,
-    OptionalNumber,
-    Text,
-    Count,
-}
-
-const PROFILES: &[(&str, &[(&str, Kind)])] = &[
-    ("flat", &[]),
-    (
-        "curb",
-        &[
-            ("H", Kind::Number),
-            ("L", Kind::Number),
-            ("W", Kind::Number),
-            ("xi_0", Kind::Number),
-        ],
-    ),
-    (
-        "bump",
-        &[
-            ("H", Kind::Number),
-            ("L", Kind::Number),
-            ("xi_0", Kind::Number),
-        ],
-    ),
-    (
-        "pothole",
-        &[
-            ("D", Kind::Number),
-            ("L", Kind::Number),
-            ("xi_0", Kind::Number),
-        ],
-    ),
-    ("step", &[("H", Kind::Number), ("xi_0", Kind::Number)]),
-    (
-        "ramp",
-        &[
-            ("H", Kind::Number),
-            ("L", Kind::Number),
-            ("xi_0", Kind::Number),
-        ],
-    ),
-    ("measured", &[("file", Kind::Text)]),
-    (
-        "iso8608",
-        &[
-            ("class", Kind::Text),
-            ("seed", Kind::Count),
-            ("length", Kind::Number),
-            ("xi_0", Kind::OptionalNumber),
-            ("dx", Kind::OptionalNumber),
-        ],
-    ),
-];
-
-fn describe(v: &serde_json::Value) -> String {
-    match v {
-        serde_json::Value::Null => "null".into(),
-        serde_json::Value::Bool(b) => format!("boolean `{b}`"),
-        serde_json::Value::Number(n) => format!("number {n}"),
-        serde_json::Value::String(s) => format!("string \"{s}\""),
-        serde_json::Value::Array(_) => "an array".into(),
-        serde_json::Value::Object(_) => "an object".into(),
-    }
-}
-
-/// Checks a profile key by key, so that an error names the key (serde's
-/// internally tagged enums lose the path below the tag).
-fn profile<'de, D: serde::Deserializer<'de>>(d: D) -> Result<ProfileSpec, D::Error> {
-    use serde::de::Error;
-    let v = serde_json::Value::deserialize(d)?;
-    let serde_json::Value::Object(obj) = &v else {
-        return Err(D::Error::custom(format!(
-            "invalid type: {}, expected a road profile object",
-            describe(&v)
-        )));
-    };
-    let names: Vec<&str> = PROFILES.iter().map(|(n, _)| *n).collect();
-    let ty = match obj.get("type") {
-        Some(serde_json::Value::String(t)) => t.as_str(),
-        Some(other) => {
-            return Err(D::Error::custom(format!(
-                "`type`: invalid type: {}, expected one of {}",
-                describe(other),
-                names.join(", ")
-            )))
-        }
-        None => {
-            return Err(D::Error::custom(format!(
-                "missing field `type`: one of {}",
-                names.join(", ")
-            )))
-        }
-    };
-    let Some((_, keys)) = PROFILES.iter().find(|(n, _)| *n == ty) else {
-        return Err(D::Error::custom(format!(
-            "`type`: unknown road profile `{ty}`, expected one of {}",
-            names.join(", ")
-        )));
-    };
-    for (k, value) in obj {
-        if k == "type" {
-            continue;
-        }
-        let Some((_, kind)) = keys.iter().find(|(n, _)| n == k) else {
-            let expected: Vec<&str> = keys.iter().map(|(n, _)| *n).collect();
-            return Err(D::Error::custom(format!(
-                "`{k}`: unknown field for a `{ty}` profile, expected {}",
-                if expected.is_empty() {
-                    "none".to_string()
-                } else {
-                    expected.join(", ")
-                }
-            )));
-        };
-        let ok = match kind {
-            Kind::Number | Kind::OptionalNumber => value.is_number(),
-            Kind::Text => value.is_string(),
-            Kind::Count => value.is_u64(),
-        };
-        if !ok {
-            let want = match kind {
-                Kind::Number | Kind::OptionalNumber => "f64",
-                Kind::Text => "a string",
-                Kind::Count => "a non-negative integer",
-            };
-            return Err(D::Error::custom(format!(
-                "`{k}`: invalid type: {}, expected {want}",
-                describe(value)
-            )));
-        }
-    }
-    for (k, kind) in keys.iter() {
-        if *kind != Kind::OptionalNumber && !obj.contains_key(*k) {
-            return Err(D::Error::custom(format!(
-                "missing field `{k}` of a `{ty}` profile"
-            )));
-        }
-    }
-    serde_json::from_value(v).map_err(D::Error::custom)
 }
 
 /// A scenario file.

@@ -6,7 +6,10 @@ pub mod spline;
 use std::path::Path;
 use std::sync::Arc;
 
-pub use profile::{IsoClass, Profile, ProfileSpec, TimeHistory};
+pub use profile::{
+    AnalyticProfile, Bump, Curb, Iso8608, IsoClass, Measured, Pothole, Profile, ProfileSpec, Ramp,
+    Step, TimeHistory, PROFILE_TYPES,
+};
 
 /// Which side of the machine a wheel is on (left = −z, right = +z).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -66,7 +69,7 @@ pub struct Road {
 impl Road {
     /// Every wheel on flat ground.
     pub fn flat(n_wheels: usize) -> Road {
-        let flat = Arc::new(Profile::Analytic(ProfileSpec::Flat));
+        let flat = Arc::new(Profile::Analytic(AnalyticProfile::Flat));
         Road {
             wheels: (0..n_wheels)
                 .map(|_| WheelInput::Profile {

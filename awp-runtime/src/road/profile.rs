@@ -9,6 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use super::spline::{CubicSpline, Hermite};
 
+mod read;
+pub use read::PROFILE_TYPES;
+
 /// ISO 8608 road classes, A (very good) to H (very poor).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum IsoClass {
@@ -30,49 +33,117 @@ impl IsoClass {
     }
 }
 
-/// A road profile as written in a scenario file (`"type": "curb", …`).
-///
-/// All lengths in m; `xi_0` is where the obstacle starts along the road.
+/// SPEC §4: cosine ramp up over `L`, plateau `W` at height `H`, cosine
+/// ramp down over `L`, starting at `xi_0` (all m).
 #[allow(non_snake_case)]
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
-pub enum ProfileSpec {
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Curb {
+    pub H: f64,
+    pub L: f64,
+    pub W: f64,
+    pub xi_0: f64,
+}
+
+/// Half-sine bump of height `H` and length `L` from `xi_0` (m).
+#[allow(non_snake_case)]
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bump {
+    pub H: f64,
+    pub L: f64,
+    pub xi_0: f64,
+}
+
+/// Half-sine pothole of depth `D` (> 0 is down) and length `L` from
+/// `xi_0` (m).
+#[allow(non_snake_case)]
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Pothole {
+    pub D: f64,
+    pub L: f64,
+    pub xi_0: f64,
+}
+
+/// A step of height `H` (negative: down) at `xi_0` (m).
+#[allow(non_snake_case)]
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Step {
+    pub H: f64,
+    pub xi_0: f64,
+}
+
+/// A linear ramp rising by `H` over `L` from `xi_0`, then level (m).
+#[allow(non_snake_case)]
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ramp {
+    pub H: f64,
+    pub L: f64,
+    pub xi_0: f64,
+}
+
+/// A measured profile: CSV with columns distance (m), height (m),
+/// interpolated by a natural cubic spline. Path relative to the scenario
+/// file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measured {
+    pub file: PathBuf,
+}
+
+/// A random road of an ISO 8608 class over `length` m from `xi_0`,
+/// reproducible from `seed`; faded in over its first metre.
+#[derive(Copy, Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Iso8608 {
+    pub class: IsoClass,
+    pub seed: u64,
+    pub length: f64,
+    #[serde(default)]
+    pub xi_0: f64,
+    /// Sample spacing (m); default 0.05.
+    #[serde(default)]
+    pub dx: Option<f64>,
+}
+
+/// Default sample spacing of an ISO 8608 road (m).
+const ISO8608_DX: f64 = 0.05;
+
+/// A closed-form profile.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub enum AnalyticProfile {
     /// h = 0.
     Flat,
-    /// SPEC §4: cosine ramp up over `L`, plateau `W` at height `H`, cosine
-    /// ramp down over `L`.
-    Curb { H: f64, L: f64, W: f64, xi_0: f64 },
-    /// Half-sine bump of height `H` and length `L`.
-    Bump { H: f64, L: f64, xi_0: f64 },
-    /// Half-sine pothole of depth `D` (> 0 is down) and length `L`.
-    Pothole { D: f64, L: f64, xi_0: f64 },
-    /// A step of height `H` (negative: down).
-    Step { H: f64, xi_0: f64 },
-    /// A linear ramp rising by `H` over `L`, then level.
-    Ramp { H: f64, L: f64, xi_0: f64 },
-    /// A measured profile: CSV with columns distance (m), height (m),
-    /// interpolated by a natural cubic spline. Path relative to the
-    /// scenario file.
-    Measured { file: PathBuf },
-    /// A random road of an ISO 8608 class over `length` m from `xi_0`,
-    /// reproducible from `seed`; faded in over its first metre.
-    Iso8608 {
-        class: IsoClass,
-        seed: u64,
-        length: f64,
-        #[serde(default)]
-        xi_0: f64,
-        /// Sample spacing (m); default 0.05.
-        #[serde(default)]
-        dx: Option<f64>,
-    },
+    Curb(Curb),
+    Bump(Bump),
+    Pothole(Pothole),
+    Step(Step),
+    Ramp(Ramp),
+}
+
+/// A road profile as written in a scenario file (`"type": "curb", …`),
+/// read by [`PROFILE_TYPES`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum ProfileSpec {
+    Analytic(AnalyticProfile),
+    Measured(Measured),
+    Iso8608(Iso8608),
+}
+
+impl Default for ProfileSpec {
+    fn default() -> ProfileSpec {
+        ProfileSpec::Analytic(AnalyticProfile::Flat)
+    }
 }
 
 /// A profile ready for evaluation.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Profile {
     /// Closed-form profiles.
-    Analytic(ProfileSpec),
+    Analytic(AnalyticProfile),
     /// Measured or generated: a spline through samples.
     Sampled(CubicSpline),
 }
@@ -85,72 +156,93 @@ fn check(cond: bool, what: &str, msg: &str) -> Result<(), String> {
     }
 }
 
-impl ProfileSpec {
-    /// Loads files (relative to `base`) and generates random roads.
-    pub fn load(&self, base: &Path) -> Result<Profile, String> {
-        let finite = |v: f64, name: &str| check(v.is_finite(), name, "must be a finite number");
+fn finite(v: f64, name: &str) -> Result<(), String> {
+    check(v.is_finite(), name, "must be a finite number")
+}
+
+fn positive_length(l: f64, msg: &str) -> Result<(), String> {
+    check(l > 0.0 && l.is_finite(), "L", msg)
+}
+
+/// A height (named `name`) over a length `L` from `xi_0`.
+fn height_over_length(h: f64, name: &str, l: f64, xi_0: f64) -> Result<(), String> {
+    finite(h, name)?;
+    finite(xi_0, "xi_0")?;
+    positive_length(l, "must be > 0")
+}
+
+impl AnalyticProfile {
+    /// Why these values make no road, if they do not.
+    pub fn check(&self) -> Result<(), String> {
         match *self {
-            ProfileSpec::Flat => {}
-            ProfileSpec::Curb { H, L, W, xi_0 } => {
+            AnalyticProfile::Flat => Ok(()),
+            AnalyticProfile::Curb(Curb { H, L, W, xi_0 }) => {
                 finite(H, "H")?;
                 finite(xi_0, "xi_0")?;
-                check(L > 0.0 && L.is_finite(), "L", "(ramp length) must be > 0")?;
+                positive_length(L, "(ramp length) must be > 0")?;
                 check(
                     W >= 0.0 && W.is_finite(),
                     "W",
                     "(plateau length) must be >= 0",
-                )?;
+                )
             }
-            ProfileSpec::Bump { H, L, xi_0 } | ProfileSpec::Ramp { H, L, xi_0 } => {
+            AnalyticProfile::Bump(Bump { H, L, xi_0 })
+            | AnalyticProfile::Ramp(Ramp { H, L, xi_0 }) => height_over_length(H, "H", L, xi_0),
+            AnalyticProfile::Pothole(Pothole { D, L, xi_0 }) => height_over_length(D, "D", L, xi_0),
+            AnalyticProfile::Step(Step { H, xi_0 }) => {
                 finite(H, "H")?;
-                finite(xi_0, "xi_0")?;
-                check(L > 0.0 && L.is_finite(), "L", "must be > 0")?;
+                finite(xi_0, "xi_0")
             }
-            ProfileSpec::Pothole { D, L, xi_0 } => {
-                finite(D, "D")?;
-                finite(xi_0, "xi_0")?;
-                check(L > 0.0 && L.is_finite(), "L", "must be > 0")?;
+        }
+    }
+}
+
+impl ProfileSpec {
+    /// Checks the values, loads files (relative to `base`) and generates
+    /// random roads.
+    pub fn load(&self, base: &Path) -> Result<Profile, String> {
+        match self {
+            ProfileSpec::Analytic(a) => {
+                a.check()?;
+                Ok(Profile::Analytic(*a))
             }
-            ProfileSpec::Step { H, xi_0 } => {
-                finite(H, "H")?;
-                finite(xi_0, "xi_0")?;
-            }
-            ProfileSpec::Measured { ref file } => {
+            ProfileSpec::Measured(Measured { file }) => {
                 let path = base.join(file);
                 let (x, y, _) = super::csv_columns(&path, 2, 2)?;
                 let s = CubicSpline::new(x, y).map_err(|e| format!("{}: {e}", path.display()))?;
-                return Ok(Profile::Sampled(s));
+                Ok(Profile::Sampled(s))
             }
-            ProfileSpec::Iso8608 {
-                class,
-                seed,
-                length,
-                xi_0,
-                dx,
-            } => {
+            ProfileSpec::Iso8608(spec) => {
+                let Iso8608 { length, xi_0, .. } = *spec;
                 check(
                     length > 1.0 && length.is_finite(),
                     "length",
                     "must be > 1 m",
                 )?;
                 finite(xi_0, "xi_0")?;
-                let dx = dx.unwrap_or(0.05);
+                let dx = spec.dx.unwrap_or(ISO8608_DX);
                 check(
                     dx > 0.0 && dx < length / 10.0,
                     "dx",
                     "must be > 0 and well below the length",
                 )?;
-                return Ok(Profile::Sampled(iso8608(class, seed, length, xi_0, dx)));
+                Ok(Profile::Sampled(iso8608(spec, dx)))
             }
         }
-        Ok(Profile::Analytic(self.clone()))
     }
 }
 
 /// Samples of an ISO 8608 road: a sum of cosines with the class' PSD
 /// G(n) = G(n₀)·(n/n₀)⁻² at spatial frequencies k/length up to the
 /// Nyquist frequency of `dx`, random phases from `seed`.
-fn iso8608(class: IsoClass, seed: u64, length: f64, xi_0: f64, dx: f64) -> CubicSpline {
+fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
+    let Iso8608 {
+        class,
+        seed,
+        length,
+        xi_0,
+        ..
+    } = *spec;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let dn = 1.0 / length;
     let n_max = 0.5 / dx;
@@ -190,39 +282,7 @@ impl Profile {
     pub fn eval(&self, xi: f64) -> (f64, f64) {
         match self {
             Profile::Sampled(s) => s.eval(xi),
-            Profile::Analytic(spec) => match *spec {
-                ProfileSpec::Flat => (0.0, 0.0),
-                ProfileSpec::Curb { H, L, W, xi_0 } => {
-                    let u = xi - xi_0;
-                    if u < 0.0 || u >= 2.0 * L + W {
-                        (0.0, 0.0)
-                    } else if u < L {
-                        let a = PI * u / L;
-                        (H * (1.0 - a.cos()) / 2.0, H * PI / (2.0 * L) * a.sin())
-                    } else if u < L + W {
-                        (H, 0.0)
-                    } else {
-                        let a = PI * (u - L - W) / L;
-                        (H * (1.0 + a.cos()) / 2.0, -H * PI / (2.0 * L) * a.sin())
-                    }
-                }
-                ProfileSpec::Bump { H, L, xi_0 } => half_sine(H, L, xi - xi_0),
-                ProfileSpec::Pothole { D, L, xi_0 } => half_sine(-D, L, xi - xi_0),
-                ProfileSpec::Step { H, xi_0 } => (if xi >= xi_0 { H } else { 0.0 }, 0.0),
-                ProfileSpec::Ramp { H, L, xi_0 } => {
-                    let u = xi - xi_0;
-                    if u < 0.0 {
-                        (0.0, 0.0)
-                    } else if u < L {
-                        (H * u / L, H / L)
-                    } else {
-                        (H, 0.0)
-                    }
-                }
-                ProfileSpec::Measured { .. } | ProfileSpec::Iso8608 { .. } => {
-                    unreachable!("loaded into a spline")
-                }
-            },
+            Profile::Analytic(a) => a.eval(xi),
         }
     }
 
@@ -231,16 +291,57 @@ impl Profile {
     pub fn breakpoints(&self) -> Vec<f64> {
         match self {
             Profile::Sampled(_) => Vec::new(),
-            Profile::Analytic(spec) => match *spec {
-                ProfileSpec::Curb { L, W, xi_0, .. } => {
-                    vec![xi_0, xi_0 + L, xi_0 + L + W, xi_0 + 2.0 * L + W]
+            Profile::Analytic(a) => a.breakpoints(),
+        }
+    }
+}
+
+impl AnalyticProfile {
+    /// Height h(ξ) (m) and slope dh/dξ.
+    pub fn eval(&self, xi: f64) -> (f64, f64) {
+        match *self {
+            AnalyticProfile::Flat => (0.0, 0.0),
+            AnalyticProfile::Curb(Curb { H, L, W, xi_0 }) => {
+                let u = xi - xi_0;
+                if u < 0.0 || u >= 2.0 * L + W {
+                    (0.0, 0.0)
+                } else if u < L {
+                    let a = PI * u / L;
+                    (H * (1.0 - a.cos()) / 2.0, H * PI / (2.0 * L) * a.sin())
+                } else if u < L + W {
+                    (H, 0.0)
+                } else {
+                    let a = PI * (u - L - W) / L;
+                    (H * (1.0 + a.cos()) / 2.0, -H * PI / (2.0 * L) * a.sin())
                 }
-                ProfileSpec::Bump { L, xi_0, .. }
-                | ProfileSpec::Pothole { L, xi_0, .. }
-                | ProfileSpec::Ramp { L, xi_0, .. } => vec![xi_0, xi_0 + L],
-                ProfileSpec::Step { xi_0, .. } => vec![xi_0],
-                _ => Vec::new(),
-            },
+            }
+            AnalyticProfile::Bump(Bump { H, L, xi_0 }) => half_sine(H, L, xi - xi_0),
+            AnalyticProfile::Pothole(Pothole { D, L, xi_0 }) => half_sine(-D, L, xi - xi_0),
+            AnalyticProfile::Step(Step { H, xi_0 }) => (if xi >= xi_0 { H } else { 0.0 }, 0.0),
+            AnalyticProfile::Ramp(Ramp { H, L, xi_0 }) => {
+                let u = xi - xi_0;
+                if u < 0.0 {
+                    (0.0, 0.0)
+                } else if u < L {
+                    (H * u / L, H / L)
+                } else {
+                    (H, 0.0)
+                }
+            }
+        }
+    }
+
+    /// Road distances (m) where the height, slope or curvature jumps.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match *self {
+            AnalyticProfile::Flat => Vec::new(),
+            AnalyticProfile::Curb(Curb { L, W, xi_0, .. }) => {
+                vec![xi_0, xi_0 + L, xi_0 + L + W, xi_0 + 2.0 * L + W]
+            }
+            AnalyticProfile::Bump(Bump { L, xi_0, .. })
+            | AnalyticProfile::Pothole(Pothole { L, xi_0, .. })
+            | AnalyticProfile::Ramp(Ramp { L, xi_0, .. }) => vec![xi_0, xi_0 + L],
+            AnalyticProfile::Step(Step { xi_0, .. }) => vec![xi_0],
         }
     }
 }

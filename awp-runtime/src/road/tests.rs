@@ -9,12 +9,12 @@ fn analytic(spec: ProfileSpec) -> Profile {
 }
 
 fn curb() -> Profile {
-    analytic(ProfileSpec::Curb {
+    analytic(ProfileSpec::Analytic(AnalyticProfile::Curb(Curb {
         H: 0.10,
         L: 0.10,
         W: 0.50,
         xi_0: 2.75,
-    })
+    })))
 }
 
 #[test]
@@ -54,56 +54,59 @@ fn curb_against_spec_formula() {
 
 #[test]
 fn bump_pothole_step_ramp_against_formulas() {
-    let b = analytic(ProfileSpec::Bump {
+    let b = analytic(ProfileSpec::Analytic(AnalyticProfile::Bump(Bump {
         H: 0.05,
         L: 0.4,
         xi_0: 1.0,
-    });
+    })));
     assert_eq!(b.eval(0.99), (0.0, 0.0));
     assert!((b.eval(1.2).0 - 0.05).abs() < 1e-15);
     assert!((b.eval(1.1).0 - 0.05 * (PI * 0.25).sin()).abs() < 1e-15);
     assert!((b.eval(1.0).1 - 0.05 * PI / 0.4).abs() < 1e-12);
     assert_eq!(b.eval(1.400001), (0.0, 0.0));
     assert_eq!(b.breakpoints(), vec![1.0, 1.4]);
-    let p = analytic(ProfileSpec::Pothole {
+    let p = analytic(ProfileSpec::Analytic(AnalyticProfile::Pothole(Pothole {
         D: 0.05,
         L: 0.4,
         xi_0: 1.0,
-    });
+    })));
     assert!((p.eval(1.2).0 + 0.05).abs() < 1e-15);
-    let s = analytic(ProfileSpec::Step {
+    let s = analytic(ProfileSpec::Analytic(AnalyticProfile::Step(Step {
         H: -0.03,
         xi_0: 2.0,
-    });
+    })));
     assert_eq!(s.eval(1.999999), (0.0, 0.0));
     assert_eq!(s.eval(2.0), (-0.03, 0.0));
-    let r = analytic(ProfileSpec::Ramp {
+    let r = analytic(ProfileSpec::Analytic(AnalyticProfile::Ramp(Ramp {
         H: 0.2,
         L: 2.0,
         xi_0: 1.0,
-    });
+    })));
     assert_eq!(r.eval(0.5), (0.0, 0.0));
     assert!((r.eval(1.5).0 - 0.05).abs() < 1e-15 && (r.eval(1.5).1 - 0.1).abs() < 1e-15);
     assert_eq!(r.eval(3.5), (0.2, 0.0));
-    assert_eq!(analytic(ProfileSpec::Flat).eval(7.0), (0.0, 0.0));
+    assert_eq!(
+        analytic(ProfileSpec::Analytic(AnalyticProfile::Flat)).eval(7.0),
+        (0.0, 0.0)
+    );
 }
 
 #[test]
 fn bad_profile_values_are_refused_by_name() {
-    let e = ProfileSpec::Curb {
+    let e = ProfileSpec::Analytic(AnalyticProfile::Curb(Curb {
         H: 0.1,
         L: 0.0,
         W: 0.5,
         xi_0: 0.0,
-    }
+    }))
     .load(Path::new("."))
     .unwrap_err();
     assert!(e.contains("`L`"), "{e}");
-    let e = ProfileSpec::Bump {
+    let e = ProfileSpec::Analytic(AnalyticProfile::Bump(Bump {
         H: f64::NAN,
         L: 1.0,
         xi_0: 0.0,
-    }
+    }))
     .load(Path::new("."))
     .unwrap_err();
     assert!(e.contains("`H` must be a finite number"), "{e}");
@@ -132,13 +135,13 @@ fn wheel_input_maps_time_to_road_distance() {
 #[test]
 fn iso8608_roads_have_the_class_roughness() {
     // Variance of h equals ∫ G(n) dn over the generated band.
-    let spec = ProfileSpec::Iso8608 {
+    let spec = ProfileSpec::Iso8608(Iso8608 {
         class: IsoClass::C,
         seed: 7,
         length: 200.0,
         xi_0: 0.0,
         dx: None,
-    };
+    });
     let p = spec.load(Path::new(".")).unwrap();
     let again = spec.load(Path::new(".")).unwrap();
     assert_eq!(p, again, "a seed gives the same road");
@@ -157,13 +160,13 @@ fn iso8608_roads_have_the_class_roughness() {
         var > 0.5 * variance_theory && var < 2.0 * variance_theory,
         "{var} vs {variance_theory}"
     );
-    let other = ProfileSpec::Iso8608 {
+    let other = ProfileSpec::Iso8608(Iso8608 {
         class: IsoClass::C,
         seed: 8,
         length: 200.0,
         xi_0: 0.0,
         dx: None,
-    }
+    })
     .load(Path::new("."))
     .unwrap();
     assert_ne!(p, other);
@@ -188,9 +191,9 @@ fn measured_profiles_and_time_histories_from_csv() {
         "road.csv",
         "distance,height\n0,0\n1,0.01\n2,0.0\n3,-0.01\n4,0\n",
     );
-    let spec = ProfileSpec::Measured {
+    let spec = ProfileSpec::Measured(Measured {
         file: path.file_name().unwrap().into(),
-    };
+    });
     let p = spec.load(path.parent().unwrap()).unwrap();
     assert!((p.eval(1.0).0 - 0.01).abs() < 1e-15);
     assert!((p.eval(3.0).0 + 0.01).abs() < 1e-15);
@@ -202,7 +205,7 @@ fn measured_profiles_and_time_histories_from_csv() {
 #[test]
 fn bad_csv_lines_name_the_file_and_line() {
     let path = temp_file("bad.csv", "distance,height\n0,0\n1,0.01\n2,oops\n");
-    let e = ProfileSpec::Measured { file: path.clone() }
+    let e = ProfileSpec::Measured(Measured { file: path.clone() })
         .load(Path::new("/"))
         .unwrap_err();
     assert!(e.contains("bad.csv, line 4: expected numbers"), "{e}");
@@ -220,4 +223,44 @@ fn bad_csv_lines_name_the_file_and_line() {
     );
     let e = TimeHistory::load(Path::new("/nonexistent/x.csv")).unwrap_err();
     assert!(e.contains("/nonexistent/x.csv"), "{e}");
+}
+
+#[test]
+fn profiles_are_read_by_type_with_errors_naming_the_key() {
+    let read = |s: &str| serde_json::from_str::<ProfileSpec>(s).map_err(|e| e.to_string());
+    assert_eq!(
+        read(r#"{"type": "step", "H": 0.1, "xi_0": 2.0}"#).unwrap(),
+        ProfileSpec::Analytic(AnalyticProfile::Step(Step { H: 0.1, xi_0: 2.0 }))
+    );
+    let e =
+        read(r#"{"type": "curb", "H": 0.1, "L": 0.1, "W": 0.5, "xi_0": 1, "Q": 2}"#).unwrap_err();
+    assert!(
+        e.starts_with("`Q`: unknown field for a `curb` profile, expected H, L, W, xi_0"),
+        "{e}"
+    );
+    let e = read(r#"{"type": "flat", "H": 0.1}"#).unwrap_err();
+    assert!(
+        e.starts_with("`H`: unknown field for a `flat` profile, expected none"),
+        "{e}"
+    );
+    let e = read(r#"{"type": "iso8608", "class": "Z", "seed": 1, "length": 10}"#).unwrap_err();
+    assert!(e.starts_with("`class`: unknown variant `Z`"), "{e}");
+    let e = read(r#"{"type": "bump", "H": 0.1, "L": 1}"#).unwrap_err();
+    assert!(
+        e.starts_with("missing field `xi_0` of a `bump` profile"),
+        "{e}"
+    );
+    let e = read(r#"{"H": 0.1}"#).unwrap_err();
+    assert!(
+        e.starts_with(
+            "missing field `type`: one of flat, curb, bump, pothole, step, ramp, measured, iso8608"
+        ),
+        "{e}"
+    );
+    let e = read(r#"[1]"#).unwrap_err();
+    assert!(
+        e.starts_with("invalid type: an array, expected a road profile object"),
+        "{e}"
+    );
+    assert_eq!(PROFILE_TYPES.len(), 8);
 }
