@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 pub use profile::{
     AnalyticProfile, Bump, Curb, Iso8608, IsoClass, Measured, Pothole, Profile, ProfileSpec, Ramp,
-    Step, TimeHistory, PROFILE_TYPES,
+    Step, TimeHistory,
 };
 
 /// Which side of the machine a wheel is on (left = −z, right = +z).

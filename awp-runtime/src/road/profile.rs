@@ -9,8 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::spline::{CubicSpline, Hermite};
 
-mod read;
-pub use read::PROFILE_TYPES;
+pub mod read;
 
 /// ISO 8608 road classes, A (very good) to H (very poor).
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -125,7 +124,7 @@ pub enum AnalyticProfile {
 }
 
 /// A road profile as written in a scenario file (`"type": "curb", …`),
-/// read by [`PROFILE_TYPES`].
+/// read by its `type` tag ([`read::PROFILE_TYPES`]).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ProfileSpec {
     Analytic(AnalyticProfile),

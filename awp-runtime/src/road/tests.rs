@@ -262,5 +262,5 @@ fn profiles_are_read_by_type_with_errors_naming_the_key() {
         e.starts_with("invalid type: an array, expected a road profile object"),
         "{e}"
     );
-    assert_eq!(PROFILE_TYPES.len(), 8);
+    assert_eq!(profile::read::PROFILE_TYPES.len(), 8);
 }
