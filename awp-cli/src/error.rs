@@ -13,12 +13,6 @@ impl std::fmt::Display for AppError {
 
 impl std::error::Error for AppError {}
 
-impl AppError {
-    pub fn new(msg: impl Into<String>) -> AppError {
-        AppError(msg.into())
-    }
-}
-
 /// `AppError(format!(...))`.
 #[macro_export]
 macro_rules! app_err {
