@@ -85,6 +85,8 @@ pub struct Scenario {
     pub path: PathBuf,
     pub base: PathBuf,
     pub file: ScenarioFile,
+    /// The parameters as JSON, read into the model's own parameter type
+    /// once the model is known (see `machine`).
     pub parameters: serde_json::Value,
     /// For messages: the parameter file, or `SCENARIO (parameters)`.
     pub parameters_origin: String,

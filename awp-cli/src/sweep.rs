@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 
 use awp_runtime::results::ChannelSummary;
 use indexmap::IndexMap;
-
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -208,8 +207,8 @@ pub struct Sweep {
     pub cases: Vec<Vec<f64>>,
 }
 
-/// Loads a sweep: the file, its base scenario as JSON with the
-/// parameters inline, and the cases.
+/// Loads a sweep file, its base scenario (one parse each) and checks
+/// that every varied path exists in the base.
 pub fn load(path: &Path) -> Result<Sweep, AppError> {
     let origin = path.display().to_string();
     let sweep: SweepFile = load_json(path)?;
