@@ -1,0 +1,127 @@
+//! Putting a system together: parameters → force elements → road →
+//! `System`. The one module of the command line that knows how the
+//! runtime builds a system, which elements are tyres and what unit an
+//! element's channel has.
+
+use std::sync::Arc;
+
+use awp_runtime::road::{ProfileSpec, Road, TimeHistory, WheelInput};
+use awp_runtime::{InvalidParameters, Machine, SetupError, System, Wheel, Workspace};
+
+use crate::app_err;
+use crate::error::AppError;
+use crate::files::from_value;
+use crate::report::Named;
+use crate::scenario::{Input, Scenario, WheelSpec};
+
+/// One line per refused parameter, each naming the file.
+fn parameter_error(origin: &str, e: &InvalidParameters) -> AppError {
+    let lines: Vec<String> =
+        e.0.iter()
+            .map(|i| format!("{origin}: parameter `{}`: {}", i.parameter, i.problem))
+            .collect();
+    AppError(lines.join("\n"))
+}
+
+fn setup_error(origin: &str, e: SetupError) -> AppError {
+    match e {
+        SetupError::InvalidParameters(e) => parameter_error(origin, &e),
+        e => app_err!("{origin}: {e}"),
+    }
+}
+
+/// The machine with the parameters of `json` on flat ground; the runtime
+/// validates the parameters (once).
+fn machine_system<M: Machine<N>, const N: usize>(
+    json: &serde_json::Value,
+    origin: &str,
+) -> Result<System<M, N>, AppError> {
+    let p: M::Params = from_value(json, origin)?;
+    System::for_machine(p).map_err(|e| setup_error(origin, e))
+}
+
+/// The tyres' force channels (N), in wheel order.
+pub fn tyre_channels(wheels: &[Wheel]) -> Vec<String> {
+    wheels.iter().map(|w| w.channel.clone()).collect()
+}
+
+/// The channels of the elements other than the tyres, with their units:
+/// `N·m` for an element acting on an angle, else `N`.
+pub fn element_units<M: Machine<N>, const N: usize>(sys: &System<M, N>) -> Vec<(String, String)> {
+    sys.elements
+        .iter()
+        .skip(sys.wheels.len())
+        .map(|e| {
+            let unit = match e.coordinate() {
+                Some(c) if M::COORDINATE_UNITS[c] == "rad" => "N·m",
+                _ => "N",
+            };
+            (e.channel().to_string(), unit.to_string())
+        })
+        .collect()
+}
+
+/// Every element's last evaluated value (N or N·m) by channel.
+pub fn element_values<M: Machine<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &Workspace<N>,
+) -> Named {
+    sys.elements
+        .iter()
+        .zip(&ws.evaluations)
+        .map(|(e, ev)| (e.channel().to_string(), ev.value))
+        .collect()
+}
+
+/// The scenario's road under `wheels`: each side's profile at each wheel's
+/// station, and the per-wheel time histories.
+fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
+    let origin = s.path.display();
+    let load = |spec: &ProfileSpec, side: &str| {
+        spec.load(&s.base)
+            .map(Arc::new)
+            .map_err(|e| app_err!("{origin}: at `road.{side}`: {e}"))
+    };
+    let left = load(&s.file.road.left, "left")?;
+    let right = load(&s.file.road.right, "right")?;
+    let speed = s.file.speed;
+    if !speed.is_finite() {
+        return Err(app_err!("{origin}: at `speed`: must be a finite number"));
+    }
+    let mut road = Road::driven(wheels.iter().map(|w| (w.side, w.x)), left, right, speed);
+    for (name, spec) in &s.file.road.wheels {
+        let Some(wheel) = wheels.iter().position(|w| &w.channel == name) else {
+            return Err(app_err!(
+                "{origin}: at `road.wheels.{name}`: no tyre `{name}`; the tyres are {}",
+                tyre_channels(wheels).join(", ")
+            ));
+        };
+        match spec {
+            WheelSpec::TimeHistory { file } => {
+                let h = TimeHistory::load(&s.base.join(file)).map_err(AppError)?;
+                road.wheels[wheel] = WheelInput::History(Arc::new(h));
+            }
+        }
+    }
+    Ok(road)
+}
+
+/// The system of a scenario (its road) or of a parameter file (flat road).
+pub fn system_for<M: Machine<N>, const N: usize>(input: &Input) -> Result<System<M, N>, AppError> {
+    match input {
+        Input::Scenario(s) => scenario_system(s),
+        Input::Parameters {
+            path, parameters, ..
+        } => machine_system(parameters, &path.display().to_string()),
+    }
+}
+
+/// The system of a scenario, on its road.
+pub fn scenario_system<M: Machine<N>, const N: usize>(
+    s: &Scenario,
+) -> Result<System<M, N>, AppError> {
+    let sys = machine_system::<M, N>(&s.parameters, &s.parameters_origin)?;
+    let road = build_road(s, &sys.wheels)?;
+    sys.with_road(road)
+        .map_err(|e| setup_error(&s.path.display().to_string(), e))
+}

@@ -1,0 +1,187 @@
+//! Scenario, parameter and state files, each read once into a typed value
+//! with errors that name the file, the line and column or the JSON path,
+//! and what was expected.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::road::ProfileSpec;
+use serde::Deserialize;
+
+use crate::app_err;
+use crate::error::AppError;
+use crate::files::{from_value, load, parse_json, read};
+
+/// Where a simulation starts, as a scenario writes it.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum StartSpec {
+    /// `"static_equilibrium"`.
+    Named(String),
+    /// `{"q": [...], "q_dot": [...]}`.
+    State {
+        q: Vec<f64>,
+        #[serde(default)]
+        q_dot: Option<Vec<f64>>,
+    },
+}
+
+impl Default for StartSpec {
+    fn default() -> StartSpec {
+        StartSpec::Named("static_equilibrium".into())
+    }
+}
+
+/// One wheel's own input, overriding its side's profile.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WheelSpec {
+    /// A CSV time history: time (s), height (m)[, rate (m/s)].
+    TimeHistory { file: PathBuf },
+}
+
+/// The road per side, and optional per-wheel inputs by tyre channel.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoadSpec {
+    /// Default flat.
+    #[serde(default)]
+    pub left: ProfileSpec,
+    /// Default flat.
+    #[serde(default)]
+    pub right: ProfileSpec,
+    #[serde(default)]
+    pub wheels: BTreeMap<String, WheelSpec>,
+}
+
+/// A scenario file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub model: String,
+    /// A parameter file's path (relative to the scenario) or the
+    /// parameters inline.
+    pub parameters: serde_json::Value,
+    /// Driving speed (m/s).
+    #[serde(default)]
+    pub speed: f64,
+    #[serde(default)]
+    pub road: RoadSpec,
+    #[serde(default)]
+    pub start: StartSpec,
+    /// End time (s).
+    pub t_end: f64,
+    /// Output rate (Hz).
+    pub output_rate_hz: f64,
+    #[serde(default)]
+    pub integrator: Option<Integrator>,
+}
+
+/// A loaded scenario: its file, its folder, the parsed file and the
+/// parameters' JSON with where they came from.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub path: PathBuf,
+    pub base: PathBuf,
+    pub file: ScenarioFile,
+    /// The parameters as JSON, read into the model's own parameter type
+    /// once the model is known (see `machine`).
+    pub parameters: serde_json::Value,
+    /// For messages: the parameter file, or `SCENARIO (parameters)`.
+    pub parameters_origin: String,
+}
+
+/// What a PARAMS_OR_SCENARIO argument turned out to be.
+pub enum Input {
+    Scenario(Box<Scenario>),
+    /// A parameter file with its model name.
+    Parameters {
+        path: PathBuf,
+        model: String,
+        parameters: serde_json::Value,
+    },
+}
+
+impl Input {
+    /// The model it names.
+    pub fn model(&self) -> &str {
+        match self {
+            Input::Scenario(s) => &s.file.model,
+            Input::Parameters { model, .. } => model,
+        }
+    }
+}
+
+/// A state file for `awp inspect`: `{"t": …, "q": […], "q_dot": […]}`.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateFile {
+    /// Time (s), default 0.
+    #[serde(default)]
+    pub t: f64,
+    /// Coordinates (m, rad).
+    pub q: Vec<f64>,
+    /// Their rates (m/s, rad/s), default 0.
+    #[serde(default)]
+    pub q_dot: Option<Vec<f64>>,
+}
+
+/// Loads a scenario file and its parameters.
+pub fn load_scenario(path: &Path) -> Result<Scenario, AppError> {
+    let file: ScenarioFile = load(path)?;
+    Scenario::new(path, file)
+}
+
+impl Scenario {
+    /// The scenario `file`, read from `path` (or standing for it, e.g. one
+    /// case of a sweep): `path` names it in messages and its folder
+    /// resolves relative files; a parameter file is read here.
+    pub fn new(path: &Path, file: ScenarioFile) -> Result<Scenario, AppError> {
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let origin = path.display().to_string();
+        let (parameters, parameters_origin) = match &file.parameters {
+            serde_json::Value::String(p) => {
+                let pp = base.join(p);
+                let origin = pp.display().to_string();
+                (parse_json(&read(&pp)?, &origin)?, origin)
+            }
+            serde_json::Value::Object(_) => {
+                (file.parameters.clone(), format!("{origin} (parameters)"))
+            }
+            _ => {
+                return Err(app_err!(
+                    "{origin}: at `parameters`: expected a parameter file's path or the parameters as an object"
+                ))
+            }
+        };
+        Ok(Scenario {
+            path: path.to_path_buf(),
+            base,
+            file,
+            parameters,
+            parameters_origin,
+        })
+    }
+}
+
+/// Loads a scenario or a parameter file (which names its model with a
+/// top-level `"model"` key), parsing the file once.
+pub fn load_input(path: &Path) -> Result<Input, AppError> {
+    let origin = path.display().to_string();
+    let value = parse_json(&read(path)?, &origin)?;
+    if value.get("parameters").is_some() {
+        let file: ScenarioFile = from_value(&value, &origin)?;
+        return Ok(Input::Scenario(Box::new(Scenario::new(path, file)?)));
+    }
+    match value.get("model") {
+        Some(serde_json::Value::String(m)) => Ok(Input::Parameters {
+            path: path.to_path_buf(),
+            model: m.clone(),
+            parameters: value,
+        }),
+        _ => Err(app_err!(
+            "{origin}: neither a scenario (no `parameters` key) nor a parameter file naming its model (no top-level `\"model\": \"…\"`)"
+        )),
+    }
+}
