@@ -1,10 +1,11 @@
 //! Dormand–Prince 5(4): explicit, adaptive, FSAL, with 4th-order dense
 //! output (Hairer, Nørsett & Wanner, Solving ODEs I, §II.5–6).
 
+use super::control::{self, Tolerances};
 use super::dense::Dense;
-use super::StepResult;
+use super::stepper::{Attempt, Point, StepResult, Stepper};
 use crate::system::{DynamicsError, System, Workspace};
-use crate::{Model, State};
+use crate::Model;
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -43,21 +44,68 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
-/// One step from (t, x) with derivative `k1`; the error is the scaled RMS
-/// norm of the embedded estimate.
-#[allow(clippy::too_many_arguments)]
-pub fn step<M: Model<N>, const N: usize>(
+/// The method's order (of the solution it returns; its embedded estimate
+/// is of order 4).
+pub const ORDER: f64 = 5.0;
+
+/// Dormand–Prince 5(4) with its tolerances.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct DormandPrince {
+    pub tol: Tolerances,
+}
+
+impl DormandPrince {
+    pub fn new(rtol: f64, atol: f64) -> DormandPrince {
+        DormandPrince {
+            tol: Tolerances { rtol, atol },
+        }
+    }
+}
+
+impl<M: Model<N>, const N: usize> Stepper<M, N> for DormandPrince {
+    fn order(&self) -> f64 {
+        ORDER
+    }
+
+    fn adapts(&self) -> bool {
+        true
+    }
+
+    fn first_step(
+        &mut self,
+        sys: &System<M, N>,
+        ws: &mut Workspace<N>,
+        at: &Point<N>,
+    ) -> Result<f64, DynamicsError> {
+        control::initial_step(sys, ws, at, ORDER, self.tol)
+    }
+
+    fn step(
+        &mut self,
+        sys: &System<M, N>,
+        ws: &mut Workspace<N>,
+        at: &Point<N>,
+        h: f64,
+    ) -> Result<Attempt<N>, DynamicsError> {
+        step(sys, ws, at, h, self.tol).map(Attempt::Done)
+    }
+
+    fn next_step(&mut self, h: f64, err: f64) -> f64 {
+        h * control::growth(err, ORDER)
+    }
+}
+
+/// One step of size `h` (s) from `at`; the error is the scaled RMS norm of
+/// the embedded estimate.
+fn step<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
-    t: f64,
-    x: &State<N>,
-    k1: &State<N>,
+    at: &Point<N>,
     h: f64,
-    mode: &[bool],
-    rtol: f64,
-    atol: f64,
+    tol: Tolerances,
 ) -> Result<StepResult<N>, DynamicsError> {
-    let k1 = *k1;
+    let (t, x, mode) = (at.t, &at.x, &at.mode[..]);
+    let k1 = at.f;
     let k2 = sys.derivative(ws, t + C2 * h, &(*x + k1 * (h * A21)), mode)?;
     let k3 = sys.derivative(ws, t + C3 * h, &(*x + (k1 * A31 + k2 * A32) * h), mode)?;
     let k4 = sys.derivative(
@@ -81,7 +129,7 @@ pub fn step<M: Model<N>, const N: usize>(
     let x1 = *x + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
     let k7 = sys.derivative(ws, t + h, &x1, mode)?;
     let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-    let err = e.scaled_rms(x, &x1, rtol, atol);
+    let err = e.scaled_rms(x, &x1, tol.rtol, tol.atol);
     let r2 = x1 - *x;
     let r3 = k1 * h - r2;
     let r4 = r2 - k7 * h - r3;

@@ -8,11 +8,31 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::control::{self, Tolerances};
 use super::dense::Dense;
-use super::StepResult;
+use super::stepper::{Attempt, Point, StepResult, Stepper};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
+/// The method's order (of the solution; the embedded estimate is of order
+/// 3).
+pub const ORDER: f64 = 4.0;
+/// The Jacobian is kept while the controller changes the step by a factor
+/// within this range; outside it, it is evaluated afresh.
+pub const JACOBIAN_KEPT_WITHIN: std::ops::RangeInclusive<f64> = 0.5..=1.5;
+/// Newton iterations per stage before the step counts as failed.
+const NEWTON_ITERATIONS: usize = 10;
+/// A stage's Newton iteration has converged when its correction is below
+/// this, in the scaled RMS norm of the tolerances.
+const NEWTON_CONVERGED: f64 = 1e-3;
+/// It diverges when a correction grows by more than this factor.
+const NEWTON_DIVERGING: f64 = 2.0;
+/// Finite-difference increment of the Jacobian, relative to |x_c| …
+const JACOBIAN_INCREMENT: f64 = 1e-7;
+/// … with |x_c| taken as at least this (m or rad, m/s or rad/s).
+const JACOBIAN_SCALE_MIN: f64 = 1e-3;
+
+/// The diagonal coefficient γ of the tableau.
 pub const GAMMA: f64 = 0.25;
 pub const C: [f64; 5] = [0.25, 0.75, 11.0 / 20.0, 0.5, 1.0];
 pub const A: [[f64; 5]; 5] = [
@@ -27,11 +47,76 @@ pub const B: [f64; 5] = A[4];
 /// The embedded order-3 weights.
 pub const B_HAT: [f64; 5] = [59.0 / 48.0, -17.0 / 96.0, 225.0 / 32.0, -85.0 / 12.0, 0.0];
 
-/// Outcome of an attempted step: the Newton iteration may fail, and the
-/// driver then retries with a smaller step.
-pub enum Attempt<const N: usize> {
-    Done(StepResult<N>),
-    NewtonFailed,
+/// SDIRK4 with its tolerances and the Jacobian it keeps between steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sdirk4 {
+    pub tol: Tolerances,
+    /// ∂f/∂x at the start of the step where it was evaluated, while valid.
+    jacobian: Option<DMatrix<f64>>,
+    jacobian_evaluations: usize,
+}
+
+impl Sdirk4 {
+    pub fn new(rtol: f64, atol: f64) -> Sdirk4 {
+        Sdirk4 {
+            tol: Tolerances { rtol, atol },
+            jacobian: None,
+            jacobian_evaluations: 0,
+        }
+    }
+}
+
+impl<M: Model<N>, const N: usize> Stepper<M, N> for Sdirk4 {
+    fn order(&self) -> f64 {
+        ORDER
+    }
+
+    fn adapts(&self) -> bool {
+        true
+    }
+
+    fn first_step(
+        &mut self,
+        sys: &System<M, N>,
+        ws: &mut Workspace<N>,
+        at: &Point<N>,
+    ) -> Result<f64, DynamicsError> {
+        control::initial_step(sys, ws, at, ORDER, self.tol)
+    }
+
+    /// Evaluates the Jacobian at `at` first if none is kept.
+    fn step(
+        &mut self,
+        sys: &System<M, N>,
+        ws: &mut Workspace<N>,
+        at: &Point<N>,
+        h: f64,
+    ) -> Result<Attempt<N>, DynamicsError> {
+        let jac = match self.jacobian {
+            Some(ref j) => j,
+            None => {
+                self.jacobian_evaluations += 1;
+                self.jacobian.insert(jacobian(sys, ws, at)?)
+            }
+        };
+        step(sys, ws, at, jac, h, self.tol)
+    }
+
+    fn next_step(&mut self, h: f64, err: f64) -> f64 {
+        let fac = control::growth(err, ORDER);
+        if !JACOBIAN_KEPT_WITHIN.contains(&fac) {
+            self.jacobian = None;
+        }
+        h * fac
+    }
+
+    fn refresh(&mut self) {
+        self.jacobian = None;
+    }
+
+    fn jacobian_evaluations(&self) -> usize {
+        self.jacobian_evaluations
+    }
 }
 
 fn to_vec<const N: usize>(x: &State<N>) -> DVector<f64> {
@@ -46,21 +131,19 @@ fn from_vec<const N: usize>(v: &DVector<f64>) -> State<N> {
     s
 }
 
-/// ∂f/∂x by forward differences with the branches frozen.
-pub fn jacobian<M: Model<N>, const N: usize>(
+/// ∂f/∂x at `at` by forward differences with the branches frozen.
+fn jacobian<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
-    t: f64,
-    x: &State<N>,
-    f0: &State<N>,
-    mode: &[bool],
+    at: &Point<N>,
 ) -> Result<DMatrix<f64>, DynamicsError> {
+    let (t, x, f0) = (at.t, &at.x, &at.f);
     let mut j = DMatrix::zeros(2 * N, 2 * N);
     for c in 0..2 * N {
         let mut xp = *x;
-        let e = 1e-7 * x.get(c).abs().max(1e-3);
+        let e = JACOBIAN_INCREMENT * x.get(c).abs().max(JACOBIAN_SCALE_MIN);
         xp.set(c, x.get(c) + e);
-        let fp = sys.derivative(ws, t, &xp, mode)?;
+        let fp = sys.derivative(ws, t, &xp, &at.mode)?;
         for r in 0..2 * N {
             j[(r, c)] = (fp.get(r) - f0.get(r)) / e;
         }
@@ -68,19 +151,17 @@ pub fn jacobian<M: Model<N>, const N: usize>(
     Ok(j)
 }
 
-#[allow(clippy::too_many_arguments)]
-pub fn step<M: Model<N>, const N: usize>(
+/// One step of size `h` (s) from `at` with the Jacobian `jac` there.
+fn step<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
-    t: f64,
-    x: &State<N>,
-    f0: &State<N>,
+    at: &Point<N>,
     jac: &DMatrix<f64>,
     h: f64,
-    mode: &[bool],
-    rtol: f64,
-    atol: f64,
+    tol: Tolerances,
 ) -> Result<Attempt<N>, DynamicsError> {
+    let (t, x, f0, mode) = (at.t, &at.x, &at.f, &at.mode[..]);
+    let Tolerances { rtol, atol } = tol;
     let n2 = 2 * N;
     let iteration = DMatrix::<f64>::identity(n2, n2) - jac * (h * GAMMA);
     let lu = iteration.lu();
@@ -96,7 +177,7 @@ pub fn step<M: Model<N>, const N: usize>(
         let mut y = base + guess * (h * GAMMA);
         let mut converged = false;
         let mut last = f64::INFINITY;
-        for _ in 0..10 {
+        for _ in 0..NEWTON_ITERATIONS {
             let f = sys.derivative(ws, ti, &y, mode)?;
             let residual = y - base - f * (h * GAMMA);
             let dy = lu.solve(&to_vec(&residual)).map(|v| -v);
@@ -106,11 +187,11 @@ pub fn step<M: Model<N>, const N: usize>(
             let dy = from_vec::<N>(&dy);
             y = y + dy;
             let size = dy.scaled_rms(&y, &y, rtol, atol);
-            if size > 2.0 * last {
+            if size > NEWTON_DIVERGING * last {
                 break; // diverging
             }
             last = size;
-            if size < 1e-3 {
+            if size < NEWTON_CONVERGED {
                 converged = true;
                 break;
             }

@@ -40,27 +40,32 @@ fn start() -> State<1> {
 fn fixed_step_error(n: usize, method: &str) -> f64 {
     let sys = oscillator();
     let mut ws = sys.workspace();
-    let mode: Vec<bool> = vec![];
     let h = 1.0 / n as f64;
-    let mut x = start();
-    let mut t = 0.0;
-    let mut f = sys.derivative(&mut ws, t, &x, &mode).unwrap();
+    let x = start();
+    let f = sys.derivative(&mut ws, 0.0, &x, &[]).unwrap();
+    let mut at = Point {
+        t: 0.0,
+        x,
+        f,
+        mode: vec![],
+    };
+    let mut stepper: Box<dyn Stepper<PointMass, 1>> = match method {
+        "dopri5" => Box::new(DormandPrince::new(1e-6, 1e-9)),
+        "rk4" => Box::new(Rk4 { step: h }),
+        _ => Box::new(Sdirk4::new(1e-12, 1e-14)),
+    };
     for _ in 0..n {
-        let s = match method {
-            "dopri5" => dopri5::step(&sys, &mut ws, t, &x, &f, h, &mode, 1e-6, 1e-9).unwrap(),
-            "rk4" => rk4::step(&sys, &mut ws, t, &x, &f, h, &mode).unwrap(),
-            _ => {
-                let j = sdirk4::jacobian(&sys, &mut ws, t, &x, &f, &mode).unwrap();
-                match sdirk4::step(&sys, &mut ws, t, &x, &f, &j, h, &mode, 1e-12, 1e-14).unwrap() {
-                    sdirk4::Attempt::Done(s) => s,
-                    sdirk4::Attempt::NewtonFailed => panic!("Newton failed"),
-                }
-            }
+        // A Jacobian at every step's start.
+        stepper.refresh();
+        let s = match stepper.step(&sys, &mut ws, &at, h).unwrap() {
+            Attempt::Done(s) => s,
+            Attempt::NewtonFailed => panic!("Newton failed"),
         };
-        x = s.x1;
-        f = s.f1;
-        t += h;
+        at.x = s.x1;
+        at.f = s.f1;
+        at.t += h;
     }
+    let x = at.x;
     // Exact: (cos 2πt, −2π sin 2πt) = (1, 0) at t = 1; the rate's error
     // carries the phase error, which the amplitude alone would hide.
     (x.q[0] - 1.0)
@@ -89,9 +94,24 @@ fn dense_output_is_accurate_inside_the_step() {
     let mut ws = sys.workspace();
     let x = start();
     let f = sys.derivative(&mut ws, 0.0, &x, &[]).unwrap();
+    let at = Point {
+        t: 0.0,
+        x,
+        f,
+        mode: vec![],
+    };
     let mut errs = Vec::new();
     for h in [0.02, 0.01] {
-        let s = dopri5::step(&sys, &mut ws, 0.0, &x, &f, h, &[], 1e-6, 1e-9).unwrap();
+        let Attempt::Done(s) = Stepper::<PointMass, 1>::step(
+            &mut DormandPrince::new(1e-6, 1e-9),
+            &sys,
+            &mut ws,
+            &at,
+            h,
+        )
+        .unwrap() else {
+            unreachable!("an explicit step always completes")
+        };
         let mid = s.dense.at(0.5);
         errs.push((mid.q[0] - (2.0 * std::f64::consts::PI * h / 2.0).cos()).abs());
         let end = s.dense.at(1.0);

@@ -1,0 +1,244 @@
+//! The driver loop: steps with the branches frozen, rejects and retries,
+//! ends steps on switches and stops, and reports the outputs.
+
+use serde::{Deserialize, Serialize};
+
+use super::chatter::Chatter;
+use super::control::{self, FAC_MIN, NEWTON_SHRINK, REDO_SHRINK};
+use super::events::{self, Event, Switch, EVENT_TOL};
+use super::schedule::{Outputs, Stops};
+use super::stepper::{Attempt, Point, StepResult, Stepper};
+use crate::system::{state_vec, DynamicsError, System, Workspace};
+use crate::{Model, State};
+
+/// Counters of one integration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Statistics {
+    pub steps: usize,
+    pub rejected_steps: usize,
+    pub rhs_evaluations: usize,
+    pub jacobian_evaluations: usize,
+    pub events: usize,
+}
+
+/// What an integration returns besides its outputs.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Run {
+    pub statistics: Statistics,
+    pub events: Vec<Event>,
+    /// Every time any indicator changed sign, including switches that do
+    /// not change a force (a tyre's clamp while it is off the ground).
+    pub switch_times: Vec<f64>,
+}
+
+/// An integration under way.
+pub struct Driver<'s, 'o, 'a, M: Model<N>, const N: usize> {
+    sys: &'s System<M, N>,
+    ws: &'s mut Workspace<N>,
+    stepper: Box<dyn Stepper<M, N>>,
+    outputs: Outputs<'o, 'a, N>,
+    stops: Stops,
+    /// Where the next step starts.
+    at: Point<N>,
+    /// The step size (s) the controller asks for next.
+    h: f64,
+    /// The integration's span (s), the scale of the smallest step.
+    span: f64,
+    t_end: f64,
+    chatter: Chatter,
+    rhs_evaluations_before: usize,
+    run: Run,
+}
+
+impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
+    /// Starts at (t0, x0): the branches there, the outputs at t0, the
+    /// first step size.
+    pub fn new(
+        sys: &'s System<M, N>,
+        ws: &'s mut Workspace<N>,
+        mut stepper: Box<dyn Stepper<M, N>>,
+        mut outputs: Outputs<'o, 'a, N>,
+        (t0, x0): (f64, State<N>),
+        t_end: f64,
+    ) -> Result<Self, DynamicsError> {
+        if !x0.is_finite() {
+            return Err(DynamicsError::NonFinite {
+                t: t0,
+                what: "the initial state".into(),
+                state: state_vec(&x0),
+            });
+        }
+        let rhs_evaluations_before = ws.rhs_evaluations;
+        let mode = sys.mode_at(ws, t0, &x0, false);
+        let f = sys.derivative(ws, t0, &x0, &mode)?;
+        let stops = Stops::new(sys.road.breakpoint_times(t0), t_end);
+        outputs.start(t0, &x0, &mode, ws)?;
+        let at = Point {
+            t: t0,
+            x: x0,
+            f,
+            mode,
+        };
+        let h = stepper.first_step(sys, ws, &at)?;
+        Ok(Driver {
+            sys,
+            ws,
+            stepper,
+            outputs,
+            stops,
+            at,
+            h,
+            span: (t_end - t0).abs(),
+            t_end,
+            chatter: Chatter::default(),
+            rhs_evaluations_before,
+            run: Run::default(),
+        })
+    }
+
+    /// Integrates to the end.
+    pub fn run(mut self) -> Result<Run, DynamicsError> {
+        while self.at.t < self.t_end {
+            self.advance()?;
+        }
+        let mut run = self.run;
+        run.statistics.events = run.events.iter().filter(|e| e.is_switch()).count();
+        run.statistics.rhs_evaluations = self.ws.rhs_evaluations - self.rhs_evaluations_before;
+        run.statistics.jacobian_evaluations = self.stepper.jacobian_evaluations();
+        Ok(run)
+    }
+
+    /// One attempt: a step accepted up to the next stop, a step ended on a
+    /// switch, or a rejected step.
+    fn advance(&mut self) -> Result<(), DynamicsError> {
+        let t = self.at.t;
+        let stop = self.stops.after(t);
+        let h_try = control::towards_stop(self.h, t, stop);
+        if h_try < control::smallest_step(self.span, t) {
+            return Err(DynamicsError::StepSizeUnderflow {
+                t,
+                h: h_try,
+                state: state_vec(&self.at.x),
+            });
+        }
+        let Some(step) = self.attempt(h_try)? else {
+            return Ok(());
+        };
+        match events::find(self.sys, self.ws, t, h_try, &step, &self.at.mode) {
+            Some(switch) => self.switch(h_try, switch),
+            None => self.accept(h_try, stop, step),
+        }
+    }
+
+    /// A step of `h_try` (s) whose result is finite and meets the
+    /// tolerances, or `None` (rejected: the next size is set).
+    fn attempt(&mut self, h_try: f64) -> Result<Option<StepResult<N>>, DynamicsError> {
+        let step = match self.stepper.step(self.sys, self.ws, &self.at, h_try)? {
+            Attempt::Done(step) => step,
+            Attempt::NewtonFailed => {
+                // A fresh Jacobian and a smaller step.
+                self.run.statistics.rejected_steps += 1;
+                self.stepper.refresh();
+                self.h = h_try * NEWTON_SHRINK;
+                if self.h < control::smallest_step(self.span, self.at.t) {
+                    return Err(DynamicsError::NewtonFailure {
+                        t: self.at.t,
+                        h: self.h,
+                        state: state_vec(&self.at.x),
+                    });
+                }
+                return Ok(None);
+            }
+        };
+        if !step.x1.is_finite() {
+            self.run.statistics.rejected_steps += 1;
+            self.h = h_try * FAC_MIN;
+            if !self.stepper.adapts() {
+                return Err(DynamicsError::NonFinite {
+                    t: self.at.t + h_try,
+                    what: "the state".into(),
+                    state: state_vec(&self.at.x),
+                });
+            }
+            return Ok(None);
+        }
+        if self.stepper.adapts() && step.err > 1.0 {
+            self.run.statistics.rejected_steps += 1;
+            self.h = control::after_rejection(h_try, step.err, self.stepper.order());
+            return Ok(None);
+        }
+        Ok(Some(step))
+    }
+
+    /// Repeats the step of `h_try` (s) so that it ends exactly at the
+    /// `switch` found in it, and switches the branches there.
+    fn switch(&mut self, h_try: f64, switch: Switch) -> Result<(), DynamicsError> {
+        let t = self.at.t;
+        let t_event = t + switch.theta * h_try;
+        if t_event - t > EVENT_TOL {
+            let h_event = t_event - t;
+            let redo = match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
+                Attempt::Done(r) if !self.stepper.adapts() || r.err <= 1.0 => r,
+                _ => {
+                    self.run.statistics.rejected_steps += 1;
+                    self.h = h_event * REDO_SHRINK;
+                    return Ok(());
+                }
+            };
+            let mode = &self.at.mode;
+            (self.outputs).emit(t, h_event, &redo.dense, t_event, mode, self.ws)?;
+            self.run.statistics.steps += 1;
+            self.at.t = t_event;
+            self.at.x = redo.x1;
+        }
+        let t = self.at.t;
+        events::apply(
+            self.sys,
+            &mut self.at.mode,
+            &switch.which,
+            t,
+            &mut self.run.events,
+        );
+        self.run.switch_times.push(t);
+        if let Some(burst) = self.chatter.record(t) {
+            let (e, _) = self.sys.indicator_owner(switch.which[0]);
+            return Err(DynamicsError::Chattering {
+                t,
+                element: self.sys.elements[e].channel().to_string(),
+                count: burst.count,
+                window: burst.window,
+                state: state_vec(&self.at.x),
+            });
+        }
+        self.restart()
+    }
+
+    /// Accepts the step of `h_try` (s), which may end on `stop` (s).
+    fn accept(&mut self, h_try: f64, stop: f64, step: StepResult<N>) -> Result<(), DynamicsError> {
+        let t = self.at.t;
+        let mode = &self.at.mode;
+        (self.outputs).emit(t, h_try, &step.dense, t + h_try, mode, self.ws)?;
+        self.run.statistics.steps += 1;
+        let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
+        self.at.t = if reached_stop { stop } else { t + h_try };
+        self.at.x = step.x1;
+        if reached_stop && self.at.t < self.t_end {
+            self.run.events.push(Event::road_breakpoint(self.at.t));
+            self.restart()?;
+        } else {
+            self.at.f = step.f1;
+        }
+        self.h = self.stepper.next_step(h_try, step.err);
+        Ok(())
+    }
+
+    /// The right-hand side changed at the current point (a switch, a road
+    /// breakpoint): its derivative afresh, and no reuse of earlier steps.
+    fn restart(&mut self) -> Result<(), DynamicsError> {
+        self.at.f = self
+            .sys
+            .derivative(self.ws, self.at.t, &self.at.x, &self.at.mode)?;
+        self.stepper.refresh();
+        Ok(())
+    }
+}

@@ -1,0 +1,97 @@
+//! The times the driver must meet: the stops (the road's breakpoints,
+//! where steps end exactly, and the end time) and the output times (where
+//! the observer sees the state, from the steps' dense output).
+
+use super::dense::Dense;
+use super::events::EVENT_TOL;
+use crate::system::{DynamicsError, Workspace};
+use crate::State;
+
+/// An output time belongs to a step when it is at most this (s) past the
+/// step's end.
+const OUTPUT_SLACK: f64 = 0.5 * EVENT_TOL;
+
+/// Receives the state at each output time, with the mode in force there.
+pub type Observer<'a, const N: usize> =
+    dyn FnMut(f64, &State<N>, &[bool], &mut Workspace<N>) -> Result<(), DynamicsError> + 'a;
+
+/// The times (s) steps must end on, in order, and the next one.
+#[derive(Clone, Debug)]
+pub struct Stops {
+    times: Vec<f64>,
+    next: usize,
+}
+
+impl Stops {
+    /// The `breakpoints` (s) before `t_end` (s), then `t_end`.
+    pub fn new(breakpoints: Vec<f64>, t_end: f64) -> Stops {
+        let mut times: Vec<f64> = breakpoints.into_iter().filter(|&s| s < t_end).collect();
+        times.push(t_end);
+        Stops { times, next: 0 }
+    }
+
+    /// The first stop (s) more than [`EVENT_TOL`] after `t` (s); the end
+    /// time once all are passed.
+    pub fn after(&mut self, t: f64) -> f64 {
+        while self.next < self.times.len() && self.times[self.next] <= t + EVENT_TOL {
+            self.next += 1;
+        }
+        let end = self.times[self.times.len() - 1];
+        self.times.get(self.next).copied().unwrap_or(end)
+    }
+}
+
+/// The sorted output times (s) and the observer that receives them.
+pub struct Outputs<'o, 'a, const N: usize> {
+    times: &'o [f64],
+    next: usize,
+    observer: &'o mut Observer<'a, N>,
+}
+
+impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
+    pub fn new(times: &'o [f64], observer: &'o mut Observer<'a, N>) -> Self {
+        Outputs {
+            times,
+            next: 0,
+            observer,
+        }
+    }
+
+    /// Skips the outputs before `t0` (s), observing one exactly at `t0`.
+    pub fn start(
+        &mut self,
+        t0: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        while self.next < self.times.len() && self.times[self.next] <= t0 {
+            if self.times[self.next] == t0 {
+                (self.observer)(t0, x, mode, ws)?;
+            }
+            self.next += 1;
+        }
+        Ok(())
+    }
+
+    /// Observes the outputs in (t, `t_until`] (s) from the dense output of
+    /// the step of size `h` (s) from `t` (s).
+    pub fn emit(
+        &mut self,
+        t: f64,
+        h: f64,
+        dense: &Dense<N>,
+        t_until: f64,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        while self.next < self.times.len() && self.times[self.next] <= t_until + OUTPUT_SLACK {
+            let to = self.times[self.next];
+            let theta = ((to - t) / h).clamp(0.0, 1.0);
+            let x = dense.at(theta);
+            (self.observer)(to, &x, mode, ws)?;
+            self.next += 1;
+        }
+        Ok(())
+    }
+}
