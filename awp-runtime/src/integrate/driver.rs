@@ -186,7 +186,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
                 }
             };
             let mode = &self.at.mode;
-            (self.outputs).emit(t, h_event, &redo.dense, t_event, mode, self.ws)?;
+            self.outputs
+                .emit(t, h_event, &redo.dense, t_event, mode, self.ws)?;
             self.run.statistics.steps += 1;
             self.at.t = t_event;
             self.at.x = redo.x1;
@@ -217,7 +218,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     fn accept(&mut self, h_try: f64, stop: f64, step: StepResult<N>) -> Result<(), DynamicsError> {
         let t = self.at.t;
         let mode = &self.at.mode;
-        (self.outputs).emit(t, h_try, &step.dense, t + h_try, mode, self.ws)?;
+        self.outputs
+            .emit(t, h_try, &step.dense, t + h_try, mode, self.ws)?;
         self.run.statistics.steps += 1;
         let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
         self.at.t = if reached_stop { stop } else { t + h_try };

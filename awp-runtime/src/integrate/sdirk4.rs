@@ -6,7 +6,8 @@
 //! per step; the error estimate is filtered through (I − hγJ)⁻¹ as
 //! Hairer & Wanner recommend for stiff problems.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::linalg::LU;
+use nalgebra::{DMatrix, DVector, Dyn};
 
 use super::control::{self, Tolerances};
 use super::dense::Dense;
@@ -151,6 +152,50 @@ fn jacobian<M: Model<N>, const N: usize>(
     Ok(j)
 }
 
+/// The simplified Newton iteration of one stage at time `t` (s):
+/// Y = base + hγ·f(t, Y), with the LU decomposition of I − hγJ.
+struct Newton<'a, const N: usize> {
+    lu: &'a LU<f64, Dyn, Dyn>,
+    t: f64,
+    h_gamma: f64,
+    mode: &'a [bool],
+    tol: Tolerances,
+}
+
+impl<const N: usize> Newton<'_, N> {
+    /// The stage's Y, starting from base + hγ·`guess`; `None` if the
+    /// iteration diverges or does not converge in time.
+    fn solve<M: Model<N>>(
+        &self,
+        sys: &System<M, N>,
+        ws: &mut Workspace<N>,
+        base: &State<N>,
+        guess: &State<N>,
+    ) -> Result<Option<State<N>>, DynamicsError> {
+        let Tolerances { rtol, atol } = self.tol;
+        let mut y = *base + *guess * self.h_gamma;
+        let mut last = f64::INFINITY;
+        for _ in 0..NEWTON_ITERATIONS {
+            let f = sys.derivative(ws, self.t, &y, self.mode)?;
+            let residual = y - *base - f * self.h_gamma;
+            let Some(dy) = self.lu.solve(&to_vec(&residual)).map(|v| -v) else {
+                return Ok(None);
+            };
+            let dy = from_vec::<N>(&dy);
+            y = y + dy;
+            let size = dy.scaled_rms(&y, &y, rtol, atol);
+            if size > NEWTON_DIVERGING * last {
+                return Ok(None);
+            }
+            last = size;
+            if size < NEWTON_CONVERGED {
+                return Ok(Some(y));
+            }
+        }
+        Ok(None)
+    }
+}
+
 /// One step of size `h` (s) from `at` with the Jacobian `jac` there.
 fn step<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -161,7 +206,6 @@ fn step<M: Model<N>, const N: usize>(
     tol: Tolerances,
 ) -> Result<Attempt<N>, DynamicsError> {
     let (t, x, f0, mode) = (at.t, &at.x, &at.f, &at.mode[..]);
-    let Tolerances { rtol, atol } = tol;
     let n2 = 2 * N;
     let iteration = DMatrix::<f64>::identity(n2, n2) - jac * (h * GAMMA);
     let lu = iteration.lu();
@@ -172,33 +216,16 @@ fn step<M: Model<N>, const N: usize>(
         for (j, stage) in stages.iter().enumerate().take(i) {
             base = base + *stage * (h * A[i][j]);
         }
-        let ti = t + C[i] * h;
-        // Y = base + hγ·F(Y); start from the previous stage's derivative.
-        let mut y = base + guess * (h * GAMMA);
-        let mut converged = false;
-        let mut last = f64::INFINITY;
-        for _ in 0..NEWTON_ITERATIONS {
-            let f = sys.derivative(ws, ti, &y, mode)?;
-            let residual = y - base - f * (h * GAMMA);
-            let dy = lu.solve(&to_vec(&residual)).map(|v| -v);
-            let Some(dy) = dy else {
-                return Ok(Attempt::NewtonFailed);
-            };
-            let dy = from_vec::<N>(&dy);
-            y = y + dy;
-            let size = dy.scaled_rms(&y, &y, rtol, atol);
-            if size > NEWTON_DIVERGING * last {
-                break; // diverging
-            }
-            last = size;
-            if size < NEWTON_CONVERGED {
-                converged = true;
-                break;
-            }
-        }
-        if !converged {
+        let newton = Newton {
+            lu: &lu,
+            t: t + C[i] * h,
+            h_gamma: h * GAMMA,
+            mode,
+            tol,
+        };
+        let Some(y) = newton.solve(sys, ws, &base, &guess)? else {
             return Ok(Attempt::NewtonFailed);
-        }
+        };
         // F(Y) from the stage equation, exact at convergence.
         let f = (y - base) * (1.0 / (h * GAMMA));
         stages[i] = f;
@@ -214,7 +241,7 @@ fn step<M: Model<N>, const N: usize>(
         .solve(&to_vec(&e))
         .map(|v| from_vec::<N>(&v))
         .unwrap_or(e);
-    let err = filtered.scaled_rms(x, &x1, rtol, atol);
+    let err = filtered.scaled_rms(x, &x1, tol.rtol, tol.atol);
     let f1 = sys.derivative(ws, t + h, &x1, mode)?;
     Ok(Attempt::Done(StepResult {
         x1,
