@@ -325,3 +325,45 @@ fn a_singular_mass_matrix_stops_with_time_and_state() {
         "{text}"
     );
 }
+
+#[test]
+fn settings_keep_their_json_form_and_select_their_stepper() {
+    let cases = [
+        (
+            r#"{"method":"dormand_prince","rtol":1e-7,"atol":1e-9}"#,
+            Integrator::default(),
+            5.0,
+            true,
+        ),
+        (
+            r#"{"method":"rk4","step":0.0002}"#,
+            Integrator::Rk4 { step: 2e-4 },
+            4.0,
+            false,
+        ),
+        (
+            r#"{"method":"sdirk4","rtol":1e-6,"atol":1e-8}"#,
+            Integrator::Sdirk4 {
+                rtol: 1e-6,
+                atol: 1e-8,
+            },
+            4.0,
+            true,
+        ),
+    ];
+    for (json, integrator, order, adapts) in cases {
+        assert_eq!(
+            serde_json::from_str::<Integrator>(json).unwrap(),
+            integrator
+        );
+        assert_eq!(serde_json::to_string(&integrator).unwrap(), json);
+        let stepper = integrator.stepper::<PointMass, 1>();
+        assert_eq!(
+            (stepper.order(), stepper.adapts()),
+            (order, adapts),
+            "{json}"
+        );
+    }
+    let unknown = r#"{"method":"rk4","step":0.001,"rtol":1e-6}"#;
+    assert!(serde_json::from_str::<Integrator>(unknown).is_err());
+}
