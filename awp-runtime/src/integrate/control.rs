@@ -10,6 +10,8 @@ use super::stepper::Point;
 use crate::system::{DynamicsError, System, Workspace};
 use crate::Model;
 
+/// A step meets the tolerances when its scaled error is at most this.
+pub const MAX_ERROR: f64 = 1.0;
 /// Safety factor on the step size the error estimate predicts.
 pub const SAFETY: f64 = 0.9;
 /// The step never shrinks by more than this factor at once (also after a

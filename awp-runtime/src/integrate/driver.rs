@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::chatter::Chatter;
-use super::control::{self, FAC_MIN, NEWTON_SHRINK, REDO_SHRINK};
+use super::control::{self, FAC_MIN, MAX_ERROR, NEWTON_SHRINK, REDO_SHRINK};
 use super::events::{self, Event, Switch, EVENT_TOL};
 use super::schedule::{Outputs, Stops};
 use super::stepper::{Attempt, Point, StepResult, Stepper};
@@ -162,7 +162,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             }
             return Ok(None);
         }
-        if self.stepper.adapts() && step.err > 1.0 {
+        if self.stepper.adapts() && step.err > MAX_ERROR {
             self.run.statistics.rejected_steps += 1;
             self.h = control::after_rejection(h_try, step.err, self.stepper.order());
             return Ok(None);
@@ -178,7 +178,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         if t_event - t > EVENT_TOL {
             let h_event = t_event - t;
             let redo = match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
-                Attempt::Done(r) if !self.stepper.adapts() || r.err <= 1.0 => r,
+                Attempt::Done(r) if !self.stepper.adapts() || r.err <= MAX_ERROR => r,
                 _ => {
                     self.run.statistics.rejected_steps += 1;
                     self.h = h_event * REDO_SHRINK;
