@@ -13,10 +13,6 @@
 //! * [`ParameterIssue`], [`InvalidParameters`] — refusals of non-physical
 //!   parameter values, naming the parameter ([`checks`]).
 
-// Lets the runtime's own tests use `awp_derive::model!`, whose code names
-// this crate by its external path.
-extern crate self as awp_runtime;
-
 pub mod checks;
 pub mod elements;
 pub mod equilibrium;
@@ -30,8 +26,6 @@ pub mod road;
 pub mod simulate;
 mod state;
 pub mod system;
-#[cfg(test)]
-mod test_models;
 
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use machine::{Machine, Wheel};

@@ -112,28 +112,47 @@ pub struct Modes {
     pub stiffness_asymmetry: f64,
 }
 
+/// An eigenvalue ω² within this fraction of the largest |ω²| is a
+/// direction without stiffness.
+const ZERO_STIFFNESS: f64 = 1e-9;
+
+/// The smallest scale divided by, so that an all-zero matrix divides
+/// safely.
+const TINY: f64 = 1e-300;
+
 /// Undamped and damped modes of a linearisation.
 pub fn modes(lin: &Linearization) -> Result<Modes, String> {
-    let n = lin.mass.nrows();
     let chol = lin
         .mass
         .clone()
         .cholesky()
         .ok_or("the mass matrix is not positive definite")?;
-    let l = chol.l();
-    let l_inv = l.clone().try_inverse().ok_or("singular mass matrix")?;
+    let k = &lin.stiffness;
+    let asym = (k - k.transpose()).abs().max() / k.abs().max().max(TINY);
+    Ok(Modes {
+        undamped: undamped_modes(lin, &chol)?,
+        damped: damped_modes(lin, &chol.inverse()),
+        stiffness_asymmetry: asym,
+    })
+}
+
+/// K·φ = ω²·M·φ as the symmetric L⁻¹·K_sym·L⁻ᵀ·y = ω²·y, φ = L⁻ᵀ·y; sorted
+/// by ω².
+fn undamped_modes(
+    lin: &Linearization,
+    chol: &nalgebra::Cholesky<f64, nalgebra::Dyn>,
+) -> Result<Vec<UndampedMode>, String> {
+    let l_inv = chol.l().try_inverse().ok_or("singular mass matrix")?;
     let k = &lin.stiffness;
     let k_sym = (k + k.transpose()) * 0.5;
-    let kmax = k.abs().max().max(1e-300);
-    let asym = (k - k.transpose()).abs().max() / kmax;
     let a = &l_inv * &k_sym * l_inv.transpose();
     let a = (&a + a.transpose()) * 0.5;
     let eig = a.symmetric_eigen();
-    let lam_max = eig.eigenvalues.abs().max().max(1e-300);
-    let mut undamped: Vec<UndampedMode> = (0..n)
+    let lam_max = eig.eigenvalues.abs().max().max(TINY);
+    let mut undamped: Vec<UndampedMode> = (0..lin.mass.nrows())
         .map(|i| {
             let w2 = eig.eigenvalues[i];
-            let zero = w2.abs() <= 1e-9 * lam_max;
+            let zero = w2.abs() <= ZERO_STIFFNESS * lam_max;
             let phi = l_inv.transpose() * eig.eigenvectors.column(i);
             UndampedMode {
                 frequency_hz: if zero || w2 < 0.0 {
@@ -148,64 +167,75 @@ pub fn modes(lin: &Linearization) -> Result<Modes, String> {
         })
         .collect();
     undamped.sort_by(|a, b| a.omega_squared.total_cmp(&b.omega_squared));
+    Ok(undamped)
+}
 
-    // First-order system.
-    let m_inv = chol.inverse();
+/// The first-order system matrix [[0, I], [−M⁻¹K, −M⁻¹C]].
+fn state_matrix(lin: &Linearization, m_inv: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = lin.mass.nrows();
     let mut sys = DMatrix::zeros(2 * n, 2 * n);
     for i in 0..n {
         sys[(i, n + i)] = 1.0;
     }
-    let mk = -(&m_inv * k);
-    let mc = -(&m_inv * &lin.damping);
+    let mk = -(m_inv * &lin.stiffness);
+    let mc = -(m_inv * &lin.damping);
     for i in 0..n {
         for j in 0..n {
             sys[(n + i, j)] = mk[(i, j)];
             sys[(n + i, n + j)] = mc[(i, j)];
         }
     }
+    sys
+}
+
+/// One mode per complex-conjugate pair (Im λ ≥ 0), sorted by natural
+/// frequency; shapes of the displacements scaled to their largest entry.
+fn damped_modes(lin: &Linearization, m_inv: &DMatrix<f64>) -> Vec<DampedMode> {
+    let n = lin.mass.nrows();
+    let sys = state_matrix(lin, m_inv);
     let lambdas = sys.clone().complex_eigenvalues();
-    let mut damped = Vec::new();
     let sys_c: DMatrix<Complex<f64>> = sys.map(|v| Complex::new(v, 0.0));
-    for lam in lambdas.iter() {
-        if lam.im < 0.0 {
-            continue;
-        }
-        let modulus = lam.norm();
-        let shape = eigenvector(&sys_c, *lam)
-            .map(|v| {
-                let disp: Vec<Complex<f64>> = v.iter().take(n).copied().collect();
-                let big = disp
-                    .iter()
-                    .copied()
-                    .max_by(|a, b| a.norm().total_cmp(&b.norm()))
-                    .unwrap_or(Complex::new(1.0, 0.0));
-                disp.iter()
-                    .map(|z| {
-                        let w = if big.norm() > 0.0 { z / big } else { *z };
-                        (w.re, w.im)
-                    })
-                    .collect()
-            })
-            .unwrap_or_default();
-        damped.push(DampedMode {
-            real: lam.re,
-            imag: lam.im,
-            natural_frequency_hz: modulus / (2.0 * std::f64::consts::PI),
-            damped_frequency_hz: lam.im / (2.0 * std::f64::consts::PI),
-            damping_ratio: if modulus > 0.0 {
-                -lam.re / modulus
-            } else {
-                0.0
-            },
-            shape,
-        });
-    }
+    let mut damped: Vec<DampedMode> = lambdas
+        .iter()
+        .filter(|lam| lam.im >= 0.0)
+        .map(|lam| {
+            let shape = eigenvector(&sys_c, *lam)
+                .map(|v| displacement_shape(&v, n))
+                .unwrap_or_default();
+            let modulus = lam.norm();
+            DampedMode {
+                real: lam.re,
+                imag: lam.im,
+                natural_frequency_hz: modulus / (2.0 * std::f64::consts::PI),
+                damped_frequency_hz: lam.im / (2.0 * std::f64::consts::PI),
+                damping_ratio: if modulus > 0.0 {
+                    -lam.re / modulus
+                } else {
+                    0.0
+                },
+                shape,
+            }
+        })
+        .collect();
     damped.sort_by(|a, b| a.natural_frequency_hz.total_cmp(&b.natural_frequency_hz));
-    Ok(Modes {
-        undamped,
-        damped,
-        stiffness_asymmetry: asym,
-    })
+    damped
+}
+
+/// The first `n` entries (the displacements) of a first-order eigenvector,
+/// scaled to the largest, as (re, im).
+fn displacement_shape(v: &DVector<Complex<f64>>, n: usize) -> Vec<(f64, f64)> {
+    let disp: Vec<Complex<f64>> = v.iter().take(n).copied().collect();
+    let big = disp
+        .iter()
+        .copied()
+        .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+        .unwrap_or(Complex::new(1.0, 0.0));
+    disp.iter()
+        .map(|z| {
+            let w = if big.norm() > 0.0 { z / big } else { *z };
+            (w.re, w.im)
+        })
+        .collect()
 }
 
 /// Inverse iteration for the eigenvector of `a` at eigenvalue `lam`.

@@ -6,7 +6,7 @@ use std::time::Instant;
 use nalgebra::SVector;
 
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
-use crate::integrate::{integrate, Event, Integrator, Statistics};
+use crate::integrate::{integrate, Event, Integrator, Run, Statistics};
 use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
 use crate::results::{Summary, TimeSeries};
 use crate::system::{DynamicsError, System, Workspace};
@@ -58,9 +58,13 @@ pub enum SimulationError {
     Dynamics(#[from] DynamicsError),
 }
 
+/// Slack on t_end·rate so that an end time that is a whole number of
+/// output intervals, up to rounding, gets its last output.
+const OUTPUT_COUNT_SLACK: f64 = 1e-9;
+
 /// The output times k / rate for k = 0 … t_end·rate.
 pub fn output_times(t_end: f64, rate: f64) -> Vec<f64> {
-    let n = (t_end * rate + 1e-9).floor() as usize;
+    let n = (t_end * rate + OUTPUT_COUNT_SLACK).floor() as usize;
     (0..=n).map(|k| k as f64 / rate).collect()
 }
 
@@ -118,75 +122,13 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     progress: &mut dyn FnMut(f64),
 ) -> Result<Simulation<N>, SimulationError> {
     let wall = Instant::now();
-    if !(settings.t_end > 0.0 && settings.t_end.is_finite()) {
-        return Err(SimulationError::Settings(format!(
-            "`t_end` must be > 0, got {}",
-            settings.t_end
-        )));
-    }
-    if !(settings.output_rate_hz > 0.0 && settings.output_rate_hz.is_finite()) {
-        return Err(SimulationError::Settings(format!(
-            "`output_rate_hz` must be > 0, got {}",
-            settings.output_rate_hz
-        )));
-    }
-    settings
-        .integrator
-        .check()
-        .map_err(SimulationError::Settings)?;
-    let (x0, equilibrium) = match &settings.start {
-        Start::StaticEquilibrium => {
-            let eq = static_equilibrium(sys, 0.0, SVector::zeros())?;
-            (
-                State {
-                    q: eq.q,
-                    qd: SVector::zeros(),
-                },
-                Some(eq),
-            )
-        }
-        Start::State(x) => (*x, None),
-    };
-    let names = channels(sys);
-    let times = output_times(settings.t_end, settings.output_rate_hz);
-    let mut series = TimeSeries::new(names);
+    check_settings(settings)?;
+    let (x0, equilibrium) = start_state(sys, &settings.start)?;
     let mut ws = sys.workspace();
-    let mut pins = PinScratch::default();
-    let mut row = Vec::with_capacity(series.channels.len());
-    let mut axial: f64 = 0.0;
-    let mut mode0 = None;
-    let mut observer = |t: f64, x: &State<N>, mode: &[bool], ws: &mut Workspace<N>| {
-        if mode0.is_none() {
-            mode0 = Some(mode.to_vec());
-        }
-        axial = axial.max(output_row(sys, ws, &mut pins, t, x, mode, &mut row)?);
-        series.push(&row);
-        progress(t);
-        Ok(())
-    };
-    let run = integrate(
-        sys,
-        &mut ws,
-        0.0,
-        x0,
-        settings.t_end,
-        &times,
-        settings.integrator,
-        &mut observer,
-    )?;
+    let (series, run, axial) = record(sys, &mut ws, x0, settings, progress)?;
     let mut statistics = run.statistics;
     statistics.rhs_evaluations = ws.rhs_evaluations;
-    // Tyres off the ground at the start: the tyres are the first
-    // elements, one per wheel, and their first indicator is contact.
-    let initially_off: Vec<String> = {
-        let mode = sys.mode_at(&mut ws, 0.0, &x0, false);
-        sys.wheels
-            .iter()
-            .enumerate()
-            .filter(|(e, _)| !sys.element_mode(*e, &mode)[0])
-            .map(|(_, w)| w.channel.clone())
-            .collect()
-    };
+    let initially_off = tyres_off_the_ground(sys, &mut ws, &x0);
     let tyres: Vec<String> = sys.wheels.iter().map(|w| w.channel.clone()).collect();
     let summary = Summary::new(
         &series,
@@ -206,4 +148,90 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
         summary,
         max_axial_pin_moment: axial,
     })
+}
+
+fn check_settings<const N: usize>(settings: &Settings<N>) -> Result<(), SimulationError> {
+    if !(settings.t_end > 0.0 && settings.t_end.is_finite()) {
+        return Err(SimulationError::Settings(format!(
+            "`t_end` must be > 0, got {}",
+            settings.t_end
+        )));
+    }
+    if !(settings.output_rate_hz > 0.0 && settings.output_rate_hz.is_finite()) {
+        return Err(SimulationError::Settings(format!(
+            "`output_rate_hz` must be > 0, got {}",
+            settings.output_rate_hz
+        )));
+    }
+    settings
+        .integrator
+        .check()
+        .map_err(SimulationError::Settings)
+}
+
+/// The state at t = 0, and the equilibrium when the run starts from it.
+fn start_state<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    start: &Start<N>,
+) -> Result<(State<N>, Option<Equilibrium<N>>), SimulationError> {
+    Ok(match start {
+        Start::StaticEquilibrium => {
+            let eq = static_equilibrium(sys, 0.0, SVector::zeros())?;
+            let x = State {
+                q: eq.q,
+                qd: SVector::zeros(),
+            };
+            (x, Some(eq))
+        }
+        Start::State(x) => (*x, None),
+    })
+}
+
+/// Integrates from `x0`, recording every output row; also the largest
+/// |axial pin moment| over the outputs.
+fn record<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    x0: State<N>,
+    settings: &Settings<N>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<(TimeSeries, Run, f64), SimulationError> {
+    let times = output_times(settings.t_end, settings.output_rate_hz);
+    let mut series = TimeSeries::new(channels(sys));
+    let mut pins = PinScratch::default();
+    let mut row = Vec::with_capacity(series.channels.len());
+    let mut axial: f64 = 0.0;
+    let mut observer = |t: f64, x: &State<N>, mode: &[bool], ws: &mut Workspace<N>| {
+        axial = axial.max(output_row(sys, ws, &mut pins, t, x, mode, &mut row)?);
+        series.push(&row);
+        progress(t);
+        Ok(())
+    };
+    let run = integrate(
+        sys,
+        ws,
+        0.0,
+        x0,
+        settings.t_end,
+        &times,
+        settings.integrator,
+        &mut observer,
+    )?;
+    Ok((series, run, axial))
+}
+
+/// The tyres off the ground at the start: the tyres are the first
+/// elements, one per wheel, and their first indicator is contact.
+fn tyres_off_the_ground<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    x0: &State<N>,
+) -> Vec<String> {
+    let mode = sys.mode_at(ws, 0.0, x0, false);
+    sys.wheels
+        .iter()
+        .enumerate()
+        .filter(|(e, _)| !sys.element_mode(*e, &mode)[0])
+        .map(|(_, w)| w.channel.clone())
+        .collect()
 }

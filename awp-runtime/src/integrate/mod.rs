@@ -120,6 +120,3 @@ pub fn integrate<M: Model<N>, const N: usize>(
     let outputs = Outputs::new(outputs, observer);
     Driver::new(sys, ws, integrator.stepper(), outputs, (t0, x0), t_end)?.run()
 }
-
-#[cfg(test)]
-mod tests;

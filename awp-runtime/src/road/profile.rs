@@ -207,7 +207,7 @@ impl ProfileSpec {
             }
             ProfileSpec::Measured(Measured { file }) => {
                 let path = base.join(file);
-                let (x, y, _) = super::csv_columns(&path, 2, 2)?;
+                let (x, y, _) = super::columns::csv_columns(&path, 2, 2)?;
                 let s = CubicSpline::new(x, y).map_err(|e| format!("{}: {e}", path.display()))?;
                 Ok(Profile::Sampled(s))
             }
@@ -367,7 +367,7 @@ impl TimeHistory {
     /// Loads a CSV file with columns time (s), height (m) and optionally
     /// rate (m/s).
     pub fn load(path: &Path) -> Result<TimeHistory, String> {
-        let (t, h, rate) = super::csv_columns(path, 2, 3)?;
+        let (t, h, rate) = super::columns::csv_columns(path, 2, 3)?;
         match rate {
             None => CubicSpline::new(t, h)
                 .map(TimeHistory::Height)

@@ -1,12 +1,16 @@
+//! The integrators against closed forms: their orders, dense output,
+//! tolerances, exact outputs and event times, and how they stop on a
+//! diverging or singular system.
+
 use std::sync::Arc;
 
 use nalgebra::{SVector, Vector3};
 
-use super::*;
-use crate::elements::{Element, ExternalForce, TorsionalSpring, TyreLaw};
-use crate::road::{Road, Side};
-use crate::test_models::{PointMass, PointMassParams};
-use crate::Wheel;
+use awp_runtime::elements::{Element, ExternalForce, TorsionalSpring, TyreLaw};
+use awp_runtime::integrate::*;
+use awp_runtime::road::{Road, Side};
+use awp_runtime::{DynamicsError, State, System, Wheel, Workspace};
+use tests::test_models::{PointMass, PointMassParams};
 
 /// x'' = −ω²·x with ω = 2π: m = 1, k = 4π², no gravity.
 fn oscillator() -> System<PointMass, 1> {
@@ -301,7 +305,7 @@ fn divergence_stops_with_time_and_state() {
 
 #[test]
 fn a_singular_mass_matrix_stops_with_time_and_state() {
-    use crate::test_models::{Crank, CrankParams};
+    use tests::test_models::{Crank, CrankParams};
     let sys = System::<Crank, 1>::new(
         CrankParams {
             model: None,
