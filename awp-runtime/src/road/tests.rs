@@ -1,5 +1,6 @@
 use std::f64::consts::PI;
 use std::io::Write;
+use std::path::Path;
 use std::sync::Arc;
 
 use super::*;
