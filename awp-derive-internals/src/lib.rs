@@ -13,6 +13,7 @@
 
 pub mod ast;
 pub mod check;
+mod ctxt;
 mod emit;
 pub mod equations;
 pub mod generate;

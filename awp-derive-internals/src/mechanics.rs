@@ -188,10 +188,10 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
         let h = g.linear_combination([(dpdt, 1.0), (dtdq, -1.0), (dvdq, 1.0)]);
         bias.push(h);
     }
-    let mut errors = crate::check::Errors::default();
+    let mut cx = crate::ctxt::Ctxt::new();
     for (i, row) in mass_matrix.iter().enumerate() {
         if g.is_const(row[i], 0.0) {
-            errors.push(
+            cx.error_at(
                 model.coord_spans[i],
                 format!(
                     "coordinate `{}` moves no mass: no body's position or rotation depends on it, so the mass matrix would be singular",
@@ -200,7 +200,7 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
             );
         }
     }
-    errors.finish()?;
+    cx.check()?;
 
     // Markers.
     let mut markers = Vec::new();
