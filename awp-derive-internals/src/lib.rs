@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use proc_macro2::TokenStream;
 
-pub use generate::FunctionStats;
+pub use awp_sym::FunctionOps;
 
 /// What the compilation of one model cost and produced.
 pub struct Report {
@@ -38,7 +38,7 @@ pub struct Report {
     /// Nodes in the expression graph at the end.
     pub graph_nodes: usize,
     /// Operation count of every generated function.
-    pub functions: Vec<FunctionStats>,
+    pub functions: Vec<FunctionOps<String>>,
 }
 
 impl Report {

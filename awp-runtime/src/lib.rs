@@ -27,8 +27,11 @@ pub mod system;
 #[cfg(test)]
 mod test_models;
 
+/// Operation counts of generated functions (`Model::OP_COUNTS`): the
+/// model compiler's own type.
+pub use awp_sym::{FunctionOps, OpCount};
 pub use checks::{InvalidParameters, ParameterIssue};
-pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};
+pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model};
 pub use state::State;
 pub use system::{DynamicsError, Machine, System, Workspace};
 

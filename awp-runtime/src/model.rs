@@ -9,29 +9,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::checks::InvalidParameters;
-
-/// Operation count of one generated function, as counted by the model
-/// compiler on the straight-line code it emitted.
-#[derive(Copy, Clone, Debug, PartialEq, Eq)]
-pub struct OpCount {
-    /// Name of the generated function (and, for markers and bodies, the item).
-    pub function: &'static str,
-    /// Additions and subtractions.
-    pub add: usize,
-    /// Multiplications.
-    pub mul: usize,
-    /// Divisions.
-    pub div: usize,
-    /// `sin`, `cos` or `sin_cos` calls.
-    pub trig: usize,
-}
-
-impl OpCount {
-    /// All operations together.
-    pub fn total(&self) -> usize {
-        self.add + self.mul + self.div + self.trig
-    }
-}
+use crate::FunctionOps;
 
 /// An axis of a body frame.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -161,8 +139,9 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     const EQUATIONS_TEXT: &'static str;
     /// The derived equations in LaTeX.
     const EQUATIONS_LATEX: &'static str;
-    /// Operation counts of the generated functions.
-    const OP_COUNTS: &'static [OpCount];
+    /// Operation counts of the generated functions, as counted by the
+    /// model compiler on the straight-line code it emitted.
+    const OP_COUNTS: &'static [FunctionOps];
 
     /// Refuses non-physical parameter values, naming each offending
     /// parameter.

@@ -4,7 +4,7 @@
 //!   every node in canonical, simplified form;
 //! * [`Graph::diff`] — exact, memoised symbolic differentiation;
 //! * [`Program`] — straight-line code with common sub-expressions computed
-//!   once, and its [`OpCount`];
+//!   once, and its [`OpCount`] ([`FunctionOps`]: one named function's);
 //! * [`Printer`] — plain-text and LaTeX output.
 //!
 //! It knows nothing of mechanics or of Rust syntax, so that it can be tested
@@ -18,4 +18,4 @@ mod program;
 
 pub use graph::{Graph, Id, Node, Real};
 pub use print::{Printer, Style};
-pub use program::{power_by_squaring, power_muls, Instr, OpCount, Operand, Program};
+pub use program::{power_by_squaring, power_muls, FunctionOps, Instr, OpCount, Operand, Program};

@@ -90,6 +90,17 @@ impl std::fmt::Display for OpCount {
     }
 }
 
+/// The operation count of one named function. `S` is `&'static str` in
+/// generated code (`awp_runtime::Model::OP_COUNTS`) and `String` in the
+/// model compiler's report.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct FunctionOps<S = &'static str> {
+    /// Name of the function (and, for markers and bodies, the item).
+    pub function: S,
+    /// Its operations.
+    pub ops: OpCount,
+}
+
 /// A straight-line program computing a set of outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Program {

@@ -498,11 +498,11 @@ fn run(cli: Cli) -> Result<(), AppError> {
                         println!(
                             "  {:36} {:5} ops ({} add, {} mul, {} div, {} trig)",
                             o.function,
-                            o.total(),
-                            o.add,
-                            o.mul,
-                            o.div,
-                            o.trig
+                            o.ops.total(),
+                            o.ops.add,
+                            o.ops.mul,
+                            o.ops.div,
+                            o.ops.trig
                         );
                     }
                 }

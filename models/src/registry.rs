@@ -1,6 +1,6 @@
 //! The compiled-in models, by name, for the command line.
 
-use awp_runtime::{Model, OpCount};
+use awp_runtime::{FunctionOps, Model};
 
 use crate::app::runner::{Entry, Runner};
 use crate::app::AppError;
@@ -18,7 +18,7 @@ pub struct ModelInfo {
     pub parameters: &'static [&'static str],
     pub equations_text: &'static str,
     pub equations_latex: &'static str,
-    pub op_counts: &'static [OpCount],
+    pub op_counts: &'static [FunctionOps],
 }
 
 /// The description of model `M`.

@@ -23,7 +23,7 @@ fn ops(name: &str) -> String {
                     && o.function.starts_with("marker ")
                     && !o.function.ends_with("bias"))
         })
-        .map(|o| o.total())
+        .map(|o| o.ops.total())
         .sum::<usize>()
         .to_string()
 }

@@ -245,5 +245,5 @@ fn equations_are_available_as_text_and_latex() {
         .iter()
         .find(|o| o.function == "mass_matrix")
         .unwrap();
-    assert!(mm.total() > 0);
+    assert!(mm.ops.total() > 0);
 }

@@ -1,0 +1,164 @@
+//! What every part of generation shares: the compiler of one function
+//! (recording its operation count), the output layout of a program, the
+//! token shapes of vectors and matrices, and doc comments.
+
+use std::ops::Range;
+
+use awp_sym::{FunctionOps, Id};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::emit::{emit, Emitted};
+use crate::mechanics::{MarkerEq, Mat3, Vec3};
+use crate::resolved::Model;
+
+/// Compiles the functions of one model, recording their operation counts.
+pub(super) struct Gen<'a> {
+    pub model: &'a Model,
+    pub stats: Vec<FunctionOps<String>>,
+    /// N, as a literal.
+    pub n: Literal,
+    /// The parameter struct's name.
+    pub params: syn::Ident,
+}
+
+impl<'a> Gen<'a> {
+    pub fn new(model: &'a Model) -> Self {
+        Gen {
+            model,
+            stats: Vec::new(),
+            n: Literal::usize_unsuffixed(model.n()),
+            params: format_ident!("{}Params", model.ident),
+        }
+    }
+
+    /// Compiles `roots` into the body of the generated function `function`.
+    pub fn compile(&mut self, function: &str, roots: &[Id]) -> syn::Result<Emitted> {
+        let e = emit(self.model, roots)?;
+        self.stats.push(FunctionOps {
+            function: function.to_string(),
+            ops: e.program.op_count(),
+        });
+        Ok(e)
+    }
+
+    /// `SVector<f64, N>`.
+    pub fn svec(&self) -> TokenStream {
+        let n = &self.n;
+        quote! { ::awp_runtime::__private::nalgebra::SVector<f64, #n> }
+    }
+
+    /// `SMatrix<f64, N, N>`.
+    pub fn smat(&self) -> TokenStream {
+        let n = &self.n;
+        quote! { ::awp_runtime::__private::nalgebra::SMatrix<f64, #n, #n> }
+    }
+
+    pub fn vec3(&self, xs: &[TokenStream]) -> TokenStream {
+        quote! { ::awp_runtime::__private::nalgebra::Vector3::new(#(#xs),*) }
+    }
+
+    pub fn mat3(&self, xs: &[TokenStream]) -> TokenStream {
+        quote! { ::awp_runtime::__private::nalgebra::Matrix3::new(#(#xs),*) }
+    }
+
+    /// 3×N matrix from its N columns (the outputs are laid out column by
+    /// column).
+    pub fn jac(&self, cols: &[TokenStream]) -> TokenStream {
+        let n = &self.n;
+        quote! { ::awp_runtime::__private::nalgebra::SMatrix::<f64, 3, #n>::from_column_slice(&[#(#cols),*]) }
+    }
+
+    /// `MarkerKinematics { … }` from a marker's outputs.
+    pub fn marker_kinematics(&self, o: &[TokenStream], s: &MarkerSlots) -> TokenStream {
+        let pos = self.vec3(&o[s.position.clone()]);
+        let vel = self.vec3(&o[s.velocity.clone()]);
+        let jac = self.jac(&o[s.jacobian.clone()]);
+        quote! { ::awp_runtime::MarkerKinematics { position: #pos, velocity: #vel, jacobian: #jac } }
+    }
+}
+
+/// The attribute on every generated function.
+pub(super) fn allow() -> TokenStream {
+    quote! {
+        #[allow(unused_variables, unused_parens, non_snake_case, clippy::all, clippy::pedantic)]
+    }
+}
+
+/// A multi-line doc comment.
+pub(super) fn doc_lines(text: &str) -> TokenStream {
+    let lines = text.lines().map(|l| format!(" {l}"));
+    quote! { #(#[doc = #lines])* }
+}
+
+/// The roots of one program, pushed in order: each push hands out the
+/// range of the program's outputs where its values will be.
+#[derive(Default)]
+pub(super) struct Layout {
+    roots: Vec<Id>,
+}
+
+impl Layout {
+    /// Appends `ids`; their outputs will be at the returned range.
+    pub fn push(&mut self, ids: impl IntoIterator<Item = Id>) -> Range<usize> {
+        let start = self.roots.len();
+        self.roots.extend(ids);
+        start..self.roots.len()
+    }
+
+    pub fn push3(&mut self, v: &Vec3) -> Range<usize> {
+        self.push(v.iter().copied())
+    }
+
+    /// A 3×3 matrix, by rows.
+    pub fn push33(&mut self, m: &Mat3) -> Range<usize> {
+        self.push(m.iter().flatten().copied())
+    }
+
+    /// A 3×N matrix, by columns.
+    pub fn push_cols(&mut self, cols: &[Vec3]) -> Range<usize> {
+        self.push(cols.iter().flatten().copied())
+    }
+
+    pub fn roots(&self) -> &[Id] {
+        &self.roots
+    }
+}
+
+/// Where a marker's kinematics are among a program's outputs.
+pub(super) struct MarkerSlots {
+    pub position: Range<usize>,
+    pub velocity: Range<usize>,
+    pub jacobian: Range<usize>,
+}
+
+impl MarkerSlots {
+    pub fn push(layout: &mut Layout, me: &MarkerEq) -> Self {
+        MarkerSlots {
+            position: layout.push3(&me.position),
+            velocity: layout.push3(&me.velocity),
+            jacobian: layout.push_cols(&me.jacobian),
+        }
+    }
+}
+
+/// The indices (i, j ≥ i) of the upper triangle of an n×n matrix, by rows.
+pub(super) fn upper_triangle(n: usize) -> impl Iterator<Item = (usize, usize)> {
+    (0..n).flat_map(move |i| (i..n).map(move |j| (i, j)))
+}
+
+/// The upper triangle of a symmetric matrix, by rows.
+pub(super) fn upper(m: &[Vec<Id>]) -> Vec<Id> {
+    upper_triangle(m.len()).map(|(i, j)| m[i][j]).collect()
+}
+
+/// The entries of a symmetric n×n matrix by rows, from the outputs of its
+/// upper triangle (as laid out by [`upper`]).
+pub(super) fn mirrored(n: usize, upper: &[TokenStream]) -> Vec<TokenStream> {
+    let mut entries = vec![TokenStream::new(); n * n];
+    for ((i, j), e) in upper_triangle(n).zip(upper) {
+        entries[i * n + j] = e.clone();
+        entries[j * n + i] = e.clone();
+    }
+    entries
+}
