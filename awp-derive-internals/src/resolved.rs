@@ -63,6 +63,9 @@ pub struct Body {
 
 pub struct Joint {
     pub name: String,
+    /// Its name in the model file, or the `revolute` keyword if it has the
+    /// default name `pin_<child>`.
+    pub span: Span,
     pub parent: usize,
     pub child: usize,
     pub axis: usize,

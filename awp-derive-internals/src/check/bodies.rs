@@ -241,12 +241,14 @@ impl PlaceCheck<'_, '_, '_> {
             });
         let coordinate = self.angle(&r.angle);
         let name = self.joint_name(r, bname);
+        let span = joint_span(r);
         let axis = self.axis(&r.axis);
         steps.push(Step::Translate(at));
         if let (Some(parent), Some(coordinate), Some(axis)) = (parent, coordinate, axis) {
             steps.push(Step::Rotate(axis, self.lx.q[coordinate]));
             self.joints.list.push(Joint {
                 name,
+                span,
                 parent,
                 child,
                 axis,
@@ -285,10 +287,8 @@ impl PlaceCheck<'_, '_, '_> {
             .map(|n| n.to_string())
             .unwrap_or_else(|| format!("pin_{bname}"));
         if !self.joints.names.insert(name.clone()) {
-            self.cx.error_at(
-                r.name.as_ref().map(|n| n.span()).unwrap_or(r.keyword),
-                format!("joint `{name}` is defined twice"),
-            );
+            self.cx
+                .error_at(joint_span(r), format!("joint `{name}` is defined twice"));
         }
         name
     }
@@ -367,6 +367,11 @@ fn report_cycle(
             );
         }
     }
+}
+
+/// Where a joint is named: its name, or the `revolute` keyword.
+fn joint_span(r: &RevoluteDecl) -> Span {
+    r.name.as_ref().map(|n| n.span()).unwrap_or(r.keyword)
 }
 
 fn placement_span(b: &BodyDecl) -> Span {

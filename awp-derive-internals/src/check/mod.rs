@@ -5,10 +5,12 @@
 //! By concern: [`sections`] gathers the model file's sections, [`scope`]
 //! lowers the parameter tree and knows the names in scope, [`expr`] types
 //! and lowers expressions, [`bodies`] checks bodies, joints, their order
-//! and markers. Each imports only those before it in this list.
+//! and markers, [`names`] the compile-time names they give. Each imports
+//! only those before it in this list.
 
 mod bodies;
 mod expr;
+pub mod names;
 mod scope;
 mod sections;
 
@@ -45,6 +47,7 @@ pub fn check(file: ModelFile) -> syn::Result<Model> {
     let body_order = bodies::order(&bodies, &s.bodies, &mut cx);
     let markers = bodies::markers(&s.markers, &names, &mut lx, &mut cx);
     let gravity = gravity(s.gravity.as_ref(), &file.ident, &mut lx, &mut cx);
+    names::check_constants(&file.ident, &s.coords, &bodies, &markers, &joints, &mut cx);
 
     cx.check()?;
     let coord_spans = s.coords.iter().map(|c| c.span()).collect();

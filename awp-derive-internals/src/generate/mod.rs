@@ -3,13 +3,15 @@
 //! By concern: [`params`] gives the parameter structs and `validate`,
 //! [`dynamics`] M(q), h(q, q̇), the fused `dynamics` and the energies,
 //! [`kinematics`] the markers, bodies and joints, [`model_impl`] the
-//! `impl awp_runtime::Model`; [`support`] is what they share (the
+//! `impl awp_runtime::Model`, [`names`] the index constants (`W_FL`);
+//! [`support`] is what they share (the
 //! compilation of one function, the layout of its outputs). Each imports
 //! only `support` and, for `model_impl`, `kinematics`.
 
 mod dynamics;
 mod kinematics;
 mod model_impl;
+mod names;
 mod params;
 mod support;
 
@@ -42,6 +44,7 @@ pub fn generate(
     let latex = equations::full(model, eq, Style::Latex);
     let (attrs, vis, ident, n) = (&model.attrs, &model.vis, &model.ident, &gen.n);
     let kinematics = &kin.functions;
+    let index_constants = names::index_constants(model);
     let tokens = quote! {
         #(#attrs)*
         #[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
@@ -56,6 +59,7 @@ pub fn generate(
             pub const EQUATIONS_TEXT: &'static str = #text;
             /// The derived equations of motion, LaTeX.
             pub const EQUATIONS_LATEX: &'static str = #latex;
+            #index_constants
             #dynamics
             #kinematics
             #validate
