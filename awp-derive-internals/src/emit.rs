@@ -172,6 +172,38 @@ impl Cx {
         out
     }
 
+    /// `Σ c_k·x_k + constant`, signs folded into the operators.
+    fn sum(&self, terms: &[(Operand, f64)], constant: f64) -> syn::Result<TokenStream> {
+        let mut expr = TokenStream::new();
+        let mut first = true;
+        for (o, c) in terms {
+            let x = self.operand(o)?;
+            let mag = c.abs();
+            let term = if mag == 1.0 {
+                x
+            } else {
+                let m = number(mag)?;
+                quote! { #m * #x }
+            };
+            expr = match (first, *c < 0.0) {
+                (true, false) => term,
+                (true, true) => quote! { -#term },
+                (false, false) => quote! { #expr + #term },
+                (false, true) => quote! { #expr - #term },
+            };
+            first = false;
+        }
+        if constant != 0.0 {
+            let k = number(constant.abs())?;
+            expr = if constant > 0.0 {
+                quote! { #expr + #k }
+            } else {
+                quote! { #expr - #k }
+            };
+        }
+        Ok(expr)
+    }
+
     fn instr(&self, i: &Instr) -> syn::Result<TokenStream> {
         Ok(match i {
             Instr::Sum {
@@ -179,33 +211,7 @@ impl Cx {
                 constant,
                 terms,
             } => {
-                let mut expr = TokenStream::new();
-                let mut first = true;
-                for (o, c) in terms {
-                    let x = self.operand(o)?;
-                    let mag = c.abs();
-                    let term = if mag == 1.0 {
-                        x
-                    } else {
-                        let m = number(mag)?;
-                        quote! { #m * #x }
-                    };
-                    expr = match (first, *c < 0.0) {
-                        (true, false) => term,
-                        (true, true) => quote! { -#term },
-                        (false, false) => quote! { #expr + #term },
-                        (false, true) => quote! { #expr - #term },
-                    };
-                    first = false;
-                }
-                if *constant != 0.0 {
-                    let k = number(constant.abs())?;
-                    expr = if *constant > 0.0 {
-                        quote! { #expr + #k }
-                    } else {
-                        quote! { #expr - #k }
-                    };
-                }
+                let expr = self.sum(terms, *constant)?;
                 self.assign(*dest, expr)
             }
             Instr::Product {

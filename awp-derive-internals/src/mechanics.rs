@@ -74,16 +74,62 @@ struct Frame {
     omega: Vec3,
 }
 
+/// The symbols of q and q̇, and the chain rule d/dt = Σ q̇_k·∂/∂q_k.
+struct Symbols {
+    q: Vec<u32>,
+    qd: Vec<u32>,
+    /// (symbol of q_k, node of q̇_k).
+    chain: Vec<(u32, Id)>,
+}
+
 /// Derives the equations of motion; a coordinate that moves no mass is an
 /// error at that coordinate.
 pub fn derive(model: &mut Model) -> syn::Result<Equations> {
     let n = model.n();
-    let q_syms: Vec<u32> = (0..n).map(|i| model.q_symbol(i)).collect();
-    let qd_syms: Vec<u32> = (0..n).map(|i| model.qd_symbol(i)).collect();
-    let chain: Vec<(u32, Id)> = (0..n).map(|i| (q_syms[i], model.qd[i])).collect();
+    let q: Vec<u32> = (0..n).map(|i| model.q_symbol(i)).collect();
+    let qd: Vec<u32> = (0..n).map(|i| model.qd_symbol(i)).collect();
+    let chain = (0..n).map(|i| (q[i], model.qd[i])).collect();
+    let syms = Symbols { q, qd, chain };
+    let frames = frames(model, &syms);
+    let (bodies, kinetic, potential) = bodies(model, &frames, &syms);
     let g = &mut model.graph;
+    let (mass_matrix, bias) = lagrange(g, kinetic, potential, &syms);
+    moving_mass(model, &mass_matrix)?;
+    let g = &mut model.graph;
+    let markers = model
+        .markers
+        .iter()
+        .map(|m| marker(g, &frames[m.body], &m.at, &syms))
+        .collect();
+    let joints = model
+        .joints
+        .iter()
+        .map(|j| {
+            let pf = &frames[j.parent];
+            let ra = mat_vec(g, &pf.r, &j.at);
+            let pivot = add3(g, &pf.origin, &ra);
+            let axis = [pf.r[0][j.axis], pf.r[1][j.axis], pf.r[2][j.axis]];
+            JointEq {
+                pivot,
+                axis,
+                parent_rotation: pf.r,
+            }
+        })
+        .collect();
+    Ok(Equations {
+        mass_matrix,
+        bias,
+        kinetic,
+        potential,
+        markers,
+        bodies,
+        joints,
+    })
+}
 
-    // Frames of all bodies, parents first.
+/// The frames of all bodies, in body order (computed parents first).
+fn frames(model: &mut Model, syms: &Symbols) -> Vec<Frame> {
+    let g = &mut model.graph;
     let mut frames: Vec<Option<Frame>> = (0..model.bodies.len()).map(|_| None).collect();
     for &b in &model.body_order {
         let body = &model.bodies[b];
@@ -109,7 +155,7 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
                     f.r = mat_mul(g, &f.r, &ra);
                     let rat = transpose(&ra);
                     let mut w = mat_vec(g, &rat, &f.omega);
-                    let rate = g.time_derivative(angle, &chain);
+                    let rate = g.time_derivative(angle, &syms.chain);
                     w[axis] = g.add(w[axis], rate);
                     f.omega = w;
                 }
@@ -117,31 +163,36 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
         }
         frames[b] = Some(f);
     }
-    let frames: Vec<Frame> = frames
+    frames
         .into_iter()
         .map(|f| f.expect("every body placed"))
-        .collect();
+        .collect()
+}
 
-    // Bodies.
+/// Every body's kinematics, and the kinetic and potential energy.
+fn bodies(model: &mut Model, frames: &[Frame], syms: &Symbols) -> (Vec<BodyEq>, Id, Id) {
+    let g = &mut model.graph;
+    let chain = &syms.chain;
     let mut bodies = Vec::new();
     let mut kinetic_terms = Vec::new();
     let mut potential_terms = Vec::new();
     let half = g.constant(0.5);
-    for (b, body) in model.bodies.iter().enumerate() {
-        let f = &frames[b];
+    for (body, f) in model.bodies.iter().zip(frames) {
         let rc = mat_vec(g, &f.r, &body.cog);
         let cog = add3(g, &f.origin, &rc);
-        let velocity = cog.map(|x| g.time_derivative(x, &chain));
-        let jac_velocity: Vec<Vec3> = qd_syms
+        let velocity = cog.map(|x| g.time_derivative(x, chain));
+        let jac_velocity: Vec<Vec3> = syms
+            .qd
             .iter()
             .map(|&s| velocity.map(|x| g.diff(x, s)))
             .collect();
-        let jac_omega: Vec<Vec3> = qd_syms
+        let jac_omega: Vec<Vec3> = syms
+            .qd
             .iter()
             .map(|&s| f.omega.map(|x| g.diff(x, s)))
             .collect();
-        let acceleration_bias = velocity.map(|x| g.time_derivative(x, &chain));
-        let angular_acceleration_bias = f.omega.map(|x| g.time_derivative(x, &chain));
+        let acceleration_bias = velocity.map(|x| g.time_derivative(x, chain));
+        let angular_acceleration_bias = f.omega.map(|x| g.time_derivative(x, chain));
         // ½ m v·v + ½ ωᵀ I ω
         let vv = dot(g, &velocity, &velocity);
         let iw = mat_vec(g, &body.inertia, &f.omega);
@@ -168,29 +219,40 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
     }
     let kinetic = g.sum(kinetic_terms);
     let potential = g.sum(potential_terms);
+    (bodies, kinetic, potential)
+}
 
-    // Lagrange's equations.
-    let momenta: Vec<Id> = qd_syms.iter().map(|&s| g.diff(kinetic, s)).collect();
+/// Lagrange's equations: the mass matrix (full, symmetric) and the bias.
+fn lagrange(g: &mut Graph, kinetic: Id, potential: Id, syms: &Symbols) -> (Vec<Vec<Id>>, Vec<Id>) {
+    let n = syms.q.len();
+    let momenta: Vec<Id> = syms.qd.iter().map(|&s| g.diff(kinetic, s)).collect();
     let zero = g.zero();
     let mut mass_matrix = vec![vec![zero; n]; n];
+    // Entry (i, j) and its mirror (j, i): indices read best.
+    #[allow(clippy::needless_range_loop)]
     for i in 0..n {
         for j in i..n {
-            let m = g.diff(momenta[i], qd_syms[j]);
+            let m = g.diff(momenta[i], syms.qd[j]);
             mass_matrix[i][j] = m;
             mass_matrix[j][i] = m;
         }
     }
     let mut bias = Vec::with_capacity(n);
-    for i in 0..n {
-        let dpdt = g.time_derivative(momenta[i], &chain);
-        let dtdq = g.diff(kinetic, q_syms[i]);
-        let dvdq = g.diff(potential, q_syms[i]);
+    for (&p, &q) in momenta.iter().zip(&syms.q) {
+        let dpdt = g.time_derivative(p, &syms.chain);
+        let dtdq = g.diff(kinetic, q);
+        let dvdq = g.diff(potential, q);
         let h = g.linear_combination([(dpdt, 1.0), (dtdq, -1.0), (dvdq, 1.0)]);
         bias.push(h);
     }
+    (mass_matrix, bias)
+}
+
+/// Refuses a coordinate that moves no mass (a zero on the diagonal of M).
+fn moving_mass(model: &Model, mass_matrix: &[Vec<Id>]) -> syn::Result<()> {
     let mut cx = crate::ctxt::Ctxt::new();
     for (i, row) in mass_matrix.iter().enumerate() {
-        if g.is_const(row[i], 0.0) {
+        if model.graph.is_const(row[i], 0.0) {
             cx.error_at(
                 model.coord_spans[i],
                 format!(
@@ -200,51 +262,26 @@ pub fn derive(model: &mut Model) -> syn::Result<Equations> {
             );
         }
     }
-    cx.check()?;
+    cx.check()
+}
 
-    // Markers.
-    let mut markers = Vec::new();
-    for m in &model.markers {
-        let f = &frames[m.body];
-        let ra = mat_vec(g, &f.r, &m.at);
-        let position = add3(g, &f.origin, &ra);
-        let velocity = position.map(|x| g.time_derivative(x, &chain));
-        let jacobian = q_syms
-            .iter()
-            .map(|&s| position.map(|x| g.diff(x, s)))
-            .collect();
-        let acceleration_bias = velocity.map(|x| g.time_derivative(x, &chain));
-        markers.push(MarkerEq {
-            position,
-            velocity,
-            jacobian,
-            acceleration_bias,
-        });
+/// Kinematics of a marker at `at` (body axes) on a body's frame `f`.
+fn marker(g: &mut Graph, f: &Frame, at: &Vec3, syms: &Symbols) -> MarkerEq {
+    let ra = mat_vec(g, &f.r, at);
+    let position = add3(g, &f.origin, &ra);
+    let velocity = position.map(|x| g.time_derivative(x, &syms.chain));
+    let jacobian = syms
+        .q
+        .iter()
+        .map(|&s| position.map(|x| g.diff(x, s)))
+        .collect();
+    let acceleration_bias = velocity.map(|x| g.time_derivative(x, &syms.chain));
+    MarkerEq {
+        position,
+        velocity,
+        jacobian,
+        acceleration_bias,
     }
-
-    // Joints.
-    let mut joints = Vec::new();
-    for j in &model.joints {
-        let pf = &frames[j.parent];
-        let ra = mat_vec(g, &pf.r, &j.at);
-        let pivot = add3(g, &pf.origin, &ra);
-        let axis = [pf.r[0][j.axis], pf.r[1][j.axis], pf.r[2][j.axis]];
-        joints.push(JointEq {
-            pivot,
-            axis,
-            parent_rotation: pf.r,
-        });
-    }
-
-    Ok(Equations {
-        mass_matrix,
-        bias,
-        kinetic,
-        potential,
-        markers,
-        bodies,
-        joints,
-    })
 }
 
 fn ground(g: &mut Graph) -> Frame {

@@ -340,7 +340,7 @@ impl Graph {
     /// `c·X·cos a·cos b ∓ c·X·sin a·sin b = c·X·cos(a ± b)`,
     /// `c·X·sin a·cos b ± c·X·cos a·sin b = c·X·sin(a ± b)`.
     fn angle_sum(&mut self, terms: &[(Id, f64)]) -> Option<Vec<(Id, f64)>> {
-        for (i, &(t, c)) in terms.iter().enumerate() {
+        for (i, &(t, _)) in terms.iter().enumerate() {
             let Node::Mul(f) = self.node(t) else {
                 continue;
             };
@@ -357,75 +357,85 @@ impl Graph {
                 .collect();
             for x in 0..trig.len() {
                 for y in 0..trig.len() {
-                    let (kx, cos_x, a) = trig[x];
-                    let (ky, cos_y, b) = trig[y];
-                    if x == y || a == b {
+                    if x == y || trig[x].2 == trig[y].2 {
                         continue;
                     }
-                    // Each pattern is found from its first term:
-                    // cos a·cos b (x < y) pairs with sin a·sin b;
-                    // sin a·cos b pairs with cos a·sin b.
-                    let (partner_x, partner_y) = match (cos_x, cos_y) {
-                        (true, true) if x < y => (Node::Sin(a), Node::Sin(b)),
-                        (false, true) => (Node::Cos(a), Node::Sin(b)),
-                        _ => continue,
-                    };
-                    let (Some(&px), Some(&py)) =
-                        (self.index.get(&partner_x), self.index.get(&partner_y))
-                    else {
-                        continue;
-                    };
-                    let mut partner = factors.clone();
-                    partner[kx] = (px, 1);
-                    partner[ky] = (py, 1);
-                    partner.sort_by_key(|&(f, _)| f);
-                    let Some(&partner_id) = self.index.get(&Node::Mul(partner.into_boxed_slice()))
-                    else {
-                        continue;
-                    };
-                    let Some(j) = terms
-                        .iter()
-                        .position(|&(u, cu)| u == partner_id && cu.abs() == c.abs())
-                    else {
-                        continue;
-                    };
-                    let same_sign = terms[j].1 == c;
-                    let mut rest = factors.clone();
-                    let (lo, hi) = if kx < ky { (kx, ky) } else { (ky, kx) };
-                    rest.remove(hi);
-                    rest.remove(lo);
-                    let angle = if cos_x {
-                        // cos a cos b − sin a sin b = cos(a + b); + → cos(a − b)
-                        if same_sign {
-                            self.sub(a, b)
-                        } else {
-                            self.add(a, b)
-                        }
-                    } else if same_sign {
-                        // sin a cos b + cos a sin b = sin(a + b); − → sin(a − b)
-                        self.add(a, b)
-                    } else {
-                        self.sub(a, b)
-                    };
-                    let f = if cos_x {
-                        self.cos(angle)
-                    } else {
-                        self.sin(angle)
-                    };
-                    rest.push((f, 1));
-                    let rest_id = self.power_product(rest);
-                    let mut out: Vec<(Id, f64)> = terms
-                        .iter()
-                        .enumerate()
-                        .filter(|&(n, _)| n != i && n != j)
-                        .map(|(_, &x)| x)
-                        .collect();
-                    out.push((rest_id, c));
-                    return Some(out);
+                    if let Some(out) =
+                        self.angle_sum_pair(terms, i, &factors, trig[x], trig[y], x < y)
+                    {
+                        return Some(out);
+                    }
                 }
             }
         }
         None
+    }
+
+    /// Term `i` is `c·X·f_x·f_y` with `factors` its factors and `f_x`,
+    /// `f_y` the trigonometric factors at `(position, is_cos, arg)`: if its
+    /// partner term is among `terms`, the terms with both replaced by
+    /// `c·X·cos(a ± b)` or `c·X·sin(a ± b)`. `ordered`: x comes before y.
+    fn angle_sum_pair(
+        &mut self,
+        terms: &[(Id, f64)],
+        i: usize,
+        factors: &[(Id, i32)],
+        (kx, cos_x, a): (usize, bool, Id),
+        (ky, cos_y, b): (usize, bool, Id),
+        ordered: bool,
+    ) -> Option<Vec<(Id, f64)>> {
+        let c = terms[i].1;
+        // Each pattern is found from its first term:
+        // cos a·cos b (x < y) pairs with sin a·sin b;
+        // sin a·cos b pairs with cos a·sin b.
+        let (partner_x, partner_y) = match (cos_x, cos_y) {
+            (true, true) if ordered => (Node::Sin(a), Node::Sin(b)),
+            (false, true) => (Node::Cos(a), Node::Sin(b)),
+            _ => return None,
+        };
+        let px = *self.index.get(&partner_x)?;
+        let py = *self.index.get(&partner_y)?;
+        let mut partner = factors.to_vec();
+        partner[kx] = (px, 1);
+        partner[ky] = (py, 1);
+        partner.sort_by_key(|&(f, _)| f);
+        let partner_id = *self.index.get(&Node::Mul(partner.into_boxed_slice()))?;
+        let j = terms
+            .iter()
+            .position(|&(u, cu)| u == partner_id && cu.abs() == c.abs())?;
+        let same_sign = terms[j].1 == c;
+        let mut rest = factors.to_vec();
+        let (lo, hi) = if kx < ky { (kx, ky) } else { (ky, kx) };
+        rest.remove(hi);
+        rest.remove(lo);
+        let angle = if cos_x {
+            // cos a cos b − sin a sin b = cos(a + b); + → cos(a − b)
+            if same_sign {
+                self.sub(a, b)
+            } else {
+                self.add(a, b)
+            }
+        } else if same_sign {
+            // sin a cos b + cos a sin b = sin(a + b); − → sin(a − b)
+            self.add(a, b)
+        } else {
+            self.sub(a, b)
+        };
+        let f = if cos_x {
+            self.cos(angle)
+        } else {
+            self.sin(angle)
+        };
+        rest.push((f, 1));
+        let rest_id = self.power_product(rest);
+        let mut out: Vec<(Id, f64)> = terms
+            .iter()
+            .enumerate()
+            .filter(|&(n, _)| n != i && n != j)
+            .map(|(_, &x)| x)
+            .collect();
+        out.push((rest_id, c));
+        Some(out)
     }
 
     /// `Π aᵢ^eᵢ`: the canonical product constructor.

@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use crate::graph::{Graph, Id, Node};
+use crate::graph::{Graph, Id, Node, Real};
 
 /// Output language.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -104,75 +104,8 @@ impl<'a> Printer<'a> {
                 (self.number(v), p)
             }
             Node::Sym(s) => (self.symbol_names[*s as usize].clone(), PREC_ATOM),
-            Node::Add { terms, constant } => {
-                let mut out = String::new();
-                for (k, &(t, c)) in terms.iter().enumerate() {
-                    let c = c.get();
-                    let body = self.print(t, PREC_PRODUCT, false);
-                    let mag = c.abs();
-                    let term = if mag == 1.0 {
-                        body
-                    } else {
-                        match self.style {
-                            Style::Text => format!("{}*{}", self.number(mag), body),
-                            Style::Latex => format!("{}\\,{}", self.number(mag), body),
-                        }
-                    };
-                    match (k, c < 0.0) {
-                        (0, false) => out.push_str(&term),
-                        (0, true) => {
-                            out.push('-');
-                            out.push_str(&term)
-                        }
-                        (_, false) => {
-                            out.push_str(" + ");
-                            out.push_str(&term)
-                        }
-                        (_, true) => {
-                            out.push_str(" - ");
-                            out.push_str(&term)
-                        }
-                    }
-                }
-                let k = constant.get();
-                if k > 0.0 {
-                    out.push_str(&format!(" + {}", self.number(k)));
-                } else if k < 0.0 {
-                    out.push_str(&format!(" - {}", self.number(-k)));
-                }
-                (out, PREC_SUM)
-            }
-            Node::Mul(factors) => {
-                let mut num = Vec::new();
-                let mut den = Vec::new();
-                for &(b, e) in factors.iter() {
-                    let f = self.power(b, e.unsigned_abs());
-                    if e > 0 {
-                        num.push(f)
-                    } else {
-                        den.push(f)
-                    }
-                }
-                let join = match self.style {
-                    Style::Text => "*",
-                    Style::Latex => "\\,",
-                };
-                let n = if num.is_empty() {
-                    "1".to_string()
-                } else {
-                    num.join(join)
-                };
-                let s = if den.is_empty() {
-                    n
-                } else {
-                    match self.style {
-                        Style::Text if den.len() == 1 => format!("{n}/{}", den[0]),
-                        Style::Text => format!("{n}/({})", den.join("*")),
-                        Style::Latex => format!("\\frac{{{n}}}{{{}}}", den.join("\\,")),
-                    }
-                };
-                (s, PREC_PRODUCT)
-            }
+            Node::Add { terms, constant } => (self.sum(terms, constant.get()), PREC_SUM),
+            Node::Mul(factors) => (self.product(factors), PREC_PRODUCT),
             Node::Sin(a) | Node::Cos(a) => {
                 let f = if matches!(self.graph.node(id), Node::Sin(_)) {
                     "sin"
@@ -194,6 +127,77 @@ impl<'a> Printer<'a> {
             }
         } else {
             s
+        }
+    }
+
+    /// `Σ c_k·t_k + constant`, signs folded into the operators.
+    fn sum(&self, terms: &[(Id, Real)], constant: f64) -> String {
+        let mut out = String::new();
+        for (k, &(t, c)) in terms.iter().enumerate() {
+            let c = c.get();
+            let body = self.print(t, PREC_PRODUCT, false);
+            let mag = c.abs();
+            let term = if mag == 1.0 {
+                body
+            } else {
+                match self.style {
+                    Style::Text => format!("{}*{}", self.number(mag), body),
+                    Style::Latex => format!("{}\\,{}", self.number(mag), body),
+                }
+            };
+            match (k, c < 0.0) {
+                (0, false) => out.push_str(&term),
+                (0, true) => {
+                    out.push('-');
+                    out.push_str(&term)
+                }
+                (_, false) => {
+                    out.push_str(" + ");
+                    out.push_str(&term)
+                }
+                (_, true) => {
+                    out.push_str(" - ");
+                    out.push_str(&term)
+                }
+            }
+        }
+        if constant > 0.0 {
+            out.push_str(&format!(" + {}", self.number(constant)));
+        } else if constant < 0.0 {
+            out.push_str(&format!(" - {}", self.number(-constant)));
+        }
+        out
+    }
+
+    /// `Π b_k^e_k`, negative powers in a denominator.
+    fn product(&self, factors: &[(Id, i32)]) -> String {
+        let mut num = Vec::new();
+        let mut den = Vec::new();
+        for &(b, e) in factors.iter() {
+            let f = self.power(b, e.unsigned_abs());
+            if e > 0 {
+                num.push(f)
+            } else {
+                den.push(f)
+            }
+        }
+        let join = match self.style {
+            Style::Text => "*",
+            Style::Latex => "\\,",
+        };
+        let n = if num.is_empty() {
+            "1".to_string()
+        } else {
+            num.join(join)
+        };
+        if den.is_empty() {
+            n
+        } else {
+            match self.style {
+                Style::Text if den.len() == 1 => format!("{n}/{}", den[0]),
+                Style::Text => format!("{n}/({})", den.join("*")),
+                Style::Latex => format!("\\frac{{{n}}}{{{}}}", den.join("\\,")),
+            }
         }
     }
 

@@ -122,20 +122,7 @@ impl Program {
             instrs: Vec::new(),
             slots: 0,
         };
-        // Pair sin/cos of the same argument.
-        let mut sin_of: HashMap<Id, Id> = HashMap::new();
-        let mut cos_of: HashMap<Id, Id> = HashMap::new();
-        for &id in &order {
-            match *g.node(id) {
-                Node::Sin(a) => {
-                    sin_of.insert(a, id);
-                }
-                Node::Cos(a) => {
-                    cos_of.insert(a, id);
-                }
-                _ => {}
-            }
-        }
+        let trig = TrigPairs::of(g, &order);
         for &id in &order {
             match g.node(id) {
                 Node::Const(c) => {
@@ -156,48 +143,10 @@ impl Program {
                         terms,
                     });
                 }
-                Node::Mul(factors) => {
-                    let mut numerator = Vec::new();
-                    let mut denominator = Vec::new();
-                    for &(base, e) in factors.iter() {
-                        let x = b.power(b.operand[&base], e.unsigned_abs());
-                        if e > 0 {
-                            numerator.push(x);
-                        } else {
-                            denominator.push(x);
-                        }
-                    }
-                    let dest = b.slot(id);
-                    b.instrs.push(Instr::Product {
-                        dest,
-                        numerator,
-                        denominator,
-                    });
-                }
+                Node::Mul(factors) => b.product(id, factors),
                 &Node::Sin(a) | &Node::Cos(a) => {
-                    if b.operand.contains_key(&id) {
-                        continue;
-                    }
-                    let arg = b.operand[&a];
-                    match (sin_of.get(&a), cos_of.get(&a)) {
-                        (Some(&s), Some(&c)) => {
-                            let sin_dest = b.slot(s);
-                            let cos_dest = b.slot(c);
-                            b.instrs.push(Instr::SinCos {
-                                sin_dest,
-                                cos_dest,
-                                arg,
-                            });
-                        }
-                        _ => {
-                            let dest = b.slot(id);
-                            b.instrs.push(if matches!(g.node(id), Node::Sin(_)) {
-                                Instr::Sin { dest, arg }
-                            } else {
-                                Instr::Cos { dest, arg }
-                            });
-                        }
-                    }
+                    let is_sin = matches!(g.node(id), Node::Sin(_));
+                    b.trig(id, a, is_sin, &trig);
                 }
             }
         }
@@ -313,6 +262,32 @@ pub fn power_by_squaring(x: f64, n: u32) -> f64 {
     result
 }
 
+/// The sine and cosine nodes of each argument, to compute both with one
+/// `sin_cos` where both are needed.
+struct TrigPairs {
+    sin_of: HashMap<Id, Id>,
+    cos_of: HashMap<Id, Id>,
+}
+
+impl TrigPairs {
+    fn of(g: &Graph, order: &[Id]) -> Self {
+        let mut sin_of = HashMap::new();
+        let mut cos_of = HashMap::new();
+        for &id in order {
+            match *g.node(id) {
+                Node::Sin(a) => {
+                    sin_of.insert(a, id);
+                }
+                Node::Cos(a) => {
+                    cos_of.insert(a, id);
+                }
+                _ => {}
+            }
+        }
+        TrigPairs { sin_of, cos_of }
+    }
+}
+
 struct Builder {
     operand: HashMap<Id, Operand>,
     powers: HashMap<(usize, u32), Operand>,
@@ -326,6 +301,53 @@ impl Builder {
         self.slots += 1;
         self.operand.insert(id, Operand::Slot(s));
         s
+    }
+
+    /// A product, negative powers in its denominator.
+    fn product(&mut self, id: Id, factors: &[(Id, i32)]) {
+        let mut numerator = Vec::new();
+        let mut denominator = Vec::new();
+        for &(base, e) in factors.iter() {
+            let x = self.power(self.operand[&base], e.unsigned_abs());
+            if e > 0 {
+                numerator.push(x);
+            } else {
+                denominator.push(x);
+            }
+        }
+        let dest = self.slot(id);
+        self.instrs.push(Instr::Product {
+            dest,
+            numerator,
+            denominator,
+        });
+    }
+
+    /// `sin(a)` or `cos(a)` (node `id`); both at once if both are needed.
+    fn trig(&mut self, id: Id, a: Id, is_sin: bool, pairs: &TrigPairs) {
+        if self.operand.contains_key(&id) {
+            return;
+        }
+        let arg = self.operand[&a];
+        match (pairs.sin_of.get(&a), pairs.cos_of.get(&a)) {
+            (Some(&s), Some(&c)) => {
+                let sin_dest = self.slot(s);
+                let cos_dest = self.slot(c);
+                self.instrs.push(Instr::SinCos {
+                    sin_dest,
+                    cos_dest,
+                    arg,
+                });
+            }
+            _ => {
+                let dest = self.slot(id);
+                self.instrs.push(if is_sin {
+                    Instr::Sin { dest, arg }
+                } else {
+                    Instr::Cos { dest, arg }
+                });
+            }
+        }
     }
 
     /// `xⁿ` as an operand, sharing one slot per (base, n).
