@@ -10,6 +10,9 @@
 //! 3. [`derive`](mechanics::derive): kinematics, energies and Lagrange's
 //!    equations, symbolically;
 //! 4. [`generate`](generate::generate): straight-line Rust (quote).
+//!
+//! Every stage records its mistakes in an error context (`ctxt.rs`, like
+//! serde_derive's), which reports them together.
 
 pub mod ast;
 pub mod check;

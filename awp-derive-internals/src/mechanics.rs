@@ -20,6 +20,7 @@
 
 use awp_sym::{Graph, Id};
 
+use crate::ctxt::Ctxt;
 use crate::resolved::{Model, Step};
 
 pub type Vec3 = [Id; 3];
@@ -250,7 +251,7 @@ fn lagrange(g: &mut Graph, kinetic: Id, potential: Id, syms: &Symbols) -> (Vec<V
 
 /// Refuses a coordinate that moves no mass (a zero on the diagonal of M).
 fn moving_mass(model: &Model, mass_matrix: &[Vec<Id>]) -> syn::Result<()> {
-    let mut cx = crate::ctxt::Ctxt::new();
+    let mut cx = Ctxt::new();
     for (i, row) in mass_matrix.iter().enumerate() {
         if model.graph.is_const(row[i], 0.0) {
             cx.error_at(

@@ -8,8 +8,7 @@ use quote::{format_ident, quote};
 
 use super::support::{allow, doc_lines, Gen, Layout, MarkerSlots};
 use crate::equations;
-use crate::mechanics::MarkerEq;
-use crate::mechanics::{BodyEq, Equations, JointEq};
+use crate::mechanics::{BodyEq, Equations, JointEq, MarkerEq};
 use crate::resolved::{Body, Joint, Marker};
 
 /// The kinematic functions and how the trait impl dispatches to them.
