@@ -241,52 +241,7 @@ impl Parse for Placement {
         let base = if head == "ground" {
             PlaceBase::Ground(head.span())
         } else if head == "revolute" {
-            let name = if input.peek(Ident) {
-                Some(input.parse()?)
-            } else {
-                None
-            };
-            let content;
-            parenthesized!(content in input);
-            let parent: Ident = content.parse()?;
-            let mut at = None;
-            let mut axis = None;
-            let mut angle = None;
-            while !content.is_empty() {
-                content.parse::<Token![,]>()?;
-                if content.is_empty() {
-                    break;
-                }
-                let key: Ident = content.parse()?;
-                content.parse::<Token![:]>()?;
-                match key.to_string().as_str() {
-                    "at" => at = Some(content.parse()?),
-                    "axis" => axis = Some(content.parse()?),
-                    "angle" => angle = Some(content.parse()?),
-                    other => {
-                        return Err(syn::Error::new(
-                            key.span(),
-                            format!(
-                            "unknown joint property `{other}`: expected `at`, `axis` or `angle`"
-                        ),
-                        ))
-                    }
-                }
-            }
-            let missing = |what: &str| {
-                syn::Error::new(
-                    head.span(),
-                    format!("a revolute joint needs `{what}`: revolute(parent, at: [x, y, z], axis: x, angle: coordinate)"),
-                )
-            };
-            PlaceBase::Revolute(RevoluteDecl {
-                keyword: head.span(),
-                name,
-                parent,
-                at: at.ok_or_else(|| missing("at"))?,
-                axis: axis.ok_or_else(|| missing("axis"))?,
-                angle: angle.ok_or_else(|| missing("angle"))?,
-            })
+            PlaceBase::Revolute(revolute(head, input)?)
         } else {
             PlaceBase::Body(head)
         };
@@ -316,4 +271,53 @@ impl Parse for Placement {
         }
         Ok(Placement { base, motions })
     }
+}
+
+/// `revolute [name](parent, at: v, axis: x, angle: q)`, after the keyword
+/// `head`.
+fn revolute(head: Ident, input: ParseStream) -> syn::Result<RevoluteDecl> {
+    let name = if input.peek(Ident) {
+        Some(input.parse()?)
+    } else {
+        None
+    };
+    let content;
+    parenthesized!(content in input);
+    let parent: Ident = content.parse()?;
+    let mut at = None;
+    let mut axis = None;
+    let mut angle = None;
+    while !content.is_empty() {
+        content.parse::<Token![,]>()?;
+        if content.is_empty() {
+            break;
+        }
+        let key: Ident = content.parse()?;
+        content.parse::<Token![:]>()?;
+        match key.to_string().as_str() {
+            "at" => at = Some(content.parse()?),
+            "axis" => axis = Some(content.parse()?),
+            "angle" => angle = Some(content.parse()?),
+            other => {
+                return Err(syn::Error::new(
+                    key.span(),
+                    format!("unknown joint property `{other}`: expected `at`, `axis` or `angle`"),
+                ))
+            }
+        }
+    }
+    let missing = |what: &str| {
+        syn::Error::new(
+            head.span(),
+            format!("a revolute joint needs `{what}`: revolute(parent, at: [x, y, z], axis: x, angle: coordinate)"),
+        )
+    };
+    Ok(RevoluteDecl {
+        keyword: head.span(),
+        name,
+        parent,
+        at: at.ok_or_else(|| missing("at"))?,
+        axis: axis.ok_or_else(|| missing("axis"))?,
+        angle: angle.ok_or_else(|| missing("angle"))?,
+    })
 }
