@@ -8,7 +8,7 @@ use awp_runtime::equilibrium::static_equilibrium;
 use awp_runtime::linear::{linearize, modes};
 use awp_runtime::pins::{pin_channels, pin_reactions};
 use awp_runtime::simulate::{simulate_with_progress, Settings, Simulation, Start};
-use awp_runtime::{Machine, Model, OpCount, State, System, Workspace};
+use awp_runtime::{FunctionOps, Machine, Model, State, System, Workspace};
 use indexmap::IndexMap;
 use models::registry::{self, MachineVisitor};
 use nalgebra::SVector;
@@ -35,7 +35,7 @@ pub struct ModelInfo {
     pub parameters: &'static [&'static str],
     pub equations_text: &'static str,
     pub equations_latex: &'static str,
-    pub op_counts: &'static [OpCount],
+    pub op_counts: &'static [FunctionOps],
 }
 
 impl ModelInfo {

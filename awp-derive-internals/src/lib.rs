@@ -10,9 +10,13 @@
 //! 3. [`derive`](mechanics::derive): kinematics, energies and Lagrange's
 //!    equations, symbolically;
 //! 4. [`generate`](generate::generate): straight-line Rust (quote).
+//!
+//! Every stage records its mistakes in an error context (`ctxt.rs`, like
+//! serde_derive's), which reports them together.
 
 pub mod ast;
 pub mod check;
+mod ctxt;
 mod emit;
 pub mod equations;
 pub mod generate;
@@ -24,7 +28,7 @@ use std::time::{Duration, Instant};
 
 use proc_macro2::TokenStream;
 
-pub use generate::FunctionStats;
+pub use awp_sym::FunctionOps;
 
 /// What the compilation of one model cost and produced.
 pub struct Report {
@@ -37,7 +41,7 @@ pub struct Report {
     /// Nodes in the expression graph at the end.
     pub graph_nodes: usize,
     /// Operation count of every generated function.
-    pub functions: Vec<FunctionStats>,
+    pub functions: Vec<FunctionOps<String>>,
 }
 
 impl Report {

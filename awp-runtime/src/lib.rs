@@ -27,9 +27,12 @@ pub mod simulate;
 mod state;
 pub mod system;
 
+/// Operation counts of generated functions (`Model::OP_COUNTS`): the
+/// model compiler's own type.
+pub use awp_sym::{FunctionOps, OpCount};
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use machine::{Machine, Wheel};
-pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model, OpCount};
+pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model};
 pub use state::State;
 pub use system::{DynamicsError, SetupError, System, Workspace};
 

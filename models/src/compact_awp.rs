@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use awp_runtime::elements::{Element, FreePlayStops, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model, Wheel};
+use awp_runtime::{InvalidParameters, Machine, Wheel};
 
 awp_derive::model! {
     /// Compact rough-terrain boom lift: oscillating front axle on free-play
@@ -59,25 +59,25 @@ impl Machine<4> for CompactAwp {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
             channel: channel.into(),
-            marker: Self::marker_index(marker).expect("marker of the model file"),
+            marker,
             side,
             x,
             tyre,
         };
         vec![
-            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", "w_rl", Side::Left, p.chassis.rear_axle_x),
-            wheel("F_rr", "w_rr", Side::Right, p.chassis.rear_axle_x),
+            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", Self::W_RL, Side::Left, p.chassis.rear_axle_x),
+            wheel("F_rr", Self::W_RR, Side::Right, p.chassis.rear_axle_x),
         ]
     }
 
     fn elements(p: &CompactAwpParams) -> Result<Vec<Element<4>>, InvalidParameters> {
         Ok(vec![Arc::new(FreePlayStops {
             channel: "M_f".into(),
-            coordinate: Self::coordinate_index("alpha_f").expect("coordinate"),
+            coordinate: Self::ALPHA_F,
             clearance: p.front_stops.A_S,
             stiffness: p.front_stops.k_c,
             damping: p.front_stops.c_c,

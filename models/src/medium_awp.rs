@@ -67,7 +67,7 @@ use std::sync::Arc;
 
 use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue, Wheel};
+use awp_runtime::{InvalidParameters, Machine, ParameterIssue, Wheel};
 
 /// The force elements of SPEC §3: four tyres (§3.1), the front lock
 /// cylinders as a torsional spring on `alpha_f` (§3.2), free play and
@@ -80,18 +80,18 @@ impl Machine<5> for MediumAwp {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
             channel: channel.into(),
-            marker: Self::marker_index(marker).expect("marker of the model file"),
+            marker,
             side,
             x,
             tyre,
         };
         vec![
-            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", "w_rl", Side::Left, p.ra.pivot[0]),
-            wheel("F_rr", "w_rr", Side::Right, p.ra.pivot[0]),
+            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", Self::W_RL, Side::Left, p.ra.pivot[0]),
+            wheel("F_rr", Self::W_RR, Side::Right, p.ra.pivot[0]),
         ]
     }
 
@@ -111,12 +111,10 @@ impl Machine<5> for MediumAwp {
                 problem,
             }])
         })?;
-        let coordinate =
-            |name: &str| Self::coordinate_index(name).expect("coordinate of the model file");
         Ok(vec![
             Arc::new(CylinderPair::from_cylinders(
                 "M_f",
-                coordinate("alpha_f"),
+                Self::ALPHA_F,
                 &cylinder,
                 c.b_AB,
                 c.b_CD,
@@ -124,7 +122,7 @@ impl Machine<5> for MediumAwp {
             )),
             Arc::new(FreePlayStops {
                 channel: "M_r".into(),
-                coordinate: coordinate("alpha_r"),
+                coordinate: Self::ALPHA_R,
                 clearance: p.rear_stops.A_S,
                 stiffness: p.rear_stops.k_c,
                 damping: p.rear_stops.c_c,

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use awp_runtime::elements::{Cylinder, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
 use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, Model, ParameterIssue, Wheel};
+use awp_runtime::{InvalidParameters, Machine, ParameterIssue, Wheel};
 
 awp_derive::model! {
     /// Medium boom lift with the front oscillation-lock cylinders as two
@@ -75,18 +75,18 @@ impl Machine<5> for MediumAwpCylinders {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: &str, side: Side, x: f64| Wheel {
+        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
             channel: channel.into(),
-            marker: Self::marker_index(marker).expect("marker of the model file"),
+            marker,
             side,
             x,
             tyre,
         };
         vec![
-            wheel("F_fl", "w_fl", Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", "w_fr", Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", "w_rl", Side::Left, p.ra.pivot[0]),
-            wheel("F_rr", "w_rr", Side::Right, p.ra.pivot[0]),
+            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
+            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
+            wheel("F_rl", Self::W_RL, Side::Left, p.ra.pivot[0]),
+            wheel("F_rr", Self::W_RR, Side::Right, p.ra.pivot[0]),
         ]
     }
 
@@ -106,15 +106,14 @@ impl Machine<5> for MediumAwpCylinders {
                 problem,
             }])
         })?;
-        let marker = |name: &str| Self::marker_index(name).expect("marker of the model file");
         // The pair's torsional damping C_txx shared so that the two
         // cylinders together give the same: c·(b_AB² + b_CD²) = C_txx.
         let damping = c.C_txx / (c.b_AB * c.b_AB + c.b_CD * c.b_CD);
-        let cyl = |channel: &str, chassis: &str, axle: &str| -> Element<5> {
+        let cyl = |channel: &str, chassis: usize, axle: usize| -> Element<5> {
             Arc::new(Cylinder {
                 channel: channel.into(),
-                marker_a: marker(chassis),
-                marker_b: marker(axle),
+                marker_a: chassis,
+                marker_b: axle,
                 free_length: c.eye_height,
                 compression_stiffness: cylinder.compression_stiffness(),
                 tension_stiffness: cylinder.tension_stiffness(),
@@ -122,11 +121,11 @@ impl Machine<5> for MediumAwpCylinders {
             })
         };
         Ok(vec![
-            cyl("F_cyl_AB", "ab_chassis", "ab_axle"),
-            cyl("F_cyl_CD", "cd_chassis", "cd_axle"),
+            cyl("F_cyl_AB", Self::AB_CHASSIS, Self::AB_AXLE),
+            cyl("F_cyl_CD", Self::CD_CHASSIS, Self::CD_AXLE),
             Arc::new(FreePlayStops {
                 channel: "M_r".into(),
-                coordinate: Self::coordinate_index("alpha_r").expect("coordinate"),
+                coordinate: Self::ALPHA_R,
                 clearance: p.rear_stops.A_S,
                 stiffness: p.rear_stops.k_c,
                 damping: p.rear_stops.c_c,
