@@ -224,11 +224,11 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
             .join(p);
         base["parameters"] = load_json(&pp)?;
     }
-    if sweep.integrator.is_some() {
-        // Replaced in every case (see `Sweep::scenario`).
-        if let Some(o) = base.as_object_mut() {
-            o.remove("integrator");
-        }
+    if let Some(integrator) = &sweep.integrator {
+        // The sweep's integrator replaces the base's, once, in the base
+        // itself: a varied `integrator.…` path then varies it.
+        base["integrator"] = serde_json::to_value(integrator)
+            .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))?;
     }
     let cases = cases(&sweep, &origin)?;
     for name in sweep.vary.keys() {
@@ -257,17 +257,14 @@ impl Sweep {
         (0..self.cases.len()).filter(|i| i % n == k).collect()
     }
 
-    /// Case `i` as a scenario: the base with the case's values set, read
-    /// once; the sweep's integrator, if it names one, replaces the base's.
+    /// Case `i` as a scenario: the base (with the sweep's integrator, if it
+    /// names one) with the case's values set, read once.
     fn scenario(&self, i: usize) -> Result<Scenario, AppError> {
         let mut v = self.base.clone();
         for (n, x) in self.file.vary.keys().zip(&self.cases[i]) {
             set_path(&mut v, n, *x).map_err(AppError)?;
         }
-        let mut file: ScenarioFile = from_value(&v, &self.base_path.display().to_string())?;
-        if self.file.integrator.is_some() {
-            file.integrator = self.file.integrator;
-        }
+        let file: ScenarioFile = from_value(&v, &self.base_path.display().to_string())?;
         Scenario::new(&self.base_path, file)
     }
 

@@ -126,6 +126,35 @@ fn a_failing_case_is_recorded_and_the_others_run() {
 }
 
 #[test]
+fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
+    let d = dir("integrator");
+    // The base scenario names no integrator: the sweep's is the one varied.
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"integrator.rtol": {"values": [1e-4, -1.0]}}}"#,
+    );
+    let r = sweep::load(&p).unwrap().run((0, 1), &|| {});
+    assert_eq!(r.rows[0].status, "ok");
+    assert!(
+        r.rows[1]
+            .status
+            .contains("`rtol` must be between 0 and 1, got -1"),
+        "{}",
+        r.rows[1].status
+    );
+    // Without a sweep integrator, a base without one has no such key.
+    let p = write(
+        &d,
+        "t.json",
+        r#"{"base": "curb.json", "vary": {"integrator.rtol": {"values": [1e-4]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(e.contains("vary.integrator.rtol"), "{e}");
+}
+
+#[test]
 fn shards_merge_into_the_whole_sweep() {
     let d = dir("shards");
     let p = write(
