@@ -48,9 +48,8 @@ pub fn tyre_channels(wheels: &[Wheel]) -> Vec<String> {
 /// The channels of the elements other than the tyres, with their units:
 /// `N·m` for an element acting on an angle, else `N`.
 pub fn element_units<M: Machine<N>, const N: usize>(sys: &System<M, N>) -> Vec<(String, String)> {
-    sys.elements
+    sys.other_elements()
         .iter()
-        .skip(sys.wheels.len())
         .map(|e| {
             let unit = match e.coordinate() {
                 Some(c) if M::COORDINATE_UNITS[c] == "rad" => "N·m",

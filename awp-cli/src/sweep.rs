@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::app_err;
 use crate::error::AppError;
-use crate::files::{from_value, load as load_json};
+use crate::files::{from_value, load as load_json, parse_json, read};
 use crate::report::{CaseRow, SimOutput, SweepResults};
 use crate::runner;
 use crate::scenario::{Scenario, ScenarioFile};
@@ -211,7 +211,8 @@ pub struct Sweep {
 /// that every varied path exists in the base.
 pub fn load(path: &Path) -> Result<Sweep, AppError> {
     let origin = path.display().to_string();
-    let sweep: SweepFile = load_json(path)?;
+    let raw = parse_json(&read(path)?, &origin)?;
+    let sweep: SweepFile = from_value(&raw, &origin)?;
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base_path = base_dir.join(&sweep.base);
     let mut base: Value = load_json(&base_path)?;
@@ -224,11 +225,11 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
             .join(p);
         base["parameters"] = load_json(&pp)?;
     }
-    if let Some(integrator) = &sweep.integrator {
-        // The sweep's integrator replaces the base's, once, in the base
-        // itself: a varied `integrator.…` path then varies it.
-        base["integrator"] = serde_json::to_value(integrator)
-            .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))?;
+    if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
+        // The sweep's integrator (as written, already checked as typed
+        // settings) replaces the base's in the base itself, so that a
+        // varied `integrator.…` path varies it.
+        base["integrator"] = integrator.clone();
     }
     let cases = cases(&sweep, &origin)?;
     for name in sweep.vary.keys() {

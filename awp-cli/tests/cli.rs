@@ -142,6 +142,36 @@ fn missing_file() {
 }
 
 #[test]
+fn a_key_given_twice_names_line_and_column() {
+    // Inside the scenario and inside the parameter file it names.
+    let d = scratch("twice");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(
+        d.join("twice.json"),
+        curb.replace("\"speed\": 1.5,", "\"speed\": 1.5,\n  \"speed\": 15,"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "twice.json", "--out", "out"], &d),
+        &["twice.json: malformed JSON at line 5, column 9: the key `speed` is given twice"],
+    );
+    assert!(!d.join("out").exists());
+    let params = std::fs::read_to_string(d.join("medium_awp.json")).unwrap();
+    std::fs::write(
+        d.join("medium_awp.json"),
+        params.replacen("\"g\":", "\"g\": 9.81, \"g\":", 1),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["equilibrium", "medium_awp.json"], &d),
+        &[
+            "medium_awp.json: malformed JSON at line",
+            "the key `g` is given twice",
+        ],
+    );
+}
+
+#[test]
 fn malformed_json_names_line_and_column() {
     let d = scratch("malformed");
     std::fs::write(

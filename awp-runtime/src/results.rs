@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::elements::Tyre;
 use crate::integrate::{Event, Statistics};
 
 /// Rows of output channels at the output times.
@@ -86,6 +87,10 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The summary of a run: every channel's extremes over `series`, and
+    /// the lift-off intervals of `tyres` (the channels of the system's
+    /// first elements, one per wheel; `initially_off` those off the ground
+    /// at t = 0) from the switches among `events`.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         series: &TimeSeries,
@@ -118,28 +123,11 @@ impl Summary {
             channels.insert(name.clone(), s);
         }
         let mut lift_off = IndexMap::new();
-        for tyre in tyres {
-            let mut intervals = Vec::new();
-            let mut off = if initially_off.contains(tyre) {
-                Some(0.0)
-            } else {
-                None
-            };
-            for e in events.iter().filter(|e| &e.element == tyre) {
-                match e.what.as_str() {
-                    "lift-off" => off = Some(e.t),
-                    "touch-down" => {
-                        if let Some(t0) = off.take() {
-                            intervals.push([t0, e.t]);
-                        }
-                    }
-                    _ => {}
-                }
-            }
-            if let Some(t0) = off {
-                intervals.push([t0, t_end]);
-            }
-            lift_off.insert(tyre.clone(), intervals);
+        for (wheel, tyre) in tyres.iter().enumerate() {
+            lift_off.insert(
+                tyre.clone(),
+                lift_off_intervals(events, wheel, initially_off.contains(tyre), t_end),
+            );
         }
         Summary {
             channels,
@@ -149,6 +137,33 @@ impl Summary {
             wall_time_s,
         }
     }
+}
+
+/// The intervals [t_off, t_on] (s) in which tyre `wheel` (element `wheel`:
+/// the tyres come first) was off the ground, from its contact switches.
+fn lift_off_intervals(
+    events: &[Event],
+    wheel: usize,
+    off_at_start: bool,
+    t_end: f64,
+) -> Vec<[f64; 2]> {
+    let mut intervals = Vec::new();
+    let mut off = off_at_start.then_some(0.0);
+    let contact = events.iter().filter_map(|e| match e.switched {
+        Some(s) if s.element == wheel && s.indicator == Tyre::CONTACT => Some((e.t, s.rising)),
+        _ => None,
+    });
+    for (t, touches_down) in contact {
+        if !touches_down {
+            off = Some(t);
+        } else if let Some(t0) = off.take() {
+            intervals.push([t0, t]);
+        }
+    }
+    if let Some(t0) = off {
+        intervals.push([t0, t_end]);
+    }
+    intervals
 }
 
 /// Why a set of result files could not be written.
@@ -225,22 +240,32 @@ mod tests {
         for (t, f) in [(0.0, 5.0), (0.1, 0.0), (0.2, -1.0), (0.3, 7.0)] {
             s.push(&[t, f]);
         }
+        let contact = |t: f64, rising: bool| Event {
+            t,
+            element: "F_fl".into(),
+            what: (if rising { "touch-down" } else { "lift-off" }).into(),
+            switched: Some(crate::integrate::Switched {
+                element: 0,
+                indicator: Tyre::CONTACT,
+                rising,
+            }),
+        };
+        // The tyre's clamp switching does not end a lift-off.
+        let clamp = Event {
+            t: 0.27,
+            element: "F_fl".into(),
+            what: "force clamp off".into(),
+            switched: Some(crate::integrate::Switched {
+                element: 0,
+                indicator: Tyre::CLAMP,
+                rising: true,
+            }),
+        };
         let events = vec![
-            Event {
-                t: 0.05,
-                element: "F_fl".into(),
-                what: "lift-off".into(),
-            },
-            Event {
-                t: 0.25,
-                element: "F_fl".into(),
-                what: "touch-down".into(),
-            },
-            Event {
-                t: 0.28,
-                element: "F_fl".into(),
-                what: "lift-off".into(),
-            },
+            contact(0.05, false),
+            contact(0.25, true),
+            clamp,
+            contact(0.28, false),
         ];
         let sum = Summary::new(
             &s,
@@ -256,10 +281,12 @@ mod tests {
         assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
         assert_eq!(s.column("F_fl").unwrap(), vec![5.0, 0.0, -1.0, 7.0]);
-        // The summary round-trips through JSON.
+        // The summary round-trips through JSON (the events' typed switch is
+        // not part of their written form).
         let text = serde_json::to_string(&sum).unwrap();
         let back: Summary = serde_json::from_str(&text).unwrap();
-        assert_eq!(back, sum);
+        assert_eq!(serde_json::to_string(&back).unwrap(), text);
+        assert_eq!((back.channels, back.lift_off), (sum.channels, sum.lift_off));
     }
 
     #[test]

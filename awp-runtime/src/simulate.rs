@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use nalgebra::SVector;
 
+use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::integrate::{integrate, Event, Integrator, Run, Statistics};
 use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
@@ -231,7 +232,7 @@ fn tyres_off_the_ground<M: Model<N>, const N: usize>(
     sys.wheels
         .iter()
         .enumerate()
-        .filter(|(e, _)| !sys.element_mode(*e, &mode)[0])
+        .filter(|(e, _)| !sys.element_mode(*e, &mode)[Tyre::CONTACT])
         .map(|(_, w)| w.channel.clone())
         .collect()
 }

@@ -348,6 +348,17 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         })
     }
 
+    /// The tyres, one per wheel in the order of the wheels (the first
+    /// elements).
+    pub fn tyres(&self) -> &[Element<N>] {
+        &self.elements[..self.wheels.len()]
+    }
+
+    /// The machine's elements other than the tyres.
+    pub fn other_elements(&self) -> &[Element<N>] {
+        &self.elements[self.wheels.len()..]
+    }
+
     /// The output channels of the elements, in order.
     pub fn element_channels(&self) -> Vec<String> {
         self.elements

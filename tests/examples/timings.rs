@@ -1,4 +1,4 @@
-//! Timings for the Python baseline comparison (benches/baseline/compare.py):
+//! Timings for the Python baseline comparison (tests/benches/baseline/compare.py):
 //! one right-hand-side evaluation of the reference machine, the whole curb
 //! manoeuvre, and the derivation of its equations. Prints one JSON line.
 //! (Criterion benchmarks of the same are in `cargo bench -p tests`.)

@@ -14,7 +14,7 @@
 //! switches there, so no step straddles a kink.
 //!
 //! Each law lives in its own file and implements [`ForceElement`]; adding
-//! an element touches only its file.
+//! an element is its file and its `mod`/`pub use` lines here.
 
 mod cylinder;
 mod law;

@@ -61,6 +61,11 @@ const TYRE_INDICATORS: [IndicatorMeaning; 2] = [
 ];
 
 impl Tyre {
+    /// The contact indicator δ: > 0 while the tyre touches the road.
+    pub const CONTACT: usize = 0;
+    /// The clamp indicator k·δ + c·δ̇: > 0 while the tyre pushes.
+    pub const CLAMP: usize = 1;
+
     /// Deflection δ = h + R_0 − y_w (m) and its rate δ̇ = ḣ − ẏ_w (m/s).
     pub fn deflection<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64) {
         let m = &k.markers[self.marker];
@@ -85,18 +90,18 @@ impl<const N: usize> ForceElement<N> for Tyre {
     /// Indicators: δ (contact) and k·δ + c·δ̇ (not pulling).
     fn indicators(&self, k: &Kinematics<N>, out: &mut [f64]) {
         let (d, dd) = self.deflection(k);
-        out[0] = d;
-        out[1] = self.law.spring_damper(d, dd);
+        out[Tyre::CONTACT] = d;
+        out[Tyre::CLAMP] = self.law.spring_damper(d, dd);
     }
 
     /// The clamp only matters while the tyre touches the road.
     fn switch_matters(&self, k: usize, mode: &[bool]) -> bool {
-        k != 1 || mode[0]
+        k != Tyre::CLAMP || mode[Tyre::CONTACT]
     }
 
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (d, dd) = self.deflection(k);
-        let f = if mode[0] && mode[1] {
+        let f = if mode[Tyre::CONTACT] && mode[Tyre::CLAMP] {
             self.law.spring_damper(d, dd)
         } else {
             0.0

@@ -36,6 +36,21 @@ pub struct Event {
     pub element: String,
     /// What happened, e.g. `lift-off`, `touch-down`, `hits positive stop`.
     pub what: String,
+    /// Which indicator of which element switched (none for a road
+    /// breakpoint); not part of the event's written form.
+    #[serde(skip)]
+    pub switched: Option<Switched>,
+}
+
+/// Which indicator of which element crossed zero, and which way.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub struct Switched {
+    /// Index of the element in `System::elements`.
+    pub element: usize,
+    /// Index of the indicator within the element.
+    pub indicator: usize,
+    /// From negative to positive.
+    pub rising: bool,
 }
 
 impl Event {
@@ -46,6 +61,7 @@ impl Event {
             t,
             element: ROAD.into(),
             what: "profile breakpoint".into(),
+            switched: None,
         }
     }
 
@@ -215,6 +231,11 @@ pub fn apply<M: Model<N>, const N: usize>(
                 t,
                 element: element.channel().to_string(),
                 what: (if mode[i] { meaning.1 } else { meaning.0 }).to_string(),
+                switched: Some(Switched {
+                    element: e,
+                    indicator: k,
+                    rising: mode[i],
+                }),
             });
         }
     }

@@ -38,7 +38,7 @@ use serde::{Deserialize, Serialize};
 pub use dense::Dense;
 pub use dopri5::DormandPrince;
 pub use driver::{Run, Statistics};
-pub use events::{Event, EVENT_TOL};
+pub use events::{Event, Switched, EVENT_TOL};
 pub use rk4::Rk4;
 pub use schedule::Observer;
 pub use sdirk4::Sdirk4;

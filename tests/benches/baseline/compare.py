@@ -34,7 +34,7 @@ def read_csv(path):
 
 def main():
     print("building awp (release) …", flush=True)
-    run(["cargo", "build", "--release", "-q", "-p", "models", "-p", "tests", "--examples"])
+    run(["cargo", "build", "--release", "-q", "-p", "awp-cli", "-p", "tests", "--examples"])
     out_dir = os.path.join(ROOT, "results", "baseline_awp")
     run([os.path.join(ROOT, "target", "release", "awp"), "simulate", os.path.join(MODEL, "curb.json"),
          "--out", out_dir, "--no-plots"])
