@@ -23,12 +23,58 @@ pub struct Wheel {
     pub tyre: TyreLaw,
 }
 
+impl Wheel {
+    /// The left and right wheels of an axle whose wheels meet the road at
+    /// `x` (m), at the wheel-centre markers `[left, right]`, with the
+    /// channels `F_<axle>l` and `F_<axle>r` (e.g. `F_fl`, `F_fr`).
+    pub fn axle(axle: &str, markers: [usize; 2], x: f64, tyre: TyreLaw) -> [Wheel; 2] {
+        let wheel = |side: Side, letter: &str, marker: usize| Wheel {
+            channel: format!("F_{axle}{letter}"),
+            marker,
+            side,
+            x,
+            tyre,
+        };
+        [
+            wheel(Side::Left, "l", markers[0]),
+            wheel(Side::Right, "r", markers[1]),
+        ]
+    }
+}
+
 /// A model together with its wheels and the force elements that act on it.
 pub trait Machine<const N: usize>: Model<N> {
-    /// The wheels for a parameter set (already validated).
+    /// The wheels for a parameter set (each parameter already checked by
+    /// `Model::validate`).
     fn wheels(p: &Self::Params) -> Vec<Wheel>;
 
-    /// The force elements other than the tyres for a parameter set
-    /// (already validated), in output-channel order.
+    /// The force elements other than the tyres for a parameter set, in
+    /// output-channel order. Each parameter is already checked by
+    /// `Model::validate`; what only a combination of them can get wrong
+    /// (e.g. a cylinder's geometry) is refused here, naming the group.
     fn elements(p: &Self::Params) -> Result<Vec<Element<N>>, InvalidParameters>;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_axle_has_a_left_and_a_right_wheel_named_by_the_axle() {
+        let tyre = TyreLaw {
+            k: 1.0,
+            c: 2.0,
+            r0: 0.5,
+        };
+        let [l, r] = Wheel::axle("f", [3, 7], 1.25, tyre);
+        assert_eq!(
+            (l.channel.as_str(), l.marker, l.side),
+            ("F_fl", 3, Side::Left)
+        );
+        assert_eq!(
+            (r.channel.as_str(), r.marker, r.side),
+            ("F_fr", 7, Side::Right)
+        );
+        assert_eq!((l.x, r.x, l.tyre, r.tyre), (1.25, 1.25, tyre, tyre));
+    }
 }

@@ -5,7 +5,6 @@
 use std::sync::Arc;
 
 use awp_runtime::elements::{Element, FreePlayStops, TyreLaw};
-use awp_runtime::road::Side;
 use awp_runtime::{InvalidParameters, Machine, Wheel};
 
 awp_derive::model! {
@@ -59,19 +58,11 @@ impl Machine<4> for CompactAwp {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
-            channel: channel.into(),
-            marker,
-            side,
-            x,
-            tyre,
-        };
-        vec![
-            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", Self::W_RL, Side::Left, p.chassis.rear_axle_x),
-            wheel("F_rr", Self::W_RR, Side::Right, p.chassis.rear_axle_x),
+        [
+            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
+            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.chassis.rear_axle_x, tyre),
         ]
+        .concat()
     }
 
     fn elements(p: &CompactAwpParams) -> Result<Vec<Element<4>>, InvalidParameters> {

@@ -66,8 +66,7 @@ awp_derive::model! {
 use std::sync::Arc;
 
 use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
-use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, ParameterIssue, Wheel};
+use awp_runtime::{InvalidParameters, Machine, Wheel};
 
 /// The force elements of SPEC §3: four tyres (§3.1), the front lock
 /// cylinders as a torsional spring on `alpha_f` (§3.2), free play and
@@ -80,19 +79,11 @@ impl Machine<5> for MediumAwp {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
-            channel: channel.into(),
-            marker,
-            side,
-            x,
-            tyre,
-        };
-        vec![
-            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", Self::W_RL, Side::Left, p.ra.pivot[0]),
-            wheel("F_rr", Self::W_RR, Side::Right, p.ra.pivot[0]),
+        [
+            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
+            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.ra.pivot[0], tyre),
         ]
+        .concat()
     }
 
     fn elements(p: &MediumAwpParams) -> Result<Vec<Element<5>>, InvalidParameters> {
@@ -104,13 +95,8 @@ impl Machine<5> for MediumAwp {
             stroke: c.S,
             x0: c.x_0,
             v_hose: c.V_hose,
-        };
-        cylinder.check().map_err(|problem| {
-            InvalidParameters(vec![ParameterIssue {
-                parameter: "front_cylinders".into(),
-                problem,
-            }])
-        })?;
+        }
+        .checked("front_cylinders")?;
         Ok(vec![
             Arc::new(CylinderPair::from_cylinders(
                 "M_f",

@@ -7,8 +7,7 @@
 use std::sync::Arc;
 
 use awp_runtime::elements::{Cylinder, Element, FreePlayStops, HydraulicCylinder, TyreLaw};
-use awp_runtime::road::Side;
-use awp_runtime::{InvalidParameters, Machine, ParameterIssue, Wheel};
+use awp_runtime::{InvalidParameters, Machine, Wheel};
 
 awp_derive::model! {
     /// Medium boom lift with the front oscillation-lock cylinders as two
@@ -75,19 +74,11 @@ impl Machine<5> for MediumAwpCylinders {
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        let wheel = |channel: &str, marker: usize, side: Side, x: f64| Wheel {
-            channel: channel.into(),
-            marker,
-            side,
-            x,
-            tyre,
-        };
-        vec![
-            wheel("F_fl", Self::W_FL, Side::Left, p.fa.pivot[0]),
-            wheel("F_fr", Self::W_FR, Side::Right, p.fa.pivot[0]),
-            wheel("F_rl", Self::W_RL, Side::Left, p.ra.pivot[0]),
-            wheel("F_rr", Self::W_RR, Side::Right, p.ra.pivot[0]),
+        [
+            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
+            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.ra.pivot[0], tyre),
         ]
+        .concat()
     }
 
     fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element<5>>, InvalidParameters> {
@@ -99,13 +90,8 @@ impl Machine<5> for MediumAwpCylinders {
             stroke: c.S,
             x0: c.x_0,
             v_hose: c.V_hose,
-        };
-        cylinder.check().map_err(|problem| {
-            InvalidParameters(vec![ParameterIssue {
-                parameter: "front_cylinders".into(),
-                problem,
-            }])
-        })?;
+        }
+        .checked("front_cylinders")?;
         // The pair's torsional damping C_txx shared so that the two
         // cylinders together give the same: c·(b_AB² + b_CD²) = C_txx.
         let damping = c.C_txx / (c.b_AB * c.b_AB + c.b_CD * c.b_CD);

@@ -6,6 +6,8 @@ use std::f64::consts::PI;
 
 use nalgebra::{SVector, Vector3};
 
+use crate::{InvalidParameters, ParameterIssue};
+
 use super::law::{
     apply_axial, apply_joint_moment, line_between, Evaluation, ForceElement, IndicatorMeaning,
     Kinematics,
@@ -47,6 +49,17 @@ impl HydraulicCylinder {
         let a = self.annulus_area();
         self.beta * a * a / (a * (self.stroke - self.x0) + self.v_hose)
     }
+    /// This cylinder, or why its geometry is impossible as a refusal of
+    /// the parameter group `group` it comes from.
+    pub fn checked(self, group: &str) -> Result<Self, InvalidParameters> {
+        self.check().map(|()| self).map_err(|problem| {
+            InvalidParameters(vec![ParameterIssue {
+                parameter: group.into(),
+                problem,
+            }])
+        })
+    }
+
     /// Why this geometry is impossible, if it is.
     pub fn check(&self) -> Result<(), String> {
         let pos = |v: f64, n: &str| {
