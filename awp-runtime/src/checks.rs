@@ -2,6 +2,11 @@
 
 use nalgebra::{Matrix3, SymmetricEigen};
 
+/// Relative rounding allowed in an inertia tensor's symmetry and in the
+/// triangle inequality of its principal moments (a flat plate meets it
+/// with equality).
+const INERTIA_ROUNDING: f64 = 1e-12;
+
 /// One parameter with a value that cannot be right.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ParameterIssue {
@@ -78,7 +83,7 @@ impl Issues {
         }
         let m = Matrix3::from_fn(|r, c| i[r][c]);
         let scale = m.abs().max();
-        if (m - m.transpose()).abs().max() > 1e-12 * scale {
+        if (m - m.transpose()).abs().max() > INERTIA_ROUNDING * scale {
             self.push(
                 parameter,
                 format!("an inertia tensor must be symmetric, got {i:?}"),
@@ -96,7 +101,7 @@ impl Issues {
                     l[0], l[1], l[2]
                 ),
             );
-        } else if l[2] > (l[0] + l[1]) * (1.0 + 1e-12) {
+        } else if l[2] > (l[0] + l[1]) * (1.0 + INERTIA_ROUNDING) {
             self.push(
                 parameter,
                 format!(

@@ -16,6 +16,7 @@
 use nalgebra::{Complex, DMatrix, DVector, SVector};
 use serde::{Deserialize, Serialize};
 
+use crate::differences::{coordinate_step, RATE_STEP};
 use crate::system::{DynamicsError, System};
 use crate::{Model, State};
 
@@ -47,13 +48,13 @@ pub fn linearize<M: Model<N>, const N: usize>(
     let mut k = DMatrix::zeros(N, N);
     let mut c = DMatrix::zeros(N, N);
     for j in 0..N {
-        let e = 1e-6 * q[j].abs().max(1e-2);
+        let e = coordinate_step(q[j]);
         let (mut xp, mut xm) = (x0, x0);
         xp.q[j] += e;
         xm.q[j] -= e;
         let d = (f(&xp)? - f(&xm)?) / (2.0 * e);
         k.set_column(j, &DVector::from_iterator(N, d.iter().copied()));
-        let e = 1e-6;
+        let e = RATE_STEP;
         let (mut xp, mut xm) = (x0, x0);
         xp.qd[j] += e;
         xm.qd[j] -= e;
@@ -238,14 +239,22 @@ fn displacement_shape(v: &DVector<Complex<f64>>, n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// The shift off the eigenvalue of the inverse iteration, relative to
+/// max(|λ|, 1), so that A − shift·I is regular.
+const INVERSE_ITERATION_SHIFT: f64 = 1e-10;
+/// Inverse iterations: each multiplies the other components by about the
+/// relative shift, so a few suffice.
+const INVERSE_ITERATIONS: usize = 4;
+
 /// Inverse iteration for the eigenvector of `a` at eigenvalue `lam`.
 fn eigenvector(a: &DMatrix<Complex<f64>>, lam: Complex<f64>) -> Option<DVector<Complex<f64>>> {
     let n = a.nrows();
-    let shift = lam + Complex::new(1e-10 * lam.norm().max(1.0), 0.0);
+    let shift = lam + Complex::new(INVERSE_ITERATION_SHIFT * lam.norm().max(1.0), 0.0);
     let m = a - DMatrix::<Complex<f64>>::identity(n, n) * shift;
     let lu = m.lu();
+    // A start vector with a component along every eigenvector in practice.
     let mut v = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.3));
-    for _ in 0..4 {
+    for _ in 0..INVERSE_ITERATIONS {
         let w = lu.solve(&v)?;
         let norm = w.norm();
         if !(norm.is_finite() && norm > 0.0) {

@@ -61,11 +61,17 @@ pub enum Integrator {
     Sdirk4 { rtol: f64, atol: f64 },
 }
 
+/// The default relative tolerance: every channel of the reference curb
+/// run within 4e-7 of its range of the reference solution.
+pub const DEFAULT_RTOL: f64 = 1e-7;
+/// The default absolute tolerance (in the units of each state component).
+pub const DEFAULT_ATOL: f64 = 1e-9;
+
 impl Default for Integrator {
     fn default() -> Integrator {
         Integrator::DormandPrince {
-            rtol: 1e-7,
-            atol: 1e-9,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
         }
     }
 }

@@ -24,11 +24,23 @@ pub enum IsoClass {
     H,
 }
 
+/// ISO 8608's reference spatial frequency n₀ (cycle/m).
+const ISO8608_N0: f64 = 0.1;
+/// The displacement PSD of class A at n₀, geometric mean (m³).
+const ISO8608_PSD_A: f64 = 16e-6;
+/// The PSD's factor from one class to the next.
+const ISO8608_CLASS_STEP: f64 = 4.0;
+/// A generated ISO 8608 road fades in over this length (m) from its start,
+/// so that it starts level at 0; a road must be longer.
+const ISO8608_FADE_IN: f64 = 1.0;
+/// The sample spacing must be below this fraction of the road's length.
+const ISO8608_MAX_DX_FRACTION: f64 = 0.1;
+
 impl IsoClass {
     /// Geometric mean of the class' displacement PSD at n₀ = 0.1 cycle/m
     /// (m³): 16·10⁻⁶ for A, ×4 per class.
     pub fn psd_at_n0(self) -> f64 {
-        16e-6 * 4f64.powi(self as i32)
+        ISO8608_PSD_A * ISO8608_CLASS_STEP.powi(self as i32)
     }
 }
 
@@ -214,14 +226,14 @@ impl ProfileSpec {
             ProfileSpec::Iso8608(spec) => {
                 let Iso8608 { length, xi_0, .. } = *spec;
                 check(
-                    length > 1.0 && length.is_finite(),
+                    length > ISO8608_FADE_IN && length.is_finite(),
                     "length",
                     "must be > 1 m",
                 )?;
                 finite(xi_0, "xi_0")?;
                 let dx = spec.dx.unwrap_or(ISO8608_DX);
                 check(
-                    dx > 0.0 && dx < length / 10.0,
+                    dx > 0.0 && dx < length * ISO8608_MAX_DX_FRACTION,
                     "dx",
                     "must be > 0 and well below the length",
                 )?;
@@ -250,7 +262,7 @@ fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
     let mut k = 1;
     while k as f64 * dn <= n_max {
         let n = k as f64 * dn;
-        let g = g0 * (n / 0.1).powi(-2);
+        let g = g0 * (n / ISO8608_N0).powi(-2);
         let amplitude = (2.0 * g * dn).sqrt();
         waves.push((n, amplitude, rng.gen_range(0.0..2.0 * PI)));
         k += 1;
@@ -265,8 +277,8 @@ fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
             .map(|&(n, a, phase)| a * (2.0 * PI * n * s + phase).cos())
             .sum();
         // Fade in over the first metre so the road starts level at 0.
-        let w = if s < 1.0 {
-            0.5 * (1.0 - (PI * s).cos())
+        let w = if s < ISO8608_FADE_IN {
+            0.5 * (1.0 - (PI * s / ISO8608_FADE_IN).cos())
         } else {
             1.0
         };
