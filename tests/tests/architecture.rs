@@ -50,10 +50,14 @@ fn module_of(src: &Path, file: &Path) -> Vec<String> {
         .components()
         .map(|c| c.as_os_str().to_string_lossy().into_owned())
         .collect();
-    if matches!(
-        parts.last().map(String::as_str),
-        Some("mod" | "lib" | "main")
-    ) {
+    // `main.rs` beside a `lib.rs` is a crate of its own: keep it apart.
+    let binary_beside_library = parts == ["main"] && src.join("lib.rs").is_file();
+    if !binary_beside_library
+        && matches!(
+            parts.last().map(String::as_str),
+            Some("mod" | "lib" | "main")
+        )
+    {
         parts.pop();
     }
     parts
@@ -135,10 +139,20 @@ fn named_paths(code: &str) -> Vec<String> {
             }
         }
     }
-    for start in ["crate::", "super::"] {
-        let mut rest = code;
-        while let Some(i) = rest.find(start) {
-            let tail = &rest[i..];
+    // Inline paths: `crate::a::f()`, `super::b::X`, `self::c::g()`,
+    // `child::h()` (which module they name is decided by the caller).
+    let bytes = code.as_bytes();
+    let is_ident = |c: u8| c.is_ascii_alphanumeric() || c == b'_';
+    let mut i = 0;
+    while let Some(k) = code[i..].find("::") {
+        let end = i + k;
+        let mut start = end;
+        while start > 0 && is_ident(bytes[start - 1]) {
+            start -= 1;
+        }
+        let preceded_by_path = start > 0 && bytes[start - 1] == b':';
+        if start < end && !preceded_by_path {
+            let tail = &code[start..];
             let len = tail
                 .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
                 .unwrap_or(tail.len());
@@ -146,8 +160,8 @@ fn named_paths(code: &str) -> Vec<String> {
             if path.contains("::") {
                 out.push(path.to_string());
             }
-            rest = &rest[i + start.len()..];
         }
+        i = end + 2;
     }
     out
 }
@@ -350,18 +364,34 @@ fn brace_balance(line: &str) -> i64 {
     depth
 }
 
+/// What follows `fn ` if the line declares a function, past its
+/// visibility (`pub`, `pub(crate)`, `pub(super)`, `pub(in …)`) and
+/// qualifiers (`const`, `async`, `unsafe`, `extern "C"`).
+fn fn_signature(line: &str) -> Option<&str> {
+    let mut rest = line.trim_start();
+    loop {
+        if let Some(r) = rest.strip_prefix("pub(") {
+            rest = r[r.find(')')? + 1..].trim_start();
+        } else if let Some(r) = ["pub ", "const ", "async ", "unsafe ", "extern "]
+            .iter()
+            .find_map(|q| rest.strip_prefix(q))
+        {
+            rest = r.trim_start();
+            if let Some(r) = rest.strip_prefix('"') {
+                rest = r[r.find('"')? + 1..].trim_start();
+            }
+        } else {
+            return rest.strip_prefix("fn ");
+        }
+    }
+}
+
 /// Functions of `code` longer than the limit: (line, name, length).
 fn long_functions(code: &str) -> Vec<(usize, String, usize)> {
     let lines: Vec<&str> = code.lines().collect();
     let mut out = Vec::new();
     for (i, line) in lines.iter().enumerate() {
-        let trimmed = line.trim_start();
-        let signature = trimmed
-            .trim_start_matches("pub ")
-            .trim_start_matches("pub(crate) ")
-            .trim_start_matches("const ")
-            .trim_start_matches("unsafe ");
-        let Some(rest) = signature.strip_prefix("fn ") else {
+        let Some(rest) = fn_signature(line) else {
             continue;
         };
         let name: String = rest
@@ -427,6 +457,9 @@ fn the_checks_find_what_they_look_for() {
     assert!(loops(&edges).is_empty());
     edges.insert(b.clone(), BTreeSet::from([to("super::a::Y", &b)]));
     assert_eq!(loops(&edges), vec![vec![a.clone(), b.clone()]]);
+    // Inline paths are seen, whatever they start with.
+    let paths = named_paths("fn f() { child::g(); self::b::h(); crate::a::X::new() }");
+    assert_eq!(paths, ["child::g", "self::b::h", "crate::a::X::new"]);
     // Use trees are expanded, aliases dropped.
     let mut paths = Vec::new();
     use_paths("crate::x::{y,z::{w as v},q}", "", &mut paths);
@@ -435,4 +468,17 @@ fn the_checks_find_what_they_look_for() {
     let body = |n: usize| format!("fn f() {{\n{}}}\n", "    x();\n".repeat(n - 2));
     assert_eq!(long_functions(&body(82)), vec![(1, "f".to_string(), 82)]);
     assert!(long_functions(&body(80)).is_empty());
+    // Whatever its visibility and qualifiers.
+    for head in [
+        "pub(super) fn",
+        "pub(in crate::a) const fn",
+        "pub async unsafe fn",
+        "extern \"C\" fn",
+    ] {
+        let long = body(82).replacen("fn", head, 1);
+        assert_eq!(long_functions(&long).len(), 1, "{head}");
+    }
+    // Braces in strings and char literals do not count.
+    let tricky = body(80).replacen("x();", "let s = \"{{{\"; let c = '{';", 1);
+    assert!(long_functions(&tricky).is_empty());
 }
