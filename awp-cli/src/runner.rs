@@ -168,12 +168,11 @@ fn loads<M: Machine<N>, const N: usize>(
     let pins = pin_reactions(sys, ws, 0.0, x, mode).map_err(|e| AppError(e.to_string()))?;
     let mut pm = IndexMap::new();
     for (j, r) in M::JOINTS.iter().zip(&pins) {
-        let mut o: Named = ["Fx", "Fy", "Fz"]
+        let o: Named = r
+            .components(j.axis)
             .iter()
-            .zip(r.force.iter())
             .map(|(n, v)| (n.to_string(), *v))
             .collect();
-        o.extend(r.bending_moments(j.axis).map(|(n, v)| (n.to_string(), v)));
         pm.insert(j.name.to_string(), o);
     }
     Ok((element_values(sys, ws), pm))

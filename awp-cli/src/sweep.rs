@@ -177,12 +177,9 @@ pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
     for t in &layout.tyres {
         f.insert(format!("{t}_max"), get(t, |s| s.max));
         f.insert(format!("{t}_min"), get(t, |s| s.min));
-        let off: f64 = layout
-            .lift_off
-            .iter()
-            .filter(|(n, _)| n == t)
-            .flat_map(|(_, v)| v.iter().map(|[a, b]| b - a))
-            .fold(0.0, |acc, d| acc + d);
+        let off: f64 = out.summary.run.lift_off.get(t).map_or(0.0, |intervals| {
+            intervals.iter().fold(0.0, |acc, [a, b]| acc + (b - a))
+        });
         f.insert(format!("{t}_lift_off_s"), off);
     }
     for p in &layout.pins {

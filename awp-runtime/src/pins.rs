@@ -32,15 +32,37 @@ pub struct PinReaction {
     pub moment: Vector3<f64>,
 }
 
+/// The names of the force components, parent axes.
+const FORCE_NAMES: [&str; 3] = ["Fx", "Fy", "Fz"];
+
+/// The moment components normal to a pin axis: their names and indices.
+fn bending_axes(axis: Axis) -> [(&'static str, usize); 2] {
+    match axis {
+        Axis::X => [("My", 1), ("Mz", 2)],
+        Axis::Y => [("Mx", 0), ("Mz", 2)],
+        Axis::Z => [("Mx", 0), ("My", 1)],
+    }
+}
+
 impl PinReaction {
     /// The two moment components normal to the pin axis, with the names of
     /// their axes (e.g. `[("My", …), ("Mz", …)]` for a pin about x).
     pub fn bending_moments(&self, axis: Axis) -> [(&'static str, f64); 2] {
-        match axis {
-            Axis::X => [("My", self.moment[1]), ("Mz", self.moment[2])],
-            Axis::Y => [("Mx", self.moment[0]), ("Mz", self.moment[2])],
-            Axis::Z => [("Mx", self.moment[0]), ("My", self.moment[1])],
-        }
+        bending_axes(axis).map(|(name, i)| (name, self.moment[i]))
+    }
+
+    /// What a pin carries, named: `Fx`, `Fy`, `Fz` (N) and the two bending
+    /// moments (N·m), parent axes — the order of the output channels.
+    pub fn components(&self, axis: Axis) -> [(&'static str, f64); 5] {
+        let [a, b] = self.bending_moments(axis);
+        let f = self.force;
+        [
+            (FORCE_NAMES[0], f[0]),
+            (FORCE_NAMES[1], f[1]),
+            (FORCE_NAMES[2], f[2]),
+            a,
+            b,
+        ]
     }
 
     /// The moment along the pin axis (≈ 0).
@@ -53,15 +75,8 @@ impl PinReaction {
 pub fn pin_channels<M: Model<N>, const N: usize>() -> Vec<String> {
     let mut out = Vec::new();
     for j in M::JOINTS {
-        for c in ["Fx", "Fy", "Fz"] {
-            out.push(format!("{}_{c}", j.name));
-        }
-        let names = match j.axis {
-            Axis::X => ["My", "Mz"],
-            Axis::Y => ["Mx", "Mz"],
-            Axis::Z => ["Mx", "My"],
-        };
-        for c in names {
+        let bending = bending_axes(j.axis).map(|(name, _)| name);
+        for c in FORCE_NAMES.iter().chain(&bending) {
             out.push(format!("{}_{c}", j.name));
         }
     }

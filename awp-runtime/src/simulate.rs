@@ -99,10 +99,7 @@ pub fn output_row<M: Model<N>, const N: usize>(
     row.extend(ws.evaluations.iter().map(|e| e.value));
     let mut axial: f64 = 0.0;
     for (j, r) in M::JOINTS.iter().zip(&pins.reactions) {
-        row.extend(r.force.iter());
-        for (_, m) in r.bending_moments(j.axis) {
-            row.push(m);
-        }
+        row.extend(r.components(j.axis).map(|(_, v)| v));
         axial = axial.max(r.axial_moment(j.axis).abs());
     }
     Ok(axial)

@@ -114,18 +114,11 @@ pub fn chain_model(n: usize) -> proc_macro2::TokenStream {
 }
 
 /// The reference machine on the reference curb (SPEC §5), as the
-/// validation tests and the benchmarks use it.
+/// validation tests and the benchmarks use it: the shipped scenario,
+/// read as the command line reads it.
 pub fn reference_system() -> awp_runtime::System<models::MediumAwp, 5> {
-    let p: models::MediumAwpParams = serde_json::from_str(models::MEDIUM_AWP_JSON).unwrap();
-    let sys = awp_runtime::System::for_machine(p).unwrap();
-    let curb: serde_json::Value = serde_json::from_str(models::MEDIUM_AWP_CURB_JSON).unwrap();
-    let side = |s: &str| {
-        let spec: awp_runtime::road::ProfileSpec =
-            serde_json::from_value(curb["road"][s].clone()).unwrap();
-        std::sync::Arc::new(spec.load(std::path::Path::new(".")).unwrap())
-    };
-    let speed = curb["speed"].as_f64().unwrap();
-    let stations = sys.wheels.iter().map(|w| (w.side, w.x));
-    let road = awp_runtime::road::Road::driven(stations, side("left"), side("right"), speed);
-    sys.with_road(road).unwrap()
+    let curb =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp/curb.json");
+    let scenario = awp_cli::scenario::load_scenario(&curb).unwrap();
+    awp_cli::machine::scenario_system(&scenario).unwrap()
 }
