@@ -39,6 +39,8 @@ pub struct StartEquilibrium {
     pub iterations: usize,
     /// max |Q − h| at q* (N or N·m).
     pub residual: f64,
+    /// The tyres of the wheels that do not touch the road at q*.
+    pub wheels_off_ground: Vec<String>,
 }
 
 /// Everything of `summary.json`: the runtime's summary of the run, then
@@ -85,13 +87,19 @@ pub struct EquilibriumReport {
     pub pin_reactions: IndexMap<String, Named>,
     pub iterations: usize,
     pub residual: f64,
+    /// The tyres of the wheels that do not touch the road at q*.
+    pub wheels_off_ground: Vec<String>,
 }
 
 /// One undamped mode.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct UndampedReport {
-    pub frequency_hz: f64,
+    /// Natural frequency (Hz); 0 for a zero-stiffness direction, none for
+    /// an unstable one.
+    pub frequency_hz: Option<f64>,
     pub zero_stiffness: bool,
+    /// ω² < 0: a displacement along this shape grows.
+    pub unstable: bool,
     /// ω² (rad²/s²).
     pub omega_squared: f64,
     pub shape: Named,

@@ -103,6 +103,13 @@ pub fn equilibrium(r: &EquilibriumReport) -> String {
         r.iterations,
         shown(r.residual, 0.0)
     );
+    if !r.wheels_off_ground.is_empty() {
+        let _ = writeln!(
+            s,
+            "  wheels off the ground: {}",
+            r.wheels_off_ground.join(", ")
+        );
+    }
     let _ = writeln!(s, "\n  coordinate        value");
     for (k, x) in &r.q {
         let _ = writeln!(s, "  {k:12} {:>14.6e}", shown(*x, f64::NAN));
@@ -135,10 +142,10 @@ pub fn modes(r: &ModesReport) -> String {
             .iter()
             .map(|(k, x)| format!("{k} {:+.3}", shown(*x, 0.0)))
             .collect();
-        let f = if m.zero_stiffness {
-            "  zero stiffness".to_string()
-        } else {
-            format!("{:>10.4}", shown(m.frequency_hz, 0.0))
+        let f = match m.frequency_hz {
+            _ if m.zero_stiffness => "  zero stiffness".to_string(),
+            Some(f) => format!("{:>10.4}", shown(f, 0.0)),
+            None => format!("  unstable (ω² = {:.3e} 1/s²)", m.omega_squared),
         };
         let _ = writeln!(s, "  {:>4}  {f}   {}", i + 1, shape.join(", "));
     }

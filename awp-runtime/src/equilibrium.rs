@@ -1,6 +1,16 @@
 //! Static equilibrium (SPEC §5): q* with Q(q*, 0) = h(q*, 0) on the road at
 //! the start time, by Newton's method with a backtracking line search.
 //!
+//! The state found is the one a machine lowered gently onto the road
+//! settles into: Newton's method first finds the rest on level ground at
+//! the design height (from q = 0, where every tyre just touches), then the
+//! ground under each wheel is moved to its road's height in steps of at
+//! most [`MAX_ROAD_STEP`], each solved from the one before. (Newton from
+//! q = 0 straight on uneven ground starts with the lower wheels off the
+//! road and can end in a state balanced on one tyre.) The result is then
+//! checked: its stiffness must have no negative direction — a state that
+//! is not a stable rest is refused, with the wheels off the ground named.
+//!
 //! The force laws' branches are taken on the compression side at a
 //! switching point (indicator ≥ 0): at q = 0 every tyre deflection is
 //! exactly 0, and a Newton step there needs the loaded tyre's stiffness.
@@ -11,31 +21,64 @@
 use nalgebra::{DMatrix, DVector, SVector};
 
 use crate::differences::coordinate_step;
+use crate::elements::Tyre;
+use crate::linear::{linearize, undamped};
+use crate::road::{Road, WheelInput};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
-/// A converged static equilibrium.
+/// A converged, stable static equilibrium.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equilibrium<const N: usize> {
     pub q: SVector<f64, N>,
-    /// Newton iterations taken.
+    /// Newton iterations taken (the last solve's).
     pub iterations: usize,
     /// max |Q − h| at q* (N or N·m).
     pub residual: f64,
+    /// The wheels (indices into `System::wheels`) that do not touch the
+    /// road at q*.
+    pub off_ground: Vec<usize>,
 }
 
 /// Why no equilibrium was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EquilibriumError {
-    #[error("no static equilibrium found: after {iterations} Newton iterations the force residual is still {residual:.3e} (at q = {q:?}); the machine may have no equilibrium on this road (e.g. a wheel that cannot reach the ground)")]
+    #[error("no static equilibrium found: after {iterations} Newton iterations the force residual is still {residual:.3e} (at q = {q:?}){}; the machine may have no equilibrium on this road", off_ground_text(.off_ground))]
     NotConverged {
         iterations: usize,
         residual: f64,
         q: Vec<f64>,
+        /// Channels of the wheels off the ground there.
+        off_ground: Vec<String>,
+    },
+    #[error("the machine cannot rest on this road: the equilibrium found (q = {q:?}) is unstable, ω² = {omega_squared:.3e} 1/s² along {direction}{}", off_ground_text(.off_ground))]
+    Unstable {
+        q: Vec<f64>,
+        /// The most negative ω² (1/s²).
+        omega_squared: f64,
+        /// The unstable direction, by coordinate.
+        direction: String,
+        /// Channels of the wheels off the ground there.
+        off_ground: Vec<String>,
     },
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
 }
+
+fn off_ground_text(wheels: &[String]) -> String {
+    if wheels.is_empty() {
+        String::new()
+    } else {
+        format!("; wheels off the ground: {}", wheels.join(", "))
+    }
+}
+
+/// The largest change of the ground's height under a wheel (m) from one
+/// continuation step to the next, well within a loaded tyre's deflection.
+pub const MAX_ROAD_STEP: f64 = 5e-3;
+/// A continuation step that fails is halved, down to this fraction of the
+/// road's largest height.
+const MIN_CONTINUATION_STEP: f64 = 1e-6;
 
 fn residual<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -78,8 +121,142 @@ const BACKTRACK: f64 = 0.5;
 /// A step below this fraction of max(1, |q|) without convergence: stuck.
 const STAGNATION: f64 = 1e-15;
 
-/// Newton's method from `q0` at time `t` (road heights at that time).
+/// The stable resting state at time `t` (road heights at that time),
+/// lowered onto the road from `q0` (normally q = 0, the design pose on
+/// level ground at the design height).
 pub fn static_equilibrium<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    q0: SVector<f64, N>,
+) -> Result<Equilibrium<N>, EquilibriumError> {
+    let eq = settle(sys, t, q0).map_err(|e| name_wheels_off(sys, t, e))?;
+    check_stable(sys, t, eq)
+}
+
+/// Newton on level ground first, then the ground moved to the road under
+/// each wheel in steps of at most [`MAX_ROAD_STEP`].
+fn settle<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    q0: SVector<f64, N>,
+) -> Result<Equilibrium<N>, EquilibriumError> {
+    let heights: Vec<f64> = sys.road.wheels.iter().map(|w| w.eval(t).0).collect();
+    let highest = heights.iter().fold(0.0_f64, |a, h| a.max(h.abs()));
+    if highest == 0.0 {
+        return newton(sys, t, q0);
+    }
+    let level = |fraction: f64| {
+        let wheels = heights
+            .iter()
+            .map(|h| WheelInput::Level {
+                height: fraction * h,
+            })
+            .collect();
+        sys.clone()
+            .with_road(Road { wheels })
+            .map_err(|e| DynamicsError::Setup(e.to_string()))
+    };
+    let mut eq = newton(&level(0.0)?, t, q0)?;
+    let (mut done, mut step) = (0.0, (MAX_ROAD_STEP / highest).min(1.0));
+    while done < 1.0 {
+        let next = (done + step).min(1.0);
+        // The last step is onto the road itself, with its rates.
+        let attempt = if next == 1.0 {
+            newton(sys, t, eq.q)
+        } else {
+            newton(&level(next)?, t, eq.q)
+        };
+        match attempt {
+            Ok(e) => (eq, done) = (e, next),
+            Err(_) if step > MIN_CONTINUATION_STEP => step /= 2.0,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(eq)
+}
+
+/// The wheels whose tyres do not touch the road at `q` (no load).
+fn wheels_off_ground<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    q: &SVector<f64, N>,
+) -> Vec<usize> {
+    let mut ws = sys.workspace();
+    let x = State {
+        q: *q,
+        qd: SVector::zeros(),
+    };
+    let mode = sys.mode_at(&mut ws, t, &x, false);
+    (0..sys.wheels.len())
+        .filter(|&w| !sys.element_mode(w, &mode)[Tyre::CONTACT])
+        .collect()
+}
+
+fn wheel_names<M: Model<N>, const N: usize>(sys: &System<M, N>, wheels: &[usize]) -> Vec<String> {
+    wheels
+        .iter()
+        .map(|&w| sys.wheels[w].channel.clone())
+        .collect()
+}
+
+/// A failure to converge, with the wheels off the ground where it stopped.
+fn name_wheels_off<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    e: EquilibriumError,
+) -> EquilibriumError {
+    match e {
+        EquilibriumError::NotConverged {
+            iterations,
+            residual,
+            q,
+            ..
+        } => {
+            let at = SVector::<f64, N>::from_iterator(q.iter().copied());
+            let off_ground = wheel_names(sys, &wheels_off_ground(sys, t, &at));
+            EquilibriumError::NotConverged {
+                iterations,
+                residual,
+                q,
+                off_ground,
+            }
+        }
+        e => e,
+    }
+}
+
+/// `eq` if no direction of the stiffness there is negative; the wheels off
+/// the ground recorded.
+fn check_stable<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    mut eq: Equilibrium<N>,
+) -> Result<Equilibrium<N>, EquilibriumError> {
+    eq.off_ground = wheels_off_ground(sys, t, &eq.q);
+    let lin = linearize(sys, t, &eq.q)?;
+    let modes = undamped(&lin).map_err(|e| DynamicsError::Setup(format!("equilibrium: {e}")))?;
+    let worst = modes
+        .iter()
+        .filter(|m| m.unstable)
+        .min_by(|a, b| a.omega_squared.total_cmp(&b.omega_squared));
+    if let Some(m) = worst {
+        let direction: Vec<String> = M::COORDINATES
+            .iter()
+            .zip(&m.shape)
+            .map(|(c, v)| format!("{c} {v:+.3}"))
+            .collect();
+        return Err(EquilibriumError::Unstable {
+            q: eq.q.iter().copied().collect(),
+            omega_squared: m.omega_squared,
+            direction: direction.join(", "),
+            off_ground: wheel_names(sys, &eq.off_ground),
+        });
+    }
+    Ok(eq)
+}
+
+/// Newton's method from `q0` at time `t` (road heights at that time).
+fn newton<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     t: f64,
     q0: SVector<f64, N>,
@@ -100,6 +277,7 @@ pub fn static_equilibrium<M: Model<N>, const N: usize>(
                 q,
                 iterations: it,
                 residual: norm,
+                off_ground: Vec::new(),
             });
         }
         let step = newton_step(sys, &mut ws, t, &q, &r)?;
@@ -121,6 +299,7 @@ fn not_converged<const N: usize>(
         iterations,
         residual: r.abs().max(),
         q: q.iter().copied().collect(),
+        off_ground: Vec::new(),
     }
 }
 

@@ -72,13 +72,17 @@ pub fn linearize<M: Model<N>, const N: usize>(
 /// An undamped natural mode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UndampedMode {
-    /// Natural frequency (Hz); 0 for a zero-stiffness direction.
+    /// Natural frequency (Hz); 0 for a zero-stiffness direction and for an
+    /// unstable one (see `unstable`).
     pub frequency_hz: f64,
     /// ω² (1/s²).
     pub omega_squared: f64,
     /// Whether the mode has no stiffness (ω² ≈ 0: free play or an
     /// unrestrained coordinate).
     pub zero_stiffness: bool,
+    /// Whether the direction is unstable (ω² < 0 beyond the zero-stiffness
+    /// band): a displacement along it grows; the state is no rest.
+    pub unstable: bool,
     /// Mode shape over the coordinates, largest entry +1.
     pub shape: Vec<f64>,
 }
@@ -137,6 +141,16 @@ pub fn modes(lin: &Linearization) -> Result<Modes, String> {
     })
 }
 
+/// The undamped modes alone (K·φ = ω²·M·φ), sorted by ω².
+pub fn undamped(lin: &Linearization) -> Result<Vec<UndampedMode>, String> {
+    let chol = lin
+        .mass
+        .clone()
+        .cholesky()
+        .ok_or("the mass matrix is not positive definite")?;
+    undamped_modes(lin, &chol)
+}
+
 /// K·φ = ω²·M·φ as the symmetric L⁻¹·K_sym·L⁻ᵀ·y = ω²·y, φ = L⁻ᵀ·y; sorted
 /// by ω².
 fn undamped_modes(
@@ -154,6 +168,7 @@ fn undamped_modes(
         .map(|i| {
             let w2 = eig.eigenvalues[i];
             let zero = w2.abs() <= ZERO_STIFFNESS * lam_max;
+            let unstable = !zero && w2 < 0.0;
             let phi = l_inv.transpose() * eig.eigenvectors.column(i);
             UndampedMode {
                 frequency_hz: if zero || w2 < 0.0 {
@@ -163,6 +178,7 @@ fn undamped_modes(
                 },
                 omega_squared: w2,
                 zero_stiffness: zero,
+                unstable,
                 shape: normalise(phi.iter().copied().collect()),
             }
         })

@@ -33,6 +33,9 @@ pub enum WheelInput {
     },
     /// A measured time history.
     History(Arc<TimeHistory>),
+    /// Level ground at a fixed height (m): what the static equilibrium
+    /// lowers a machine onto before it moves the road to its true height.
+    Level { height: f64 },
 }
 
 impl WheelInput {
@@ -45,6 +48,7 @@ impl WheelInput {
                 (h, speed * slope)
             }
             WheelInput::History(h) => h.eval(t),
+            WheelInput::Level { height } => (*height, 0.0),
         }
     }
 

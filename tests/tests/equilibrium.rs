@@ -1,0 +1,133 @@
+//! The static equilibrium is the stable rest a machine lowered gently onto
+//! its road settles into, on any ground the wheels can reach; a state that
+//! is not a stable rest is refused.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use awp_runtime::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
+use awp_runtime::linear::{linearize, modes};
+use awp_runtime::road::{ProfileSpec, Road};
+use awp_runtime::System;
+use models::{MediumAwp, MediumAwpParams, MEDIUM_AWP_JSON};
+use nalgebra::SVector;
+use tests::test_models::{Pendulum, PendulumParams};
+
+/// The reference machine with its left and right road profiles as written
+/// in a scenario file, standing still at t = 0.
+fn on_road(left: serde_json::Value, right: serde_json::Value) -> System<MediumAwp, 5> {
+    let p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+    let sys = System::for_machine(p).unwrap();
+    let profile = |v: serde_json::Value| {
+        let spec: ProfileSpec = serde_json::from_value(v).unwrap();
+        Arc::new(spec.load(Path::new(".")).unwrap())
+    };
+    let stations = sys.wheels.iter().map(|w| (w.side, w.x));
+    let road = Road::driven(stations, profile(left), profile(right), 1.0);
+    sys.with_road(road).unwrap()
+}
+
+fn rest(sys: &System<MediumAwp, 5>) -> Equilibrium<5> {
+    static_equilibrium(sys, 0.0, SVector::zeros()).unwrap()
+}
+
+fn flat() -> serde_json::Value {
+    serde_json::json!({"type": "flat"})
+}
+
+/// Tyre forces at the equilibrium, by wheel.
+fn tyre_forces(sys: &System<MediumAwp, 5>, eq: &Equilibrium<5>) -> Vec<f64> {
+    let mut ws = sys.workspace();
+    let x = awp_runtime::State {
+        q: eq.q,
+        qd: SVector::zeros(),
+    };
+    let mode = sys.mode_at(&mut ws, 0.0, &x, true);
+    sys.generalized_forces(&mut ws, 0.0, &x, &mode).unwrap();
+    ws.evaluations[..sys.wheels.len()]
+        .iter()
+        .map(|e| e.value)
+        .collect()
+}
+
+#[test]
+fn on_ground_1_mm_lower_the_machine_rests_1_mm_lower() {
+    // Newton from q = 0 straight on this road used to end balanced on one
+    // tyre at y = +0.90 m, phi = -1.0 rad.
+    let level = rest(&on_road(flat(), flat()));
+    let step = serde_json::json!({"type": "step", "H": -0.001, "xi_0": -5.0});
+    let lower = rest(&on_road(step.clone(), step));
+    let expected = level.q - SVector::<f64, 5>::new(0.001, 0.0, 0.0, 0.0, 0.0);
+    assert!(
+        (lower.q - expected).abs().max() < 1e-7,
+        "{:?} vs {:?}",
+        lower.q,
+        expected
+    );
+    assert!(lower.off_ground.is_empty());
+}
+
+#[test]
+fn on_iso_8608_roads_the_machine_rests_on_every_wheel() {
+    let level = rest(&on_road(flat(), flat()));
+    for class in ["A", "B", "C"] {
+        for (left, right) in [(1, 3), (3, 1)] {
+            let road = |seed: u64| serde_json::json!({"type": "iso8608", "class": class, "seed": seed, "length": 50.0});
+            let sys = on_road(road(left), road(right));
+            let eq = rest(&sys);
+            let what = format!("class {class}, seeds {left}/{right}: q = {:?}", eq.q);
+            assert!(eq.off_ground.is_empty(), "{what}");
+            assert!((eq.q[0] - level.q[0]).abs() < 0.05, "{what}");
+            assert!(eq.q[1].abs() < 0.05 && eq.q[2].abs() < 0.05, "{what}");
+            assert!(tyre_forces(&sys, &eq).iter().all(|&f| f > 0.0), "{what}");
+        }
+    }
+}
+
+#[test]
+fn a_wheel_over_a_deep_hole_is_named_as_off_the_ground() {
+    // A 30 cm pothole under the front left wheel (front axle at x = 1.25 m).
+    let hole = serde_json::json!({"type": "pothole", "D": 0.3, "L": 0.6, "xi_0": 0.95});
+    let sys = on_road(hole, flat());
+    let eq = rest(&sys);
+    assert!(!eq.off_ground.is_empty());
+    for (w, f) in tyre_forces(&sys, &eq).iter().enumerate() {
+        assert_eq!(
+            eq.off_ground.contains(&w),
+            *f == 0.0,
+            "wheel {w}: force {f}, off the ground {:?}",
+            eq.off_ground
+        );
+    }
+    // And it is a rest: no unstable direction.
+    let lin = linearize(&sys, 0.0, &eq.q).unwrap();
+    assert!(modes(&lin).unwrap().undamped.iter().all(|m| !m.unstable));
+}
+
+#[test]
+fn an_unstable_equilibrium_is_refused_and_its_modes_say_so() {
+    let p = PendulumParams {
+        model: None,
+        m: 2.0,
+        l: 1.0,
+        J: 0.0,
+        g: 9.81,
+    };
+    let sys = System::<Pendulum, 1>::new(p, vec![], vec![], Road::default()).unwrap();
+    // Hanging: stable.
+    let down = static_equilibrium(&sys, 0.0, SVector::<f64, 1>::new(0.1)).unwrap();
+    assert!(down.q[0].abs() < 1e-9);
+    // Upright: an equilibrium, but no rest.
+    let up = SVector::<f64, 1>::new(std::f64::consts::PI);
+    match static_equilibrium(&sys, 0.0, up) {
+        Err(e @ EquilibriumError::Unstable { omega_squared, .. }) => {
+            // ω² = −g/l.
+            assert!((omega_squared + 9.81).abs() < 1e-5, "{e}");
+            assert!(e.to_string().contains("unstable"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let lin = linearize(&sys, 0.0, &up).unwrap();
+    let m = &modes(&lin).unwrap().undamped[0];
+    assert!(m.unstable && !m.zero_stiffness, "{m:?}");
+}
