@@ -15,7 +15,10 @@ use crate::files::{from_value, load, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "\"static_equilibrium\" or a state {\"q\": [numbers, one per coordinate], \"q_dot\": [...]}"
+)]
 pub enum StartSpec {
     /// `"static_equilibrium"`.
     Named(String),

@@ -172,6 +172,21 @@ fn a_key_given_twice_names_line_and_column() {
 }
 
 #[test]
+fn a_bad_start_says_what_a_start_is() {
+    let d = scratch("start");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(
+        d.join("s.json"),
+        curb.replace("\"static_equilibrium\"", "{\"q\": [0, \"x\"]}"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "s.json"], &d),
+        &["s.json: at `start`: \"static_equilibrium\" or a state {\"q\": [numbers, one per coordinate]"],
+    );
+}
+
+#[test]
 fn malformed_json_names_line_and_column() {
     let d = scratch("malformed");
     std::fs::write(

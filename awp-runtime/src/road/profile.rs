@@ -12,7 +12,7 @@ use super::spline::{CubicSpline, Hermite};
 pub mod read;
 
 /// ISO 8608 road classes, A (very good) to H (very poor).
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
 pub enum IsoClass {
     A,
     B,
@@ -111,6 +111,7 @@ pub struct Measured {
 #[serde(deny_unknown_fields)]
 pub struct Iso8608 {
     pub class: IsoClass,
+    #[serde(deserialize_with = "whole_number")]
     pub seed: u64,
     pub length: f64,
     #[serde(default)]
@@ -118,6 +119,64 @@ pub struct Iso8608 {
     /// Sample spacing (m); default 0.05.
     #[serde(default)]
     pub dx: Option<f64>,
+}
+
+/// The classes by their letters.
+const ISO_CLASSES: [(&str, IsoClass); 8] = [
+    ("A", IsoClass::A),
+    ("B", IsoClass::B),
+    ("C", IsoClass::C),
+    ("D", IsoClass::D),
+    ("E", IsoClass::E),
+    ("F", IsoClass::F),
+    ("G", IsoClass::G),
+    ("H", IsoClass::H),
+];
+
+impl<'de> Deserialize<'de> for IsoClass {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Letter;
+        impl serde::de::Visitor<'_> for Letter {
+            type Value = IsoClass;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a road class, one of the letters A to H")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<IsoClass, E> {
+                ISO_CLASSES
+                    .iter()
+                    .find(|(l, _)| *l == v)
+                    .map(|(_, c)| *c)
+                    .ok_or_else(|| E::invalid_value(serde::de::Unexpected::Str(v), &self))
+            }
+        }
+        d.deserialize_str(Letter)
+    }
+}
+
+/// A non-negative whole number, also when written as a float (`3.0`).
+fn whole_number<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    struct Whole;
+    impl serde::de::Visitor<'_> for Whole {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a whole number from 0 to 2^64 - 1")
+        }
+        fn visit_u64<E>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<u64, E> {
+            // Below 2^64 and whole: exactly representable as u64.
+            if (0.0..18_446_744_073_709_551_616.0).contains(&v) && v.fract() == 0.0 {
+                Ok(v as u64)
+            } else {
+                Err(E::invalid_value(serde::de::Unexpected::Float(v), &self))
+            }
+        }
+    }
+    d.deserialize_any(Whole)
 }
 
 /// Default sample spacing of an ISO 8608 road (m).

@@ -245,7 +245,32 @@ fn profiles_are_read_by_type_with_errors_naming_the_key() {
         "{e}"
     );
     let e = read(r#"{"type": "iso8608", "class": "Z", "seed": 1, "length": 10}"#).unwrap_err();
-    assert!(e.starts_with("`class`: unknown variant `Z`"), "{e}");
+    assert!(
+        e.starts_with("`class`: invalid value: string \"Z\", expected a road class, one of the letters A to H"),
+        "{e}"
+    );
+    let e = read(r#"{"type": "iso8608", "class": 5, "seed": 1, "length": 10}"#).unwrap_err();
+    assert!(
+        e.contains("expected a road class, one of the letters A to H"),
+        "{e}"
+    );
+    // A seed is a whole number, also when written as 3.0.
+    let iso = |seed: &str| {
+        read(&format!(
+            r#"{{"type": "iso8608", "class": "C", "seed": {seed}, "length": 10}}"#
+        ))
+    };
+    match iso("3.0").unwrap() {
+        ProfileSpec::Iso8608(s) => assert_eq!((s.class, s.seed), (IsoClass::C, 3)),
+        other => panic!("{other:?}"),
+    }
+    for bad in ["-1", "1.5", "1e20", "\"x\""] {
+        let e = iso(bad).unwrap_err();
+        assert!(
+            e.contains("expected a whole number from 0 to 2^64 - 1"),
+            "{bad}: {e}"
+        );
+    }
     let e = read(r#"{"type": "bump", "H": 0.1, "L": 1}"#).unwrap_err();
     assert!(
         e.starts_with("missing field `xi_0` of a `bump` profile"),
