@@ -8,6 +8,17 @@ use crate::report::{EquilibriumReport, ModesReport, SimOutput};
 use crate::runner::ModelInfo;
 
 /// `x`, or `or` where JSON would have had no number (NaN, ±∞).
+/// `x` to one decimal; a value that rounds to zero shows as 0.0 (a tyre
+/// force of −1e-6 N at a located lift-off is zero to the accuracy).
+fn one_decimal(x: f64) -> String {
+    let s = format!("{x:.1}");
+    if s == "-0.0" {
+        "0.0".into()
+    } else {
+        s
+    }
+}
+
 fn shown(x: f64, or: f64) -> f64 {
     if x.is_finite() {
         x
@@ -83,10 +94,10 @@ pub fn run(sim: &SimOutput) -> String {
         };
         let _ = writeln!(
             s,
-            "  {tyre}: min {:.1} N at {:.4} s, max {:.1} N at {:.4} s",
-            field(|c| c.min),
+            "  {tyre}: min {} N at {:.4} s, max {} N at {:.4} s",
+            one_decimal(field(|c| c.min)),
             field(|c| c.t_min),
-            field(|c| c.max),
+            one_decimal(field(|c| c.max)),
             field(|c| c.t_max)
         );
     }

@@ -17,6 +17,7 @@ pub mod checks;
 mod differences;
 pub mod elements;
 pub mod equilibrium;
+pub mod extremes;
 pub mod integrate;
 pub mod linear;
 mod machine;

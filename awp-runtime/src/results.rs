@@ -87,13 +87,14 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// The summary of a run: every channel's extremes over `series`, and
-    /// the lift-off intervals of `tyres` (the channels of the system's
-    /// first elements, one per wheel; `initially_off` those off the ground
-    /// at t = 0) from the switches among `events`.
+    /// The summary of a run: every channel's extremes (`channels`, see
+    /// [`crate::extremes`]), and the lift-off intervals of `tyres` (the
+    /// channels of the system's first elements, one per wheel;
+    /// `initially_off` those off the ground at t = 0) from the switches
+    /// among `events`.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        series: &TimeSeries,
+        channels: IndexMap<String, ChannelSummary>,
         events: &[Event],
         tyres: &[String],
         initially_off: &[String],
@@ -101,27 +102,6 @@ impl Summary {
         statistics: &Statistics,
         wall_time_s: f64,
     ) -> Summary {
-        let mut channels = IndexMap::new();
-        for (k, name) in series.channels.iter().enumerate().skip(1) {
-            let mut s = ChannelSummary {
-                min: f64::INFINITY,
-                t_min: 0.0,
-                max: f64::NEG_INFINITY,
-                t_max: 0.0,
-            };
-            for i in 0..series.rows() {
-                let r = series.row(i);
-                if r[k] < s.min {
-                    s.min = r[k];
-                    s.t_min = r[0];
-                }
-                if r[k] > s.max {
-                    s.max = r[k];
-                    s.t_max = r[0];
-                }
-            }
-            channels.insert(name.clone(), s);
-        }
         let mut lift_off = IndexMap::new();
         for (wheel, tyre) in tyres.iter().enumerate() {
             lift_off.insert(
@@ -137,6 +117,33 @@ impl Summary {
             wall_time_s,
         }
     }
+}
+
+/// Every channel's extremes over the rows of `series` alone (the samples;
+/// a run's summary has the solution's, see [`crate::extremes`]).
+pub fn sample_extremes(series: &TimeSeries) -> IndexMap<String, ChannelSummary> {
+    let mut channels = IndexMap::new();
+    for (k, name) in series.channels.iter().enumerate().skip(1) {
+        let mut s = ChannelSummary {
+            min: f64::INFINITY,
+            t_min: 0.0,
+            max: f64::NEG_INFINITY,
+            t_max: 0.0,
+        };
+        for i in 0..series.rows() {
+            let r = series.row(i);
+            if r[k] < s.min {
+                s.min = r[k];
+                s.t_min = r[0];
+            }
+            if r[k] > s.max {
+                s.max = r[k];
+                s.t_max = r[0];
+            }
+        }
+        channels.insert(name.clone(), s);
+    }
+    channels
 }
 
 /// The intervals [t_off, t_on] (s) in which tyre `wheel` (element `wheel`:
@@ -268,7 +275,7 @@ mod tests {
             contact(0.28, false),
         ];
         let sum = Summary::new(
-            &s,
+            sample_extremes(&s),
             &events,
             &["F_fl".into()],
             &[],

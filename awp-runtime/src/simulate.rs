@@ -3,13 +3,15 @@
 
 use std::time::Instant;
 
+use indexmap::IndexMap;
 use nalgebra::SVector;
 
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
-use crate::integrate::{integrate, Event, Integrator, Run, Statistics};
+use crate::extremes::{state_at, Extremes};
+use crate::integrate::{integrate, Event, Integrator, Monitor, Run, Statistics, StepSpan};
 use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
-use crate::results::{Summary, TimeSeries};
+use crate::results::{ChannelSummary, Summary, TimeSeries};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
@@ -123,13 +125,18 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     check_settings(settings)?;
     let (x0, equilibrium) = start_state(sys, &settings.start)?;
     let mut ws = sys.workspace();
-    let (series, run, axial) = record(sys, &mut ws, x0, settings, progress)?;
+    let Recorded {
+        series,
+        run,
+        extremes,
+        axial,
+    } = record(sys, &mut ws, x0, settings, progress)?;
     let mut statistics = run.statistics;
     statistics.rhs_evaluations = ws.rhs_evaluations;
     let initially_off = tyres_off_the_ground(sys, &mut ws, &x0);
     let tyres: Vec<String> = sys.wheels.iter().map(|w| w.channel.clone()).collect();
     let summary = Summary::new(
-        &series,
+        extremes,
         &run.events,
         &tyres,
         &initially_off,
@@ -185,25 +192,85 @@ fn start_state<M: Model<N>, const N: usize>(
     })
 }
 
-/// Integrates from `x0`, recording every output row; also the largest
-/// |axial pin moment| over the outputs.
+/// What a run records as it goes: the output rows, the channels'
+/// extremes over outputs and step ends, the largest |axial pin moment|.
+struct Recorder<'a, M: Model<N>, const N: usize> {
+    sys: &'a System<M, N>,
+    series: TimeSeries,
+    extremes: Extremes<N>,
+    pins: PinScratch<N>,
+    row: Vec<f64>,
+    axial: f64,
+    progress: &'a mut dyn FnMut(f64),
+    /// The branches of the step before (none before the first).
+    last_mode: Option<Vec<bool>>,
+}
+
+impl<M: Model<N>, const N: usize> Recorder<'_, M, N> {
+    /// The row at (t, x) with `mode` into `self.row`.
+    fn evaluate(
+        &mut self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<(), DynamicsError> {
+        let axial = output_row(self.sys, ws, &mut self.pins, t, x, mode, &mut self.row)?;
+        self.axial = self.axial.max(axial);
+        self.extremes.observe(&self.row);
+        Ok(())
+    }
+}
+
+impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
+    fn output(
+        &mut self,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        self.evaluate(ws, t, x, mode)?;
+        self.series.push(&self.row);
+        (self.progress)(t);
+        Ok(())
+    }
+
+    /// The row at the step's end joins the extremes; where the branches
+    /// changed at its start (a switch), the row there with the new
+    /// branches too: a channel that jumps at a switch has both values.
+    fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        if self.last_mode.as_deref().is_some_and(|m| m != step.mode) {
+            self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
+        }
+        self.last_mode = Some(step.mode.to_vec());
+        self.evaluate(ws, step.t + step.h, &step.dense.at(1.0), step.mode)?;
+        self.extremes.step(step.t, step.h, step.dense, step.mode);
+        Ok(())
+    }
+}
+
+/// Integrates from `x0`, recording every output row; also the extremes of
+/// every channel over the solution (by name) and the largest |axial pin
+/// moment| over the rows evaluated.
 fn record<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     x0: State<N>,
     settings: &Settings<N>,
     progress: &mut dyn FnMut(f64),
-) -> Result<(TimeSeries, Run, f64), SimulationError> {
+) -> Result<Recorded, SimulationError> {
     let times = output_times(settings.t_end, settings.output_rate_hz);
-    let mut series = TimeSeries::new(channels(sys));
-    let mut pins = PinScratch::default();
-    let mut row = Vec::with_capacity(series.channels.len());
-    let mut axial: f64 = 0.0;
-    let mut observer = |t: f64, x: &State<N>, mode: &[bool], ws: &mut Workspace<N>| {
-        axial = axial.max(output_row(sys, ws, &mut pins, t, x, mode, &mut row)?);
-        series.push(&row);
-        progress(t);
-        Ok(())
+    let names = channels(sys);
+    let mut rec = Recorder {
+        sys,
+        extremes: Extremes::new(names.len()),
+        row: Vec::with_capacity(names.len()),
+        series: TimeSeries::new(names),
+        pins: PinScratch::default(),
+        axial: 0.0,
+        progress,
+        last_mode: None,
     };
     let run = integrate(
         sys,
@@ -213,9 +280,36 @@ fn record<M: Model<N>, const N: usize>(
         settings.t_end,
         &times,
         settings.integrator,
-        &mut observer,
+        &mut rec,
     )?;
-    Ok((series, run, axial))
+    let Recorder {
+        series,
+        extremes,
+        mut pins,
+        mut row,
+        mut axial,
+        ..
+    } = rec;
+    let found = extremes.finish(|step, theta| {
+        let (t, x) = state_at(step, theta);
+        axial = axial.max(output_row(sys, ws, &mut pins, t, &x, &step.mode, &mut row)?);
+        Ok::<_, DynamicsError>(row.clone())
+    })?;
+    let extremes = series.channels[1..].iter().cloned().zip(found).collect();
+    Ok(Recorded {
+        series,
+        run,
+        extremes,
+        axial,
+    })
+}
+
+/// What [`record`] returns.
+struct Recorded {
+    series: TimeSeries,
+    run: Run,
+    extremes: IndexMap<String, ChannelSummary>,
+    axial: f64,
 }
 
 /// The tyres off the ground at the start: the tyres are the first

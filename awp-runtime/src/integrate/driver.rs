@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::chatter::Chatter;
 use super::control::{self, FAC_MIN, MAX_ERROR, NEWTON_SHRINK, REDO_SHRINK};
 use super::events::{self, Event, Switch, EVENT_TOL};
-use super::schedule::{Outputs, Stops};
+use super::schedule::{Outputs, StepSpan, Stops};
 use super::stepper::{Attempt, Point, StepResult, Stepper};
 use crate::system::{state_vec, DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -188,6 +188,13 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             let mode = &self.at.mode;
             self.outputs
                 .emit(t, h_event, &redo.dense, t_event, mode, self.ws)?;
+            let span = StepSpan {
+                t,
+                h: h_event,
+                dense: &redo.dense,
+                mode,
+            };
+            self.outputs.stepped(&span, self.ws)?;
             self.run.statistics.steps += 1;
             self.at.t = t_event;
             self.at.x = redo.x1;
@@ -220,6 +227,13 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let mode = &self.at.mode;
         self.outputs
             .emit(t, h_try, &step.dense, t + h_try, mode, self.ws)?;
+        let span = StepSpan {
+            t,
+            h: h_try,
+            dense: &step.dense,
+            mode,
+        };
+        self.outputs.stepped(&span, self.ws)?;
         self.run.statistics.steps += 1;
         let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
         self.at.t = if reached_stop { stop } else { t + h_try };

@@ -40,7 +40,7 @@ pub use dopri5::DormandPrince;
 pub use driver::{Run, Statistics};
 pub use events::{Event, Switched, EVENT_TOL};
 pub use rk4::Rk4;
-pub use schedule::Observer;
+pub use schedule::{Monitor, StepSpan};
 pub use sdirk4::Sdirk4;
 pub use stepper::{Attempt, Point, StepResult, Stepper};
 
@@ -110,7 +110,7 @@ impl Integrator {
 }
 
 /// Integrates from (t0, x0) to t_end (s), calling `observer` at each of the
-/// sorted `outputs` (s) in [t0, t_end].
+/// sorted `outputs` (s) in [t0, t_end] and after each accepted step.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -120,7 +120,7 @@ pub fn integrate<M: Model<N>, const N: usize>(
     t_end: f64,
     outputs: &[f64],
     integrator: Integrator,
-    observer: &mut Observer<N>,
+    observer: &mut dyn Monitor<N>,
 ) -> Result<Run, DynamicsError> {
     integrator.check().map_err(DynamicsError::Setup)?;
     let outputs = Outputs::new(outputs, observer);

@@ -11,9 +11,48 @@ use crate::State;
 /// step's end.
 const OUTPUT_SLACK: f64 = 0.5 * EVENT_TOL;
 
-/// Receives the state at each output time, with the mode in force there.
-pub type Observer<'a, const N: usize> =
-    dyn FnMut(f64, &State<N>, &[bool], &mut Workspace<N>) -> Result<(), DynamicsError> + 'a;
+/// An accepted step as the driver reports it: from `t` (s) over `h` (s),
+/// its dense output and the branches frozen over it.
+pub struct StepSpan<'a, const N: usize> {
+    pub t: f64,
+    pub h: f64,
+    pub dense: &'a Dense<N>,
+    pub mode: &'a [bool],
+}
+
+/// What sees an integration as it goes: the state at each output time,
+/// and each accepted step (after its outputs). A closure over the outputs
+/// alone is one.
+pub trait Monitor<const N: usize> {
+    /// The state at output time `t` (s), with the branches in force there.
+    fn output(
+        &mut self,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError>;
+
+    /// An accepted step, after the outputs within it.
+    fn step(&mut self, _step: &StepSpan<N>, _ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        Ok(())
+    }
+}
+
+impl<const N: usize, F> Monitor<N> for F
+where
+    F: FnMut(f64, &State<N>, &[bool], &mut Workspace<N>) -> Result<(), DynamicsError>,
+{
+    fn output(
+        &mut self,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        self(t, x, mode, ws)
+    }
+}
 
 /// The times (s) steps must end on, in order, and the next one.
 #[derive(Clone, Debug)]
@@ -41,15 +80,15 @@ impl Stops {
     }
 }
 
-/// The sorted output times (s) and the observer that receives them.
+/// The sorted output times (s) and the monitor that receives them.
 pub struct Outputs<'o, 'a, const N: usize> {
     times: &'o [f64],
     next: usize,
-    observer: &'o mut Observer<'a, N>,
+    observer: &'o mut (dyn Monitor<N> + 'a),
 }
 
 impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
-    pub fn new(times: &'o [f64], observer: &'o mut Observer<'a, N>) -> Self {
+    pub fn new(times: &'o [f64], observer: &'o mut (dyn Monitor<N> + 'a)) -> Self {
         Outputs {
             times,
             next: 0,
@@ -67,7 +106,7 @@ impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
     ) -> Result<(), DynamicsError> {
         while self.next < self.times.len() && self.times[self.next] <= t0 {
             if self.times[self.next] == t0 {
-                (self.observer)(t0, x, mode, ws)?;
+                self.observer.output(t0, x, mode, ws)?;
             }
             self.next += 1;
         }
@@ -89,9 +128,18 @@ impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
             let to = self.times[self.next];
             let theta = ((to - t) / h).clamp(0.0, 1.0);
             let x = dense.at(theta);
-            (self.observer)(to, &x, mode, ws)?;
+            self.observer.output(to, &x, mode, ws)?;
             self.next += 1;
         }
         Ok(())
+    }
+
+    /// Reports an accepted step to the monitor, after its outputs.
+    pub fn stepped(
+        &mut self,
+        step: &StepSpan<N>,
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        self.observer.step(step, ws)
     }
 }

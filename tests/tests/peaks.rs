@@ -1,0 +1,61 @@
+//! The summary's extremes are those of the solution, found from the steps
+//! and their dense output, not only from the output samples: the same at
+//! any output rate, and never inside the samples' range.
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::results::sample_extremes;
+use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
+use awp_runtime::System;
+use models::{MediumAwp, MediumAwpParams, MEDIUM_AWP_JSON};
+
+/// The reference curb run with rear stops stiffer by 10⁶ (k_c = 5e12
+/// N·m/rad): contacts of tens of microseconds, which 1 kHz outputs miss.
+fn stiff_run(output_rate_hz: f64) -> Simulation<5> {
+    let mut p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+    p.rear_stops.k_c *= 1e6;
+    let road = tests::reference_system().road;
+    let sys = System::<MediumAwp, 5>::for_machine(p)
+        .unwrap()
+        .with_road(road)
+        .unwrap();
+    let settings = Settings {
+        start: Start::StaticEquilibrium,
+        t_end: 3.0,
+        output_rate_hz,
+        integrator: Integrator::default(),
+    };
+    simulate(&sys, &settings).unwrap()
+}
+
+#[test]
+fn extremes_do_not_depend_on_the_output_rate() {
+    let coarse = stiff_run(200.0);
+    let fine = stiff_run(10_000.0);
+    for (name, c) in &coarse.summary.channels {
+        let f = &fine.summary.channels[name];
+        let range = (f.max - f.min).max(1e-12);
+        assert!(
+            (c.min - f.min).abs() <= 1e-6 * range && (c.max - f.max).abs() <= 1e-6 * range,
+            "{name}: {c:?} at 200 Hz vs {f:?} at 10 kHz"
+        );
+    }
+    // The samples alone would have missed the rear stops' peak by far.
+    let m_r = &coarse.summary.channels["M_r"];
+    let sampled = &sample_extremes(&coarse.series)["M_r"];
+    assert!(
+        sampled.min - m_r.min > 0.5 * (m_r.max - m_r.min),
+        "{sampled:?} vs {m_r:?}"
+    );
+}
+
+#[test]
+fn every_sample_lies_within_the_extremes() {
+    let run = stiff_run(10_000.0);
+    for (k, name) in run.series.channels.iter().enumerate().skip(1) {
+        let c = &run.summary.channels[name];
+        for i in 0..run.series.rows() {
+            let v = run.series.row(i)[k];
+            assert!(c.min <= v && v <= c.max, "{name}: {v} outside {c:?}");
+        }
+    }
+}
