@@ -1,5 +1,6 @@
 //! `awp`: the command line of the awp toolkit.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -121,11 +122,24 @@ fn default_out(path: &Path, fallback: &str) -> PathBuf {
     PathBuf::from("results").join(stem)
 }
 
-/// Prints every path written.
-fn print_written(files: &[PathBuf]) {
-    for p in files {
-        println!("wrote {}", p.display());
+/// Writes `text` to standard output. A reader that has gone away (a
+/// closed pipe, as in `awp equations medium_awp | head -1`) ends the
+/// program quietly; any other failure (a full disk) is an error.
+fn say(text: &str) -> Result<(), AppError> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => Err(app_err!("cannot write to standard output: {e}")),
     }
+}
+
+/// Prints every path written.
+fn print_written(files: &[PathBuf]) -> Result<(), AppError> {
+    for p in files {
+        say(&format!("wrote {}\n", p.display()))?;
+    }
+    Ok(())
 }
 
 fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(), AppError> {
@@ -154,9 +168,8 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         }
     }
     let written = write_all(&out, &files)?;
-    print!("{}", tables::run(&sim));
-    print_written(&written);
-    Ok(())
+    say(&tables::run(&sim))?;
+    print_written(&written)
 }
 
 fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<(), AppError> {
@@ -183,8 +196,7 @@ fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<()
         files.push((name, png));
     }
     let out = out.unwrap_or_else(|| dir.to_path_buf());
-    print_written(&write_all(&out, &files)?);
-    Ok(())
+    print_written(&write_all(&out, &files)?)
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), AppError> {
@@ -232,17 +244,16 @@ fn run_sweep(
     if let Some(p) = &sweep.file.plot {
         files.push(("sweep.png".to_string(), render_sweep(&results, &p.x, &p.y)?));
     }
-    print_written(&write_all(&out, &files)?);
-    println!(
-        "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s",
+    print_written(&write_all(&out, &files)?)?;
+    say(&format!(
+        "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s\n",
         results.rows.len(),
         failed,
         results.total_cases,
         wall,
         pool.current_num_threads(),
         results.rows.len() as f64 / wall
-    );
-    Ok(())
+    ))
 }
 
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {
@@ -251,9 +262,12 @@ fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {
         .map(|d| load::<SweepResults>(&d.join("sweep.json")))
         .collect::<Result<Vec<_>, _>>()?;
     let merged = SweepResults::merge(parts)?;
-    print_written(&write_all(out, &sweep_files(&merged)?)?);
-    println!("{} of {} cases", merged.rows.len(), merged.total_cases);
-    Ok(())
+    print_written(&write_all(out, &sweep_files(&merged)?)?)?;
+    say(&format!(
+        "{} of {} cases\n",
+        merged.rows.len(),
+        merged.total_cases
+    ))
 }
 
 /// A parameter file or scenario, and the runner of the model it names.
@@ -270,19 +284,17 @@ fn print_report<T: serde::Serialize>(
     table: Option<fn(&T) -> String>,
 ) -> Result<(), AppError> {
     match table {
-        Some(table) => print!("{}", table(report)),
-        None => println!("{}", pretty(report)?),
+        Some(table) => say(&table(report)),
+        None => say(&format!("{}\n", pretty(report)?)),
     }
-    Ok(())
 }
 
 fn equations(model: &str, format: Format) -> Result<(), AppError> {
     let m = runner::find(model)?.info();
     match format {
-        Format::Text => print!("{}", tables::equations(&m)),
-        Format::Latex => print!("{}", m.equations_latex),
+        Format::Text => say(&tables::equations(&m)),
+        Format::Latex => say(m.equations_latex),
     }
-    Ok(())
 }
 
 fn inspect(input: &Path, state: &Path) -> Result<(), AppError> {
@@ -293,7 +305,7 @@ fn inspect(input: &Path, state: &Path) -> Result<(), AppError> {
 
 fn run(cli: Cli) -> Result<(), AppError> {
     match cli.command {
-        Command::Models => print!("{}", tables::models(&runner::all())),
+        Command::Models => say(&tables::models(&runner::all()))?,
         Command::Simulate {
             scenario,
             out,

@@ -410,3 +410,37 @@ fn random_roads_bumps_and_time_histories_through_the_command_line() {
         &["at `road.wheels.F_xx`: no tyre `F_xx`; the tyres are F_fl, F_fr, F_rl, F_rr"],
     );
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
+    let d = scratch("pipe");
+    for args in [
+        &["equations", "medium_awp"][..],
+        &["models"],
+        &["equilibrium", "medium_awp.json"],
+    ] {
+        // A pipe whose reader has gone away, as in `awp models | head -1`.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let o = Command::new(env!("CARGO_BIN_EXE_awp"))
+            .args(args)
+            .current_dir(&d)
+            .stdout(writer)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).is_empty(), "{args:?}: {}", stderr(&o));
+        // Standard output on a full disk.
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_awp"))
+            .args(args)
+            .current_dir(&d)
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_clean_error(&o, &["cannot write to standard output"]);
+    }
+}
