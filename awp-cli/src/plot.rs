@@ -56,10 +56,23 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-fn column(series: &TimeSeries, name: &str) -> Option<Vec<(f64, f64)>> {
+/// Samples beyond this magnitude are left out of plots: an axis spanning
+/// ±1e308 overflows the drawing library's arithmetic.
+const PLOT_LIMIT: f64 = 1e150;
+
+/// The finite (t, value) points of a channel within ±[`PLOT_LIMIT`]; the
+/// rest are counted in `skipped`.
+fn column(series: &TimeSeries, name: &str, skipped: &mut usize) -> Option<Vec<(f64, f64)>> {
     let t = series.column("t")?;
     let v = series.column(name)?;
-    Some(t.into_iter().zip(v).collect())
+    let all = t.len();
+    let finite: Vec<(f64, f64)> = t
+        .into_iter()
+        .zip(v)
+        .filter(|(t, v)| t.abs() <= PLOT_LIMIT && v.abs() <= PLOT_LIMIT)
+        .collect();
+    *skipped += all - finite.len();
+    Some(finite)
 }
 
 /// Named lines of (t, value) points.
@@ -105,12 +118,22 @@ pub fn render(
     encode_png(&buf, WIDTH, height).map_err(|e| app_err!("cannot encode {}: {e}", figure.file))
 }
 
+/// The panel's channels in `series`, their non-finite samples left out
+/// with a warning on stderr.
 fn panel_lines(panel: &Panel, series: &TimeSeries) -> Lines {
-    panel
+    let mut skipped = 0;
+    let lines = panel
         .channels
         .iter()
-        .filter_map(|c| column(series, c).map(|v| (c.clone(), v)))
-        .collect()
+        .filter_map(|c| column(series, c, &mut skipped).map(|v| (c.clone(), v)))
+        .collect();
+    if skipped > 0 {
+        eprintln!(
+            "warning: {skipped} non-finite or out-of-range (beyond ±1e150) samples of `{}` left out of the plot",
+            panel.title
+        );
+    }
+    lines
 }
 
 /// The time range and the padded value range of some lines, if they

@@ -444,3 +444,42 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
         assert_clean_error(&o, &["cannot write to standard output"]);
     }
 }
+
+#[test]
+fn plots_leave_out_non_finite_samples_and_keep_finite_axes() {
+    let d = scratch("nonfinite");
+    let o = awp(&["simulate", "curb.json", "--out", "r", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // An infinite tyre force and a huge moment in the saved series (this
+    // used to hang `awp plot` at full CPU).
+    let csv = std::fs::read_to_string(d.join("r/timeseries.csv")).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let (f_fl, m_f) = (
+        header.iter().position(|c| *c == "F_fl").unwrap(),
+        header.iter().position(|c| *c == "M_f").unwrap(),
+    );
+    for (row, col, value) in [
+        (100, f_fl, "inf"),
+        (200, m_f, "1e308"),
+        (300, m_f, "-1e308"),
+    ] {
+        let mut cells: Vec<String> = lines[row].split(',').map(String::from).collect();
+        cells[col] = value.into();
+        lines[row] = cells.join(",");
+    }
+    std::fs::write(d.join("r/timeseries.csv"), lines.join("\n") + "\n").unwrap();
+    let o = awp(&["plot", "r", "--out", "p"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("warning: 1 non-finite or out-of-range"), "{e}");
+    assert!(e.contains("warning: 2 non-finite or out-of-range"), "{e}");
+    for f in [
+        "coordinates.png",
+        "tyre_forces.png",
+        "pin_reactions.png",
+        "element_moments.png",
+    ] {
+        assert!(d.join("p").join(f).is_file(), "{f}");
+    }
+}
