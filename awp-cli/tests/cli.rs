@@ -483,3 +483,29 @@ fn plots_leave_out_non_finite_samples_and_keep_finite_axes() {
         assert!(d.join("p").join(f).is_file(), "{f}");
     }
 }
+
+#[test]
+fn a_run_too_long_to_keep_is_refused_before_any_work() {
+    // t_end · rate of 1e600 used to panic with "capacity overflow"; 1e21
+    // aborted with "memory allocation failed".
+    let d = scratch("rows");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    for (t_end, rate) in [("1e300", "1e300"), ("1e9", "1e12"), ("40000", "1000")] {
+        let s = curb
+            .replace("\"t_end\": 5.0", &format!("\"t_end\": {t_end}"))
+            .replace(
+                "\"output_rate_hz\": 1000",
+                &format!("\"output_rate_hz\": {rate}"),
+            );
+        std::fs::write(d.join("long.json"), s).unwrap();
+        let o = awp(&["simulate", "long.json", "--out", "out"], &d);
+        assert_clean_error(
+            &o,
+            &[
+                "long.json: invalid settings",
+                "output rows, more than the 2e7",
+            ],
+        );
+        assert!(!d.join("out").exists());
+    }
+}

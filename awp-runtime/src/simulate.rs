@@ -65,6 +65,11 @@ pub enum SimulationError {
 /// output intervals, up to rounding, gets its last output.
 const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 
+/// The most output rows a run may have: every row is kept in memory until
+/// the run ends (about 0.8 kB each for the reference machine), so more
+/// would exhaust it. Refused before any work.
+pub const MAX_OUTPUT_ROWS: f64 = 2e7;
+
 /// The output times k / rate for k = 0 … t_end·rate.
 pub fn output_times(t_end: f64, rate: f64) -> Vec<f64> {
     let n = (t_end * rate + OUTPUT_COUNT_SLACK).floor() as usize;
@@ -166,6 +171,12 @@ fn check_settings<const N: usize>(settings: &Settings<N>) -> Result<(), Simulati
         return Err(SimulationError::Settings(format!(
             "`output_rate_hz` must be > 0, got {}",
             settings.output_rate_hz
+        )));
+    }
+    let rows = settings.t_end * settings.output_rate_hz + 1.0;
+    if rows > MAX_OUTPUT_ROWS {
+        return Err(SimulationError::Settings(format!(
+            "`t_end` · `output_rate_hz` asks for {rows:.3e} output rows, more than the {MAX_OUTPUT_ROWS:.0e} a run may keep in memory; lower the output rate or split the run"
         )));
     }
     settings
