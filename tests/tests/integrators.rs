@@ -377,3 +377,29 @@ fn settings_keep_their_json_form_and_select_their_stepper() {
     let unknown = r#"{"method":"rk4","step":0.001,"rtol":1e-6}"#;
     assert!(serde_json::from_str::<Integrator>(unknown).is_err());
 }
+
+#[test]
+fn tolerances_no_step_can_meet_are_refused_up_front() {
+    // rtol 1e-14 used to end in "step size fell to 0" after the run began.
+    for tol in [1e-14, 1e-20] {
+        for i in [
+            Integrator::DormandPrince {
+                rtol: tol,
+                atol: 1e-9,
+            },
+            Integrator::Sdirk4 {
+                rtol: tol,
+                atol: 1e-9,
+            },
+        ] {
+            let e = i.check().unwrap_err();
+            assert!(e.contains("below 1e-13"), "{e}");
+        }
+    }
+    assert!(Integrator::DormandPrince {
+        rtol: 1e-13,
+        atol: 1e-9
+    }
+    .check()
+    .is_ok());
+}

@@ -61,6 +61,10 @@ pub enum Integrator {
     Sdirk4 { rtol: f64, atol: f64 },
 }
 
+/// The tightest relative tolerance an adaptive method accepts: a few
+/// hundred ulps, below which rounding alone exceeds the error estimate.
+pub const MIN_RTOL: f64 = 1e-13;
+
 /// The default relative tolerance: every channel of the reference curb
 /// run within 4e-7 of its range of the reference solution.
 pub const DEFAULT_RTOL: f64 = 1e-7;
@@ -83,6 +87,11 @@ impl Integrator {
             Integrator::DormandPrince { rtol, atol } | Integrator::Sdirk4 { rtol, atol } => {
                 if !(rtol > 0.0 && rtol < 1.0) {
                     return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
+                }
+                if rtol < MIN_RTOL {
+                    return Err(format!(
+                        "`rtol` {rtol:e} is below {MIN_RTOL:e}: no step can meet it in double precision (the step size would fall to 0)"
+                    ));
                 }
                 if !(atol > 0.0 && atol.is_finite()) {
                     return Err(format!("`atol` must be > 0, got {atol}"));
