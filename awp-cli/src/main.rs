@@ -122,6 +122,11 @@ fn default_out(path: &Path, fallback: &str) -> PathBuf {
     PathBuf::from("results").join(stem)
 }
 
+/// The most worker threads a sweep may ask for (each has its own stack;
+/// 100 000 used to fail after half a minute with "Resource temporarily
+/// unavailable").
+const MAX_THREADS: usize = 1024;
+
 /// Writes `text` to standard output. A reader that has gone away (a
 /// closed pipe, as in `awp equations medium_awp | head -1`) ends the
 /// program quietly; any other failure (a full disk) is an error.
@@ -228,6 +233,11 @@ fn run_sweep(
         Some(s) => parse_shard(&s)?,
         None => (0, 1),
     };
+    if let Some(t) = threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
+        return Err(app_err!(
+            "--threads {t}: expected a number of worker threads from 1 to {MAX_THREADS}"
+        ));
+    }
     let sweep = sweep::load(path)?;
     let out = out.unwrap_or_else(|| default_out(path, "sweep"));
     let progress = SweepProgress::new(sweep.shard(shard).len());

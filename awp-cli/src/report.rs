@@ -4,7 +4,7 @@
 //! figures and printouts read their fields.
 
 use awp_runtime::integrate::Integrator;
-use awp_runtime::results::{Summary, TimeSeries};
+use awp_runtime::results::{csv_number, Summary, TimeSeries};
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
 
@@ -197,7 +197,7 @@ impl SweepResults {
         s.push('\n');
         for r in &self.rows {
             let mut cells: Vec<String> = vec![r.case.to_string()];
-            cells.extend(r.values.iter().map(|v| v.to_string()));
+            cells.extend(r.values.iter().map(|v| csv_number(*v)));
             let status = if r.status.contains(',') || r.status.contains('"') {
                 format!("\"{}\"", r.status.replace('"', "\"\""))
             } else {
@@ -205,7 +205,7 @@ impl SweepResults {
             };
             cells.push(status);
             for f in &figs {
-                cells.push(r.figures.get(f).map(|v| v.to_string()).unwrap_or_default());
+                cells.push(r.figures.get(f).map(|v| csv_number(*v)).unwrap_or_default());
             }
             s.push_str(&cells.join(","));
             s.push('\n');

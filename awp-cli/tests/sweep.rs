@@ -219,4 +219,21 @@ fn shards_merge_into_the_whole_sweep() {
         .unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("expected K/N with 0 <= K < N"));
+    // Worker threads: from 1 to the limit, refused at once otherwise.
+    for t in ["0", "100000"] {
+        let o = Command::new(awp)
+            .args(["sweep", "s.json", "--threads", t, "--out", "threads"])
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1));
+        let e = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(
+            e.contains(&format!(
+                "--threads {t}: expected a number of worker threads from 1 to 1024"
+            )),
+            "{e}"
+        );
+        assert!(!d.join("threads").exists());
+    }
 }

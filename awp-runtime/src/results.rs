@@ -56,11 +56,28 @@ impl TimeSeries {
         let mut s = self.channels.join(",");
         s.push('\n');
         for i in 0..self.rows() {
-            let line: Vec<String> = self.row(i).iter().map(|v| format!("{v}")).collect();
+            let line: Vec<String> = self.row(i).iter().map(|v| csv_number(*v)).collect();
             s.push_str(&line.join(","));
             s.push('\n');
         }
         s
+    }
+}
+
+/// Magnitudes from here up are written with an exponent.
+const EXPONENT_FROM: f64 = 1e16;
+/// Magnitudes below this (but not 0) are written with an exponent.
+const EXPONENT_BELOW: f64 = 1e-4;
+
+/// A number as it is written to CSV: the shortest digits that read back
+/// as the same f64, plain (`0.125`) or, as Python's `repr` does, with an
+/// exponent for magnitudes ≥ 1e16 or < 1e-4 (`1e308`, not 309 digits).
+pub fn csv_number(v: f64) -> String {
+    let a = v.abs();
+    if a.is_finite() && a != 0.0 && !(EXPONENT_BELOW..EXPONENT_FROM).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 
@@ -287,6 +304,19 @@ mod tests {
         assert_eq!((c.min, c.t_min, c.max, c.t_max), (-1.0, 0.2, 7.0, 0.3));
         assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
+        // Shortest form, exponent where shorter; every number reads back.
+        for (v, text) in [
+            (1e308, "1e308"),
+            (-1.5e-7, "-1.5e-7"),
+            (0.001, "0.001"),
+            (1e-4, "0.0001"),
+            (9.5e15, "9500000000000000"),
+            (123456.75, "123456.75"),
+            (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
+        ] {
+            assert_eq!(csv_number(v), text);
+            assert_eq!(text.parse::<f64>().unwrap(), v);
+        }
         assert_eq!(s.column("F_fl").unwrap(), vec![5.0, 0.0, -1.0, 7.0]);
         // The summary round-trips through JSON (the events' typed switch is
         // not part of their written form).

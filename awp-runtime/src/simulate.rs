@@ -70,10 +70,15 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 /// would exhaust it. Refused before any work.
 pub const MAX_OUTPUT_ROWS: f64 = 2e7;
 
-/// The output times k / rate for k = 0 … t_end·rate.
+/// The output times k / rate for k = 0 … t_end·rate, and t_end itself
+/// when it is not one of them: both ends are always included.
 pub fn output_times(t_end: f64, rate: f64) -> Vec<f64> {
     let n = (t_end * rate + OUTPUT_COUNT_SLACK).floor() as usize;
-    (0..=n).map(|k| k as f64 / rate).collect()
+    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 / rate).collect();
+    if (t_end - n as f64 / rate) * rate > OUTPUT_COUNT_SLACK {
+        times.push(t_end);
+    }
+    times
 }
 
 /// The output channels of a system, in order: `t`, the coordinates, their

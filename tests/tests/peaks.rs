@@ -59,3 +59,15 @@ fn every_sample_lies_within_the_extremes() {
         }
     }
 }
+
+#[test]
+fn the_end_time_is_always_an_output() {
+    use awp_runtime::simulate::output_times;
+    // A whole number of intervals: k / rate only.
+    assert_eq!(output_times(0.5, 4.0), vec![0.0, 0.25, 0.5]);
+    // Not one: t_end is added (t_end · rate < 1 used to give t = 0 alone).
+    assert_eq!(output_times(0.0005, 1000.0), vec![0.0, 0.0005]);
+    assert_eq!(output_times(0.6, 4.0), vec![0.0, 0.25, 0.5, 0.6]);
+    // Rounding does not add a near-duplicate.
+    assert_eq!(output_times(0.3, 10.0).len(), 4);
+}
