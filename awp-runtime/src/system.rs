@@ -46,6 +46,14 @@ pub enum DynamicsError {
         window: f64,
         state: Vec<f64>,
     },
+    #[error("at t = {t} s the fixed step of {step:e} s does not resolve the motion: `{element}` switched {count} times at once, the solution having become unstable with this step; use a smaller `step` or an adaptive integrator; state {}", state_text(.state))]
+    FixedStepTooLarge {
+        t: f64,
+        step: f64,
+        element: String,
+        count: usize,
+        state: Vec<f64>,
+    },
     #[error("at t = {t} s the Newton iteration of the implicit integrator failed to converge at every step size down to {h:e} s; state {}", state_text(.state))]
     NewtonFailure { t: f64, h: f64, state: Vec<f64> },
     #[error("{0}")]

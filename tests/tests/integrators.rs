@@ -403,3 +403,31 @@ fn tolerances_no_step_can_meet_are_refused_up_front() {
     .check()
     .is_ok());
 }
+
+#[test]
+fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
+    // RK4 with 1 s steps on the curb: the state runs away and a force law
+    // flips at one instant; this used to be reported as chattering.
+    use awp_runtime::simulate::{simulate, Settings, SimulationError, Start};
+    let sys = tests::reference_system();
+    let settings = Settings {
+        start: Start::StaticEquilibrium,
+        t_end: 5.0,
+        output_rate_hz: 10.0,
+        integrator: Integrator::Rk4 { step: 1.0 },
+    };
+    match simulate(&sys, &settings) {
+        Err(SimulationError::Dynamics(e @ DynamicsError::FixedStepTooLarge { .. })) => {
+            let text = e.to_string();
+            assert!(
+                text.contains("the fixed step of 1e0 s does not resolve the motion"),
+                "{text}"
+            );
+            assert!(
+                text.contains("use a smaller `step` or an adaptive integrator"),
+                "{text}"
+            );
+        }
+        other => panic!("{:?}", other.map(|s| s.statistics)),
+    }
+}

@@ -210,12 +210,26 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         self.run.switch_times.push(t);
         if let Some(burst) = self.chatter.record(t) {
             let (e, _) = self.sys.indicator_owner(switch.which[0]);
-            return Err(DynamicsError::Chattering {
-                t,
-                element: self.sys.elements[e].channel().to_string(),
-                count: burst.count,
-                window: burst.window,
-                state: state_vec(&self.at.x),
+            let element = self.sys.elements[e].channel().to_string();
+            let state = state_vec(&self.at.x);
+            // A fixed step that lets the state run away ends the same way;
+            // say so rather than blame the force law.
+            return Err(if self.stepper.adapts() {
+                DynamicsError::Chattering {
+                    t,
+                    element,
+                    count: burst.count,
+                    window: burst.window,
+                    state,
+                }
+            } else {
+                DynamicsError::FixedStepTooLarge {
+                    t,
+                    step: self.h,
+                    element,
+                    count: burst.count,
+                    state,
+                }
             });
         }
         self.restart()
