@@ -18,3 +18,17 @@ impl std::error::Error for AppError {}
 macro_rules! app_err {
     ($($t:tt)*) => { $crate::error::AppError(format!($($t)*)) };
 }
+
+/// Names longer than this are shortened in messages.
+const MAX_ECHOED_NAME: usize = 60;
+
+/// `name`, or its start and its length when it is too long to echo in a
+/// message.
+pub fn abbreviated(name: &str) -> String {
+    if name.chars().count() <= MAX_ECHOED_NAME {
+        name.to_string()
+    } else {
+        let start: String = name.chars().take(MAX_ECHOED_NAME).collect();
+        format!("{start}… ({} characters)", name.chars().count())
+    }
+}

@@ -10,9 +10,32 @@ use serde::de::DeserializeOwned;
 use crate::app_err;
 use crate::error::AppError;
 
-/// Reads a file, naming it in the error.
+/// The largest input file read (bytes): scenarios, parameter files and
+/// CSV inputs are far smaller; `/dev/zero` given as one is refused, not
+/// read until memory runs out.
+pub const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// Reads a text file, naming it in the error; a UTF-8 byte-order mark is
+/// dropped.
 pub fn read(path: &Path) -> Result<String, AppError> {
-    std::fs::read_to_string(path).map_err(|e| app_err!("cannot read {}: {e}", path.display()))
+    use std::io::Read;
+    let name = path.display();
+    let file = std::fs::File::open(path).map_err(|e| app_err!("cannot read {name}: {e}"))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| app_err!("cannot read {name}: {e}"))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(app_err!(
+            "{name}: larger than {} MB, not an input file of awp",
+            MAX_INPUT_BYTES >> 20
+        ));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| app_err!("{name}: not UTF-8 text: {e}"))?;
+    Ok(text
+        .strip_prefix('\u{feff}')
+        .map(str::to_string)
+        .unwrap_or(text))
 }
 
 /// Parses JSON text once into a JSON value; a syntax error or a key given

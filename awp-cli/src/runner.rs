@@ -14,7 +14,7 @@ use models::registry::{self, MachineVisitor};
 use nalgebra::SVector;
 
 use crate::app_err;
-use crate::error::AppError;
+use crate::error::{abbreviated, AppError};
 use crate::machine::{element_units, element_values, scenario_system, system_for, tyre_channels};
 use crate::report::{
     DampedReport, EquilibriumReport, InspectReport, Layout, ModesReport, Named, SimOutput,
@@ -110,7 +110,12 @@ pub fn find(name: &str) -> Result<Box<dyn Runner>, AppError> {
     runners
         .into_iter()
         .find(|r| r.info().name == name)
-        .ok_or_else(|| app_err!("unknown model `{name}`; the known models are: {names}"))
+        .ok_or_else(|| {
+            app_err!(
+                "unknown model `{}`; the known models are: {names}",
+                abbreviated(name)
+            )
+        })
 }
 
 fn named<const N: usize>(names: &[&str; N], v: &[f64]) -> Named {

@@ -10,8 +10,8 @@ use awp_runtime::road::ProfileSpec;
 use serde::Deserialize;
 
 use crate::app_err;
-use crate::error::AppError;
-use crate::files::{from_value, load, parse_json, read};
+use crate::error::{abbreviated, AppError};
+use crate::files::{from_value, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -132,8 +132,22 @@ pub struct StateFile {
 
 /// Loads a scenario file and its parameters.
 pub fn load_scenario(path: &Path) -> Result<Scenario, AppError> {
-    let file: ScenarioFile = load(path)?;
+    let origin = path.display().to_string();
+    let value = parse_json(&read(path)?, &origin)?;
+    let file: ScenarioFile = from_value(&object(value, &origin)?, &origin)?;
     Scenario::new(path, file)
+}
+
+/// `value` if it is a JSON object, else what it is instead.
+fn object(value: serde_json::Value, origin: &str) -> Result<serde_json::Value, AppError> {
+    if value.is_object() {
+        Ok(value)
+    } else {
+        Err(app_err!(
+            "{origin}: expected a JSON object (a scenario or a parameter file), found {}",
+            json_kind(&value)
+        ))
+    }
 }
 
 impl Scenario {
@@ -158,6 +172,15 @@ impl Scenario {
                 ))
             }
         };
+        if let Some(serde_json::Value::String(m)) = parameters.get("model") {
+            if *m != file.model {
+                return Err(app_err!(
+                    "{parameters_origin}: parameters of model `{}`, but {origin} simulates `{}`",
+                    abbreviated(m),
+                    abbreviated(&file.model)
+                ));
+            }
+        }
         Ok(Scenario {
             path: path.to_path_buf(),
             base,
@@ -168,11 +191,23 @@ impl Scenario {
     }
 }
 
+/// What a JSON value is, for messages.
+fn json_kind(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::Object(_) => "an object",
+    }
+}
+
 /// Loads a scenario or a parameter file (which names its model with a
 /// top-level `"model"` key), parsing the file once.
 pub fn load_input(path: &Path) -> Result<Input, AppError> {
     let origin = path.display().to_string();
-    let value = parse_json(&read(path)?, &origin)?;
+    let value = object(parse_json(&read(path)?, &origin)?, &origin)?;
     if value.get("parameters").is_some() {
         let file: ScenarioFile = from_value(&value, &origin)?;
         return Ok(Input::Scenario(Box::new(Scenario::new(path, file)?)));

@@ -509,3 +509,50 @@ fn a_run_too_long_to_keep_is_refused_before_any_work() {
         assert!(!d.join("out").exists());
     }
 }
+
+#[test]
+fn inputs_that_are_not_what_they_seem_get_a_message_that_says_so() {
+    let d = scratch("seem");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    // A top-level array.
+    std::fs::write(d.join("arr.json"), "[1, 2]").unwrap();
+    for cmd in ["simulate", "equilibrium"] {
+        assert_clean_error(
+            &awp(&[cmd, "arr.json"], &d),
+            &["arr.json: expected a JSON object (a scenario or a parameter file), found an array"],
+        );
+    }
+    // A UTF-8 byte-order mark is no mistake.
+    std::fs::write(
+        d.join("bom.json"),
+        format!("\u{feff}{curb}").replace("5.0", "0.2"),
+    )
+    .unwrap();
+    let o = awp(&["equilibrium", "bom.json"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Another model's parameter file.
+    std::fs::write(
+        d.join("mis.json"),
+        curb.replace("\"model\": \"medium_awp\"", "\"model\": \"compact_awp\""),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "mis.json"], &d),
+        &["medium_awp.json: parameters of model `medium_awp`, but mis.json simulates `compact_awp`"],
+    );
+    // A huge model name is not echoed whole.
+    let long = "x".repeat(100_000);
+    std::fs::write(
+        d.join("long.json"),
+        format!("{{\"model\": \"{long}\", \"g\": 9.81}}"),
+    )
+    .unwrap();
+    let o = awp(&["equilibrium", "long.json"], &d);
+    assert_clean_error(&o, &["unknown model `xxxx", "… (100000 characters)"]);
+    assert!(stderr(&o).len() < 1000, "{} bytes", stderr(&o).len());
+    // A device that never ends is not read until memory runs out.
+    assert_clean_error(
+        &awp(&["equilibrium", "/dev/zero"], &d),
+        &["/dev/zero: larger than 256 MB"],
+    );
+}
