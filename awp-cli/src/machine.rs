@@ -9,7 +9,7 @@ use awp_runtime::road::{ProfileSpec, Road, TimeHistory, WheelInput};
 use awp_runtime::{InvalidParameters, Machine, SetupError, System, Wheel, Workspace};
 
 use crate::app_err;
-use crate::error::AppError;
+use crate::error::{abbreviated, AppError};
 use crate::files::from_value;
 use crate::report::Named;
 use crate::scenario::{Input, Scenario, WheelSpec};
@@ -119,6 +119,17 @@ pub fn system_for<M: Machine<N>, const N: usize>(input: &Input) -> Result<System
 pub fn scenario_system<M: Machine<N>, const N: usize>(
     s: &Scenario,
 ) -> Result<System<M, N>, AppError> {
+    if let Some(serde_json::Value::String(m)) = s.parameters.get("model") {
+        if m != M::NAME {
+            return Err(app_err!(
+                "{}: parameters of model `{}`, but {} simulates `{}`",
+                s.parameters_origin,
+                abbreviated(m),
+                s.path.display(),
+                M::NAME
+            ));
+        }
+    }
     let sys = machine_system::<M, N>(&s.parameters, &s.parameters_origin)?;
     let road = build_road(s, &sys.wheels)?;
     sys.with_road(road)

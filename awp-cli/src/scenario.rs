@@ -10,7 +10,7 @@ use awp_runtime::road::ProfileSpec;
 use serde::Deserialize;
 
 use crate::app_err;
-use crate::error::{abbreviated, AppError};
+use crate::error::AppError;
 use crate::files::{from_value, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
@@ -172,15 +172,6 @@ impl Scenario {
                 ))
             }
         };
-        if let Some(serde_json::Value::String(m)) = parameters.get("model") {
-            if *m != file.model {
-                return Err(app_err!(
-                    "{parameters_origin}: parameters of model `{}`, but {origin} simulates `{}`",
-                    abbreviated(m),
-                    abbreviated(&file.model)
-                ));
-            }
-        }
         Ok(Scenario {
             path: path.to_path_buf(),
             base,
