@@ -267,6 +267,17 @@ fn run_sweep(
 }
 
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if let Some(d) = dirs.iter().find(|d| same(d, out)) {
+        return Err(app_err!(
+            "--out {}: is one of the shards being merged ({}); merge into another folder",
+            out.display(),
+            d.display()
+        ));
+    }
     let parts = dirs
         .iter()
         .map(|d| load::<SweepResults>(&d.join("sweep.json")))

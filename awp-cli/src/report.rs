@@ -174,6 +174,10 @@ impl CaseRow {
 pub struct SweepResults {
     pub parameters: Vec<String>,
     pub total_cases: usize,
+    /// Of the sweep file, its base scenario with its parameters, and the
+    /// awp version: shards merge only with their own kind.
+    #[serde(default)]
+    pub fingerprint: String,
     pub rows: Vec<CaseRow>,
 }
 
@@ -220,11 +224,13 @@ impl SweepResults {
         };
         let parameters = first.parameters.clone();
         let total = first.total_cases;
+        let fingerprint = first.fingerprint.clone();
         let mut rows = Vec::new();
         for p in &parts {
-            if p.parameters != parameters || p.total_cases != total {
+            if p.parameters != parameters || p.total_cases != total || p.fingerprint != fingerprint
+            {
                 return Err(app_err!(
-                    "the shards are of different sweeps (parameters or case counts differ)"
+                    "the shards are of different sweeps (their sweep file, base scenario, parameters, case counts or awp version differ)"
                 ));
             }
             rows.extend(p.rows.iter().cloned());
@@ -233,10 +239,37 @@ impl SweepResults {
         if let Some(w) = rows.windows(2).find(|w| w[0].case == w[1].case) {
             return Err(app_err!("case {} appears in two shards", w[0].case));
         }
+        check_complete(&rows, total)?;
         Ok(SweepResults {
             parameters,
             total_cases: total,
+            fingerprint,
             rows,
         })
     }
+}
+
+/// Every case 0 … total − 1 among the sorted, distinct `rows`.
+fn check_complete(rows: &[CaseRow], total: usize) -> Result<(), AppError> {
+    if rows.len() == total && rows.iter().enumerate().all(|(i, r)| r.case == i) {
+        return Ok(());
+    }
+    if let Some(r) = rows.iter().find(|r| r.case >= total) {
+        return Err(app_err!(
+            "case {} is beyond the sweep's {total} cases",
+            r.case
+        ));
+    }
+    let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.case).collect();
+    let missing: Vec<String> = (0..total)
+        .filter(|c| !present.contains(c))
+        .take(5)
+        .map(|c| c.to_string())
+        .collect();
+    Err(app_err!(
+        "the shards hold {} of the sweep's {total} cases; missing are cases {}{} (a shard is missing?)",
+        rows.len(),
+        missing.join(", "),
+        if total - rows.len() > missing.len() { ", …" } else { "" }
+    ))
 }

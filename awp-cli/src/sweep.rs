@@ -193,11 +193,25 @@ pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
     f
 }
 
+/// A stable 64-bit FNV-1a hash of `parts` (each ended by a 0 byte), in
+/// hex: the same on every machine and build, unlike std's hasher.
+fn fingerprint(parts: &[&str]) -> String {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0100_0000_01b3;
+    let mut h = OFFSET;
+    for b in parts.iter().flat_map(|p| p.bytes().chain([0])) {
+        h = (h ^ u64::from(b)).wrapping_mul(PRIME);
+    }
+    format!("{h:016x}")
+}
+
 /// A loaded sweep: the file, its base scenario as JSON with the
 /// parameters inline, and the cases.
 #[derive(Clone, Debug)]
 pub struct Sweep {
     pub file: SweepFile,
+    /// Of the sweep file, the base with its parameters, and awp's version.
+    pub fingerprint: String,
     /// The base scenario's path, which names every case in messages.
     pub base_path: PathBuf,
     pub base: Value,
@@ -241,8 +255,14 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
             ));
         }
     }
+    let fingerprint = fingerprint(&[
+        &raw.to_string(),
+        &base.to_string(),
+        env!("CARGO_PKG_VERSION"),
+    ]);
     Ok(Sweep {
         file: sweep,
+        fingerprint,
         base_path,
         base,
         cases,
@@ -298,6 +318,7 @@ impl Sweep {
         SweepResults {
             parameters: self.file.vary.keys().cloned().collect(),
             total_cases: self.cases.len(),
+            fingerprint: self.fingerprint.clone(),
             rows,
         }
     }

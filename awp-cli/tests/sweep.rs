@@ -237,3 +237,55 @@ fn shards_merge_into_the_whole_sweep() {
         assert!(!d.join("threads").exists());
     }
 }
+
+#[test]
+fn merging_checks_every_case_once_from_one_sweep_and_spares_the_shards() {
+    let d = dir("merge-checks");
+    let text = r#"{"base": "curb.json", "vary": {"speed": {"values": [1.0, 1.5, 2.0]}}, "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7}}"#;
+    let p = write(&d, "s.json", text);
+    let s = sweep::load(&p).unwrap();
+    let parts: Vec<SweepResults> = (0..3).map(|k| s.run((k, 3), &|| {})).collect();
+    // Shards 0 and 1 of 3: case 2 is missing.
+    let e = SweepResults::merge(parts[..2].to_vec()).unwrap_err().0;
+    assert!(
+        e.contains("the shards hold 2 of the sweep's 3 cases; missing are cases 2"),
+        "{e}"
+    );
+    // A shard of the same sweep at another tolerance is another sweep.
+    let q = write(&d, "t.json", &text.replace("1e-5", "1e-6"));
+    let other = sweep::load(&q).unwrap().run((2, 3), &|| {});
+    let e = SweepResults::merge(vec![parts[0].clone(), parts[1].clone(), other])
+        .unwrap_err()
+        .0;
+    assert!(e.contains("the shards are of different sweeps"), "{e}");
+    assert_eq!(SweepResults::merge(parts.clone()).unwrap().rows.len(), 3);
+    // --out naming a shard would overwrite it: refused, the shard intact.
+    let awp = env!("CARGO_BIN_EXE_awp");
+    for k in 0..3 {
+        let o = Command::new(awp)
+            .args([
+                "sweep",
+                "s.json",
+                "--shard",
+                &format!("{k}/3"),
+                "--out",
+                &format!("p{k}"),
+            ])
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let before = std::fs::read_to_string(d.join("p0/sweep.json")).unwrap();
+    let o = Command::new(awp)
+        .args(["sweep-merge", "p0", "p1", "p2", "--out", "p0"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is one of the shards being merged"));
+    assert_eq!(
+        std::fs::read_to_string(d.join("p0/sweep.json")).unwrap(),
+        before
+    );
+}
