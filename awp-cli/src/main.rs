@@ -250,11 +250,12 @@ fn run_sweep(
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     let failed = results.rows.iter().filter(|r| !r.is_ok()).count();
-    let mut files = sweep_files(&results)?;
+    // The results first: a plot that cannot be drawn loses nothing else.
+    print_written(&write_all(&out, &sweep_files(&results)?)?)?;
     if let Some(p) = &sweep.file.plot {
-        files.push(("sweep.png".to_string(), render_sweep(&results, &p.x, &p.y)?));
+        let png = render_sweep(&results, &p.x, &p.y)?;
+        print_written(&write_all(&out, &[("sweep.png".to_string(), png)])?)?;
     }
-    print_written(&write_all(&out, &files)?)?;
     say(&format!(
         "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s\n",
         results.rows.len(),
@@ -263,7 +264,13 @@ fn run_sweep(
         wall,
         pool.current_num_threads(),
         results.rows.len() as f64 / wall
-    ))
+    ))?;
+    if failed > 0 && failed == results.rows.len() {
+        return Err(app_err!(
+            "every case failed; sweep.csv gives each one's error"
+        ));
+    }
+    Ok(())
 }
 
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {

@@ -61,6 +61,9 @@ impl ModelInfo {
 pub trait Runner: Send + Sync {
     fn info(&self) -> ModelInfo;
     fn simulate(&self, s: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimOutput, AppError>;
+    /// The channel groups of a scenario's run, before running it (no
+    /// lift-off intervals yet).
+    fn layout(&self, s: &Scenario) -> Result<Layout, AppError>;
     fn equilibrium(&self, input: &Input) -> Result<EquilibriumReport, AppError>;
     fn modes(&self, input: &Input) -> Result<ModesReport, AppError>;
     /// `state_origin` names the state file in messages.
@@ -193,18 +196,27 @@ fn loads<M: Machine<N>, const N: usize>(
 
 /// The channel groups of a run of `sys`, for `summary.json` and the plots.
 fn layout<M: Machine<N>, const N: usize>(sys: &System<M, N>, sim: &Simulation<N>) -> Layout {
+    let lift_off = sim
+        .summary
+        .lift_off
+        .iter()
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    layout_with(sys, lift_off)
+}
+
+/// The channel groups of `sys`, with these lift-off intervals.
+fn layout_with<M: Machine<N>, const N: usize>(
+    sys: &System<M, N>,
+    lift_off: Vec<(String, Vec<[f64; 2]>)>,
+) -> Layout {
     Layout {
         coordinates: M::COORDINATES.iter().map(|s| s.to_string()).collect(),
         coordinate_units: M::COORDINATE_UNITS.iter().map(|s| s.to_string()).collect(),
         tyres: tyre_channels(&sys.wheels),
         elements: element_units(sys),
         pins: pin_channels::<M, N>(),
-        lift_off: sim
-            .summary
-            .lift_off
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect(),
+        lift_off,
     }
 }
 
@@ -243,6 +255,10 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
             series: sim.series,
             summary,
         })
+    }
+
+    fn layout(&self, s: &Scenario) -> Result<Layout, AppError> {
+        Ok(layout_with(&scenario_system::<M, N>(s)?, Vec::new()))
     }
 
     fn equilibrium(&self, input: &Input) -> Result<EquilibriumReport, AppError> {

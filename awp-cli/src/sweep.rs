@@ -15,7 +15,7 @@ use serde_json::Value;
 use crate::app_err;
 use crate::error::AppError;
 use crate::files::{from_value, load as load_json, parse_json, read};
-use crate::report::{CaseRow, SimOutput, SweepResults};
+use crate::report::{CaseRow, Layout, SimOutput, SweepResults};
 use crate::runner;
 use crate::scenario::{Scenario, ScenarioFile};
 
@@ -158,6 +158,22 @@ fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), String> {
     Err("an empty path".into())
 }
 
+/// The names of the summary figures of a run with this layout, in the
+/// order [`figures`] gives them.
+pub fn figure_names(layout: &Layout) -> Vec<String> {
+    let mut names = Vec::new();
+    for t in &layout.tyres {
+        names.extend(["max", "min", "lift_off_s"].map(|k| format!("{t}_{k}")));
+    }
+    names.extend(layout.pins.iter().map(|p| format!("{p}_absmax")));
+    for (c, u) in layout.coordinates.iter().zip(&layout.coordinate_units) {
+        if u == "rad" {
+            names.push(format!("{c}_absmax"));
+        }
+    }
+    names
+}
+
 /// The summary figures of a run: per tyre its peak and minimum force and
 /// the time it spent off the ground; per pin the peak |force| and
 /// |moment| components; per coordinate in rad the peak |angle|.
@@ -260,16 +276,37 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
         &base.to_string(),
         env!("CARGO_PKG_VERSION"),
     ]);
-    Ok(Sweep {
+    let sweep = Sweep {
         file: sweep,
         fingerprint,
         base_path,
         base,
         cases,
-    })
+    };
+    sweep.check_plot(&origin)?;
+    Ok(sweep)
 }
 
 impl Sweep {
+    /// That the plot's `y` is one of the figures every case gives, before
+    /// any case runs (from the layout of the first case).
+    fn check_plot(&self, origin: &str) -> Result<(), AppError> {
+        let Some(plot) = &self.file.plot else {
+            return Ok(());
+        };
+        let first = self.scenario(0)?;
+        let names = figure_names(&runner::find(&first.file.model)?.layout(&first)?);
+        if names.contains(&plot.y) {
+            Ok(())
+        } else {
+            Err(app_err!(
+                "{origin}: at `plot.y`: `{}` is not a figure of this sweep; the figures are {}",
+                plot.y,
+                names.join(", ")
+            ))
+        }
+    }
+
     /// The indices of the cases of shard `(k, n)`: `index % n == k`.
     pub fn shard(&self, (k, n): (usize, usize)) -> Vec<usize> {
         (0..self.cases.len()).filter(|i| i % n == k).collect()

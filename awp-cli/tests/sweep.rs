@@ -289,3 +289,59 @@ fn merging_checks_every_case_once_from_one_sweep_and_spares_the_shards() {
         before
     );
 }
+
+#[test]
+fn a_plot_of_no_figure_is_refused_before_any_case_and_a_sweep_of_failures_fails() {
+    let d = dir("plot-check");
+    let awp = env!("CARGO_BIN_EXE_awp");
+    write(
+        &d,
+        "typo.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"values": [1.0, 2.0]}}, "plot": {"x": "speed", "y": "F_fl_mx"}}"#,
+    );
+    let o = Command::new(awp)
+        .args(["sweep", "typo.json", "--out", "typo"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("at `plot.y`: `F_fl_mx` is not a figure of this sweep; the figures are F_fl_max, F_fl_min"), "{e}");
+    assert!(!d.join("typo").exists());
+    // Every case fails: the rows are written, and the command fails.
+    write(
+        &d,
+        "bad.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [-1.0, -2.0]}}}"#,
+    );
+    let o = Command::new(awp)
+        .args(["sweep", "bad.json", "--out", "bad"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("every case failed"), "{e}");
+    let csv = std::fs::read_to_string(d.join("bad/sweep.csv")).unwrap();
+    assert!(csv.starts_with("case,parameters.tyre.R_0,status"), "{csv}");
+    assert_eq!(csv.lines().count(), 3);
+}
+
+#[test]
+fn the_figure_names_known_before_a_run_are_those_it_gives() {
+    let d = dir("names");
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"values": [1.5]}}}"#,
+    );
+    let s = sweep::load(&p).unwrap();
+    let r = s.run((0, 1), &|| {});
+    let given: Vec<String> = r.rows[0].figures.keys().cloned().collect();
+    let scenario = awp_cli::scenario::load_scenario(&d.join("curb.json")).unwrap();
+    let layout = awp_cli::runner::find("medium_awp")
+        .unwrap()
+        .layout(&scenario)
+        .unwrap();
+    assert_eq!(sweep::figure_names(&layout), given);
+}
