@@ -106,6 +106,11 @@ fn residual<M: Model<N>, const N: usize>(
 /// Converged when max |Q − h| is at most this fraction of the gravity
 /// terms at the start (or of 1 N).
 const RESIDUAL_TOL: f64 = 1e-10;
+/// The residual floor of rounding, in units of eps · max |J| · length:
+/// positions of about a metre known to eps, times the stiffest law.
+const ROUNDING_FLOOR: f64 = 100.0;
+/// The length scale of the rounding floor (m): a machine's size.
+const ROUNDING_LENGTH: f64 = 1.0;
 /// Newton iterations at most.
 const MAX_ITERATIONS: usize = 100;
 /// Singular values below this fraction of the largest are dropped from a
@@ -268,7 +273,7 @@ fn newton<M: Model<N>, const N: usize>(
         .abs()
         .max()
         .max(1.0);
-    let tol = RESIDUAL_TOL * scale;
+    let mut tol = RESIDUAL_TOL * scale;
     let mut r = residual(sys, &mut ws, t, &q, None)?;
     for it in 0..MAX_ITERATIONS {
         let norm = r.abs().max();
@@ -280,7 +285,10 @@ fn newton<M: Model<N>, const N: usize>(
                 off_ground: Vec::new(),
             });
         }
-        let step = newton_step(sys, &mut ws, t, &q, &r)?;
+        let (step, stiffness) = newton_step(sys, &mut ws, t, &q, &r)?;
+        // Very stiff laws (k_t 1e11 N/m) leave a residual of rounding:
+        // eps · stiffness · length, which no iteration removes.
+        tol = tol.max(ROUNDING_FLOOR * f64::EPSILON * stiffness * ROUNDING_LENGTH);
         let alpha;
         (q, r, alpha) = line_search(sys, &mut ws, t, &q, &step, norm)?;
         if step.abs().max() * alpha < STAGNATION * (1.0 + q.abs().max()) && r.abs().max() > tol {
@@ -304,14 +312,15 @@ fn not_converged<const N: usize>(
 }
 
 /// The Newton step −J⁻¹·r, J by central differences with the branches
-/// frozen at q; a least-squares step where J is singular.
+/// frozen at q; a least-squares step where J is singular. Also max |J|,
+/// the largest stiffness (N/m or N·m/rad).
 fn newton_step<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     t: f64,
     q: &SVector<f64, N>,
     r: &SVector<f64, N>,
-) -> Result<SVector<f64, N>, EquilibriumError> {
+) -> Result<(SVector<f64, N>, f64), EquilibriumError> {
     let x = State {
         q: *q,
         qd: SVector::zeros(),
@@ -330,6 +339,7 @@ fn newton_step<M: Model<N>, const N: usize>(
             jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * e);
         }
     }
+    let stiffness = jac.abs().max();
     let rhs = DVector::from_iterator(N, r.iter().map(|v| -v));
     let step = match jac.clone().lu().solve(&rhs) {
         Some(s) if s.iter().all(|v| v.is_finite()) => s,
@@ -338,7 +348,10 @@ fn newton_step<M: Model<N>, const N: usize>(
             .solve(&rhs, SVD_CUTOFF)
             .map_err(|e| DynamicsError::Setup(format!("equilibrium: {e}")))?,
     };
-    Ok(SVector::<f64, N>::from_iterator(step.iter().copied()))
+    Ok((
+        SVector::<f64, N>::from_iterator(step.iter().copied()),
+        stiffness,
+    ))
 }
 
 /// Backtracking along `step` from `q` until the residual's size falls

@@ -131,3 +131,21 @@ fn an_unstable_equilibrium_is_refused_and_its_modes_say_so() {
     let m = &modes(&lin).unwrap().undamped[0];
     assert!(m.unstable && !m.zero_stiffness, "{m:?}");
 }
+
+#[test]
+fn very_stiff_but_valid_laws_still_have_an_equilibrium() {
+    // k_t 1e11 N/m used to be refused: its residual of rounding (eps · k ·
+    // 1 m ≈ 2e-5 N) is above a tolerance scaled by the weight alone.
+    for (k_t, beta) in [(1e11, None), (1e13, None), (6e5, Some(1e15))] {
+        let mut p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+        p.tyre.k_t = k_t;
+        if let Some(b) = beta {
+            p.front_cylinders.beta = b;
+        }
+        let sys = System::<MediumAwp, 5>::for_machine(p).unwrap();
+        let eq = static_equilibrium(&sys, 0.0, SVector::zeros())
+            .unwrap_or_else(|e| panic!("k_t {k_t}, beta {beta:?}: {e}"));
+        assert!(eq.off_ground.is_empty());
+        assert!(tyre_forces(&sys, &eq).iter().all(|&f| f > 0.0));
+    }
+}
