@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use awp_runtime::road::{ProfileSpec, Road, TimeHistory, WheelInput};
+use awp_runtime::road::{Profile, ProfileSpec, Road, Side, TimeHistory, WheelInput};
 use awp_runtime::{InvalidParameters, Machine, SetupError, System, Wheel, Workspace};
 
 use crate::app_err;
@@ -87,6 +87,9 @@ fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
     if !speed.is_finite() {
         return Err(app_err!("{origin}: at `speed`: must be a finite number"));
     }
+    for (side, profile) in [(Side::Left, &left), (Side::Right, &right)] {
+        check_reach(s, wheels, side, profile)?;
+    }
     let mut road = Road::driven(wheels.iter().map(|w| (w.side, w.x)), left, right, speed);
     for (name, spec) in &s.file.road.wheels {
         let Some(wheel) = wheels.iter().position(|w| &w.channel == name) else {
@@ -98,11 +101,47 @@ fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
         match spec {
             WheelSpec::TimeHistory { file } => {
                 let h = TimeHistory::load(&s.base.join(file)).map_err(AppError)?;
+                let (_, last) = h.span();
+                if last < s.file.t_end {
+                    return Err(app_err!(
+                        "{origin}: at `road.wheels.{name}`: {} ends at t = {last} s, before the run's end t_end = {} s; extend it or shorten the run",
+                        file.display(),
+                        s.file.t_end
+                    ));
+                }
                 road.wheels[wheel] = WheelInput::History(Arc::new(h));
             }
         }
     }
     Ok(road)
+}
+
+/// That a sampled profile (measured, ISO 8608) reaches as far along the
+/// road as the wheels on its side travel by t_end: beyond its end it
+/// would hold its last height.
+fn check_reach(
+    s: &Scenario,
+    wheels: &[Wheel],
+    side: Side,
+    profile: &Profile,
+) -> Result<(), AppError> {
+    let Some((_, end)) = profile.domain() else {
+        return Ok(());
+    };
+    let travel = s.file.speed * s.file.t_end;
+    let needed = wheels
+        .iter()
+        .filter(|w| w.side == side)
+        .map(|w| w.x + travel.max(0.0));
+    match needed.fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))) {
+        Some(far) if far > end => Err(app_err!(
+            "{}: at `road.{}`: the profile ends at ξ = {end} m, but the wheels on this side reach ξ = {far} m by t_end = {} s; extend it or shorten the run",
+            s.path.display(),
+            if side == Side::Left { "left" } else { "right" },
+            s.file.t_end
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The system of a scenario (its road) or of a parameter file (flat road).

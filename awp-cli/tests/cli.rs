@@ -556,3 +556,40 @@ fn inputs_that_are_not_what_they_seem_get_a_message_that_says_so() {
         &["/dev/zero: larger than 256 MB"],
     );
 }
+
+#[test]
+fn roads_that_end_before_the_run_does_are_refused() {
+    let d = scratch("short-roads");
+    // A time history of 1 s for a 3 s run; an ISO road of 2 m from ξ = 0
+    // that the front wheels (x = 1.25 m) outrun at 2 m/s.
+    let mut th = String::from("t,h\n");
+    for k in 0..=100 {
+        th.push_str(&format!("{},0\n", k as f64 * 0.01));
+    }
+    std::fs::write(d.join("th.csv"), th).unwrap();
+    let scenario = |road: &str| {
+        format!(
+            r#"{{"model": "medium_awp", "parameters": "medium_awp.json", "speed": 2.0, "road": {road},
+                "start": "static_equilibrium", "t_end": 3.0, "output_rate_hz": 100}}"#
+        )
+    };
+    std::fs::write(
+        d.join("th.json"),
+        scenario(r#"{"wheels": {"F_rr": {"type": "time_history", "file": "th.csv"}}}"#),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "th.json", "--out", "o1"], &d),
+        &["th.json: at `road.wheels.F_rr`: th.csv ends at t = 1 s, before the run's end t_end = 3 s"],
+    );
+    std::fs::write(
+        d.join("iso.json"),
+        scenario(r#"{"left": {"type": "iso8608", "class": "B", "seed": 1, "length": 2.0}}"#),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "iso.json", "--out", "o2"], &d),
+        &["iso.json: at `road.left`: the profile ends at ξ = 2 m, but the wheels on this side reach ξ = 7.25 m by t_end = 3 s"],
+    );
+    assert!(!d.join("o1").exists() && !d.join("o2").exists());
+}

@@ -218,6 +218,17 @@ pub enum Profile {
     Sampled(CubicSpline),
 }
 
+impl Profile {
+    /// The road distances (m) a sampled profile covers (it holds its end
+    /// heights outside them); none for a closed form, defined everywhere.
+    pub fn domain(&self) -> Option<(f64, f64)> {
+        match self {
+            Profile::Analytic(_) => None,
+            Profile::Sampled(s) => Some(s.domain()),
+        }
+    }
+}
+
 fn check(cond: bool, what: &str, msg: &str) -> Result<(), String> {
     if cond {
         Ok(())
@@ -435,6 +446,15 @@ pub enum TimeHistory {
 }
 
 impl TimeHistory {
+    /// The first and last time (s) it has; outside them it holds its end
+    /// heights.
+    pub fn span(&self) -> (f64, f64) {
+        match self {
+            TimeHistory::Height(s) => s.domain(),
+            TimeHistory::HeightAndRate(h) => h.domain(),
+        }
+    }
+
     /// Loads a CSV file with columns time (s), height (m) and optionally
     /// rate (m/s).
     pub fn load(path: &Path) -> Result<TimeHistory, String> {

@@ -31,6 +31,12 @@ pub struct CubicSpline {
 }
 
 impl CubicSpline {
+    /// The first and last abscissa: outside them the spline holds its end
+    /// values.
+    pub fn domain(&self) -> (f64, f64) {
+        (self.x[0], self.x[self.x.len() - 1])
+    }
+
     /// Needs at least two points with strictly increasing `x`.
     pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<CubicSpline, String> {
         if x.len() != y.len() {
@@ -101,6 +107,11 @@ pub struct Hermite {
 }
 
 impl Hermite {
+    /// The first and last abscissa: outside them it holds its end values.
+    pub fn domain(&self) -> (f64, f64) {
+        (self.x[0], self.x[self.x.len() - 1])
+    }
+
     /// Needs at least two points with strictly increasing `x`.
     pub fn new(x: Vec<f64>, y: Vec<f64>, s: Vec<f64>) -> Result<Hermite, String> {
         if x.len() != y.len() || x.len() != s.len() {
