@@ -10,9 +10,9 @@ use serde::de::DeserializeOwned;
 use crate::app_err;
 use crate::error::AppError;
 
-/// The largest input file read (bytes): scenarios, parameter files and
-/// CSV inputs are far smaller; `/dev/zero` given as one is refused, not
-/// read until memory runs out.
+/// The largest input file read (bytes): scenarios, parameter and sweep
+/// files are far smaller; `/dev/zero` given as one is refused, not read
+/// until memory runs out. (Result series read by `awp plot` have no cap.)
 pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 
 /// Reads a text file, naming it in the error; a UTF-8 byte-order mark is
@@ -168,7 +168,9 @@ pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>
 /// Reads a CSV file with a header row (which must have a `t` column) into
 /// a time series.
 pub fn read_series(path: &Path) -> Result<TimeSeries, AppError> {
-    let text = read(path)?;
+    // A results file may be large (2e7 rows are allowed): no size cap.
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| app_err!("cannot read {}: {e}", path.display()))?;
     let mut lines = text
         .lines()
         .enumerate()

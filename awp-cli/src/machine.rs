@@ -129,9 +129,10 @@ fn check_reach(
         return Ok(());
     };
     let travel = s.file.speed * s.file.t_end;
+    // Wheels driven by their own time history do not run on it.
     let needed = wheels
         .iter()
-        .filter(|w| w.side == side)
+        .filter(|w| w.side == side && !s.file.road.wheels.contains_key(&w.channel))
         .map(|w| w.x + travel.max(0.0));
     match needed.fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))) {
         Some(far) if far > end => Err(app_err!(

@@ -127,14 +127,26 @@ fn default_out(path: &Path, fallback: &str) -> PathBuf {
 /// unavailable").
 const MAX_THREADS: usize = 1024;
 
+/// Set once standard output's reader has gone away.
+static STDOUT_GONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Writes `text` to standard output. A reader that has gone away (a
-/// closed pipe, as in `awp equations medium_awp | head -1`) ends the
-/// program quietly; any other failure (a full disk) is an error.
+/// closed pipe, as in `awp equations medium_awp | head -1`) silences the
+/// rest quietly while the command finishes its work (files are still
+/// written, the exit status still tells); any other failure (a full disk)
+/// is an error.
 fn say(text: &str) -> Result<(), AppError> {
+    use std::sync::atomic::Ordering;
+    if STDOUT_GONE.load(Ordering::Relaxed) {
+        return Ok(());
+    }
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            STDOUT_GONE.store(true, Ordering::Relaxed);
+            Ok(())
+        }
         Err(e) => Err(app_err!("cannot write to standard output: {e}")),
     }
 }

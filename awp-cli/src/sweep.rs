@@ -294,8 +294,16 @@ impl Sweep {
         let Some(plot) = &self.file.plot else {
             return Ok(());
         };
-        let first = self.scenario(0)?;
-        let names = figure_names(&runner::find(&first.file.model)?.layout(&first)?);
+        // The first case whose system builds (a case that does not will
+        // fail on its own and be recorded as such).
+        let layout = (0..self.cases.len()).find_map(|i| {
+            let s = self.scenario(i).ok()?;
+            runner::find(&s.file.model).ok()?.layout(&s).ok()
+        });
+        let Some(layout) = layout else {
+            return Ok(());
+        };
+        let names = figure_names(&layout);
         if names.contains(&plot.y) {
             Ok(())
         } else {

@@ -7,7 +7,6 @@ use std::fmt::Write;
 use crate::report::{EquilibriumReport, ModesReport, SimOutput};
 use crate::runner::ModelInfo;
 
-/// `x`, or `or` where JSON would have had no number (NaN, ±∞).
 /// `x` to one decimal; a value that rounds to zero shows as 0.0 (a tyre
 /// force of −1e-6 N at a located lift-off is zero to the accuracy).
 fn one_decimal(x: f64) -> String {
@@ -19,6 +18,7 @@ fn one_decimal(x: f64) -> String {
     }
 }
 
+/// `x`, or `or` where JSON would have had no number (NaN, ±∞).
 fn shown(x: f64, or: f64) -> f64 {
     if x.is_finite() {
         x

@@ -592,4 +592,21 @@ fn roads_that_end_before_the_run_does_are_refused() {
         &["iso.json: at `road.left`: the profile ends at ξ = 2 m, but the wheels on this side reach ξ = 7.25 m by t_end = 3 s"],
     );
     assert!(!d.join("o1").exists() && !d.join("o2").exists());
+    // Wheels on their own time histories do not need the side's profile.
+    let mut long = String::from("t,h\n");
+    for k in 0..=400 {
+        long.push_str(&format!("{},0\n", k as f64 * 0.01));
+    }
+    std::fs::write(d.join("long.csv"), long).unwrap();
+    std::fs::write(
+        d.join("own.json"),
+        scenario(
+            r#"{"left": {"type": "iso8608", "class": "B", "seed": 1, "length": 2.0},
+                "wheels": {"F_fl": {"type": "time_history", "file": "long.csv"},
+                           "F_rl": {"type": "time_history", "file": "long.csv"}}}"#,
+        ),
+    )
+    .unwrap();
+    let o = awp(&["simulate", "own.json", "--out", "o3", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
 }

@@ -345,3 +345,31 @@ fn the_figure_names_known_before_a_run_are_those_it_gives() {
         .unwrap();
     assert_eq!(sweep::figure_names(&layout), given);
 }
+
+#[test]
+fn a_plot_is_checked_on_a_case_that_builds_and_a_closed_pipe_loses_no_file() {
+    let d = dir("plot-first-bad");
+    write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.k_t": {"values": [-1.0, 6e5]}}, "plot": {"x": "parameters.tyre.k_t", "y": "F_fl_max"}}"#,
+    );
+    // Standard output a pipe whose reader has gone: the files are all
+    // written all the same.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_awp"))
+        .args(["sweep", "s.json", "--out", "out"])
+        .current_dir(&d)
+        .stdout(writer)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["sweep.csv", "sweep.json", "sweep.png"] {
+        assert!(d.join("out").join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(d.join("out/sweep.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert!(rows[1].contains("must be >= 0"), "{}", rows[1]);
+    assert!(rows[2].contains(",ok,"), "{}", rows[2]);
+}

@@ -162,7 +162,8 @@ fn settle<M: Model<N>, const N: usize>(
             .map_err(|e| DynamicsError::Setup(e.to_string()))
     };
     let mut eq = newton(&level(0.0)?, t, q0)?;
-    let (mut done, mut step) = (0.0, (MAX_ROAD_STEP / highest).min(1.0));
+    let largest_step = (MAX_ROAD_STEP / highest).min(1.0);
+    let (mut done, mut step) = (0.0, largest_step);
     while done < 1.0 {
         let next = (done + step).min(1.0);
         // The last step is onto the road itself, with its rates.
@@ -172,7 +173,8 @@ fn settle<M: Model<N>, const N: usize>(
             newton(&level(next)?, t, eq.q)
         };
         match attempt {
-            Ok(e) => (eq, done) = (e, next),
+            // After a halving, the step grows back towards the largest.
+            Ok(e) => (eq, done, step) = (e, next, (step * 2.0).min(largest_step)),
             Err(_) if step > MIN_CONTINUATION_STEP => step /= 2.0,
             Err(e) => return Err(e),
         }

@@ -181,7 +181,7 @@ fn check_settings<const N: usize>(settings: &Settings<N>) -> Result<(), Simulati
     let rows = settings.t_end * settings.output_rate_hz + 1.0;
     if rows > MAX_OUTPUT_ROWS {
         return Err(SimulationError::Settings(format!(
-            "`t_end` · `output_rate_hz` asks for {rows:.3e} output rows, more than the {MAX_OUTPUT_ROWS:.0e} a run may keep in memory; lower the output rate or split the run"
+            "`t_end` · `output_rate_hz` asks for {rows:.4e} output rows, more than the {MAX_OUTPUT_ROWS:.0e} a run may keep in memory; lower the output rate or split the run"
         )));
     }
     settings
@@ -255,12 +255,15 @@ impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
     /// The row at the step's end joins the extremes; where the branches
     /// changed at its start (a switch), the row there with the new
     /// branches too: a channel that jumps at a switch has both values.
+    /// (These rows are not counted as right-hand sides of the run.)
     fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        let counted = ws.rhs_evaluations;
         if self.last_mode.as_deref().is_some_and(|m| m != step.mode) {
             self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
         }
         self.last_mode = Some(step.mode.to_vec());
         self.evaluate(ws, step.t + step.h, &step.dense.at(1.0), step.mode)?;
+        ws.rhs_evaluations = counted;
         self.extremes.step(step.t, step.h, step.dense, step.mode);
         Ok(())
     }
@@ -306,11 +309,17 @@ fn record<M: Model<N>, const N: usize>(
         mut axial,
         ..
     } = rec;
+    let counted = ws.rhs_evaluations;
+    // A point of a kept step that cannot be evaluated refines nothing.
     let found = extremes.finish(|step, theta| {
         let (t, x) = state_at(step, theta);
-        axial = axial.max(output_row(sys, ws, &mut pins, t, &x, &step.mode, &mut row)?);
+        match output_row(sys, ws, &mut pins, t, &x, &step.mode, &mut row) {
+            Ok(a) => axial = axial.max(a),
+            Err(_) => row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
+        }
         Ok::<_, DynamicsError>(row.clone())
     })?;
+    ws.rhs_evaluations = counted;
     let extremes = series.channels[1..].iter().cloned().zip(found).collect();
     Ok(Recorded {
         series,
