@@ -322,14 +322,7 @@ impl Graph {
                 let mut rest = factors.clone();
                 rest.remove(k);
                 let rest_id = self.power_product(rest);
-                let mut out: Vec<(Id, f64)> = terms
-                    .iter()
-                    .enumerate()
-                    .filter(|&(n, _)| n != i && n != j)
-                    .map(|(_, &x)| x)
-                    .collect();
-                out.push((rest_id, c));
-                return Some(out);
+                return Some(replace_pair(terms, i, j, (rest_id, c)));
             }
         }
         None
@@ -428,14 +421,7 @@ impl Graph {
         };
         rest.push((f, 1));
         let rest_id = self.power_product(rest);
-        let mut out: Vec<(Id, f64)> = terms
-            .iter()
-            .enumerate()
-            .filter(|&(n, _)| n != i && n != j)
-            .map(|(_, &x)| x)
-            .collect();
-        out.push((rest_id, c));
-        Some(out)
+        Some(replace_pair(terms, i, j, (rest_id, c)))
     }
 
     /// `Π aᵢ^eᵢ`: the canonical product constructor.
@@ -548,6 +534,19 @@ impl Graph {
 
 fn is_power_of_two(x: f64) -> bool {
     x.is_normal() && x.to_bits() & ((1u64 << 52) - 1) == 0
+}
+
+/// `terms` without terms `i` and `j`, and `merged` in their place (at the
+/// end).
+fn replace_pair(terms: &[(Id, f64)], i: usize, j: usize, merged: (Id, f64)) -> Vec<(Id, f64)> {
+    let mut out: Vec<(Id, f64)> = terms
+        .iter()
+        .enumerate()
+        .filter(|&(n, _)| n != i && n != j)
+        .map(|(_, &x)| x)
+        .collect();
+    out.push(merged);
+    out
 }
 
 #[cfg(test)]
