@@ -166,14 +166,6 @@ fn start<const N: usize>(spec: &StartSpec, origin: &str) -> Result<Start<N>, App
     })
 }
 
-/// The tyre channels of the wheels with indices `wheels`.
-fn wheel_names<M: Machine<N>, const N: usize>(sys: &System<M, N>, wheels: &[usize]) -> Vec<String> {
-    wheels
-        .iter()
-        .map(|&w| sys.wheels[w].channel.clone())
-        .collect()
-}
-
 /// The element forces and the pin reactions at `x`.
 fn loads<M: Machine<N>, const N: usize>(
     sys: &System<M, N>,
@@ -244,7 +236,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
                 q: named(&M::COORDINATES, eq.q.as_slice()),
                 iterations: eq.iterations,
                 residual: eq.residual,
-                wheels_off_ground: wheel_names(&sys, &eq.off_ground),
+                wheels_off_ground: sys.wheel_channels(&eq.off_ground),
             }),
             max_axial_pin_moment: sim.max_axial_pin_moment,
             switch_times: sim.switch_times.clone(),
@@ -279,7 +271,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
             pin_reactions,
             iterations: eq.iterations,
             residual: eq.residual,
-            wheels_off_ground: wheel_names(&sys, &eq.off_ground),
+            wheels_off_ground: sys.wheel_channels(&eq.off_ground),
         })
     }
 

@@ -173,3 +173,16 @@ pub fn modes(r: &ModesReport) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::one_decimal;
+
+    #[test]
+    fn a_value_that_rounds_to_zero_shows_without_a_sign() {
+        assert_eq!(one_decimal(-9.0e-7), "0.0");
+        assert_eq!(one_decimal(-0.0), "0.0");
+        assert_eq!(one_decimal(-0.06), "-0.1");
+        assert_eq!(one_decimal(69055.1019), "69055.1");
+    }
+}

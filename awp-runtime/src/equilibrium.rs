@@ -199,13 +199,6 @@ fn wheels_off_ground<M: Model<N>, const N: usize>(
         .collect()
 }
 
-fn wheel_names<M: Model<N>, const N: usize>(sys: &System<M, N>, wheels: &[usize]) -> Vec<String> {
-    wheels
-        .iter()
-        .map(|&w| sys.wheels[w].channel.clone())
-        .collect()
-}
-
 /// A failure to converge, with the wheels off the ground where it stopped.
 fn name_wheels_off<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -220,7 +213,7 @@ fn name_wheels_off<M: Model<N>, const N: usize>(
             ..
         } => {
             let at = SVector::<f64, N>::from_iterator(q.iter().copied());
-            let off_ground = wheel_names(sys, &wheels_off_ground(sys, t, &at));
+            let off_ground = sys.wheel_channels(&wheels_off_ground(sys, t, &at));
             EquilibriumError::NotConverged {
                 iterations,
                 residual,
@@ -256,7 +249,7 @@ fn check_stable<M: Model<N>, const N: usize>(
             q: eq.q.iter().copied().collect(),
             omega_squared: m.omega_squared,
             direction: direction.join(", "),
-            off_ground: wheel_names(sys, &eq.off_ground),
+            off_ground: sys.wheel_channels(&eq.off_ground),
         });
     }
     Ok(eq)

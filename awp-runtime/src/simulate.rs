@@ -218,8 +218,8 @@ struct Recorder<'a, M: Model<N>, const N: usize> {
     row: Vec<f64>,
     axial: f64,
     progress: &'a mut dyn FnMut(f64),
-    /// The branches of the step before (none before the first).
-    last_mode: Option<Vec<bool>>,
+    /// The branches of the step before (empty before the first).
+    last_mode: Vec<bool>,
 }
 
 impl<M: Model<N>, const N: usize> Recorder<'_, M, N> {
@@ -258,10 +258,11 @@ impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
     /// (These rows are not counted as right-hand sides of the run.)
     fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
         let counted = ws.rhs_evaluations;
-        if self.last_mode.as_deref().is_some_and(|m| m != step.mode) {
+        if !self.last_mode.is_empty() && self.last_mode != step.mode {
             self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
         }
-        self.last_mode = Some(step.mode.to_vec());
+        self.last_mode.clear();
+        self.last_mode.extend_from_slice(step.mode);
         self.evaluate(ws, step.t + step.h, &step.dense.at(1.0), step.mode)?;
         ws.rhs_evaluations = counted;
         self.extremes.step(step.t, step.h, step.dense, step.mode);
@@ -289,7 +290,7 @@ fn record<M: Model<N>, const N: usize>(
         pins: PinScratch::default(),
         axial: 0.0,
         progress,
-        last_mode: None,
+        last_mode: Vec::new(),
     };
     let run = integrate(
         sys,

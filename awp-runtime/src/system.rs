@@ -356,6 +356,14 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         })
     }
 
+    /// The tyre channels of the wheels with indices `wheels`.
+    pub fn wheel_channels(&self, wheels: &[usize]) -> Vec<String> {
+        wheels
+            .iter()
+            .map(|&w| self.wheels[w].channel.clone())
+            .collect()
+    }
+
     /// The tyres, one per wheel in the order of the wheels (the first
     /// elements).
     pub fn tyres(&self) -> &[Element<N>] {
