@@ -1,10 +1,10 @@
 //! Files in and out: JSON read into typed values with errors that name the
 //! file and the line and column (malformed JSON) or the JSON path and what
-//! was expected; CSV time series; result files written all or nothing.
+//! was expected; CSV time series read line by line.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use awp_runtime::results::TimeSeries;
+use awp_runtime::results::{RowSink, TimeSeries};
 use serde::de::DeserializeOwned;
 
 use crate::app_err;
@@ -12,7 +12,7 @@ use crate::error::AppError;
 
 /// The largest input file read (bytes): scenarios, parameter and sweep
 /// files are far smaller; `/dev/zero` given as one is refused, not read
-/// until memory runs out. (Result series read by `awp plot` have no cap.)
+/// until memory runs out. (Result series, read line by line, have no cap.)
 pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 
 /// Reads a text file, naming it in the error; a UTF-8 byte-order mark is
@@ -159,55 +159,80 @@ pub fn pretty<T: serde::Serialize>(value: &T) -> Result<String, AppError> {
     serde_json::to_string_pretty(value).map_err(|e| AppError(e.to_string()))
 }
 
-/// Writes `files` (name, contents) into `dir`, all or nothing (see
-/// [`awp_runtime::results::write_all`]).
-pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, AppError> {
-    awp_runtime::results::write_all(dir, files).map_err(|e| AppError(e.to_string()))
+/// Reads a CSV file with a header row (which must have a `t` column)
+/// into a time series in memory.
+pub fn read_series(path: &Path) -> Result<TimeSeries, AppError> {
+    let mut series = TimeSeries::new(Vec::new());
+    read_rows(path, &mut series)?;
+    Ok(series)
 }
 
-/// Reads a CSV file with a header row (which must have a `t` column) into
-/// a time series.
-pub fn read_series(path: &Path) -> Result<TimeSeries, AppError> {
-    // A results file may be large (2e7 rows are allowed): no size cap.
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| app_err!("cannot read {}: {e}", path.display()))?;
-    let mut lines = text
+/// Reads a CSV file with a header row (which must have a `t` column) line
+/// by line into `sink`, so a results file of any size is read in bounded
+/// memory; returns the number of rows. A file with no row, a row with
+/// too few or too many values (as a truncated file's last line) or a
+/// value that is not a number is an error naming the line.
+pub fn read_rows(path: &Path, sink: &mut dyn RowSink) -> Result<usize, AppError> {
+    use std::io::BufRead;
+    let name = path.display();
+    let file = std::fs::File::open(path).map_err(|e| app_err!("cannot read {name}: {e}"))?;
+    let mut lines = std::io::BufReader::new(file)
         .lines()
         .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| app_err!("{}: empty file", path.display()))?;
+        .filter(|(_, l)| l.as_ref().map_or(true, |l| !l.trim().is_empty()));
+    let (_, header) = lines.next().ok_or_else(|| app_err!("{name}: empty file"))?;
+    let header = header.map_err(|e| app_err!("cannot read {name}: {e}"))?;
+    let header = header.strip_prefix('\u{feff}').unwrap_or(&header);
     let channels: Vec<String> = header.split(',').map(|s| s.trim().to_string()).collect();
     if !channels.iter().any(|c| c == "t") {
-        return Err(app_err!(
-            "{}: line 1: no `t` column in the header",
-            path.display()
-        ));
+        return Err(app_err!("{name}: line 1: no `t` column in the header"));
     }
-    let mut series = TimeSeries::new(channels.clone());
+    sink.begin(&channels)
+        .map_err(|e| app_err!("{name}: line 1: {e}"))?;
+    let mut values = Vec::with_capacity(channels.len());
+    let mut rows = 0;
     for (i, line) in lines {
-        let values: Result<Vec<f64>, _> =
-            line.split(',').map(|v| v.trim().parse::<f64>()).collect();
-        match values {
-            Ok(v) if v.len() == channels.len() => series.push(&v),
-            Ok(v) => {
-                return Err(app_err!(
-                    "{}, line {}: {} values where the header has {} columns",
-                    path.display(),
+        let line = line.map_err(|e| app_err!("cannot read {name}, line {}: {e}", i + 1))?;
+        values.clear();
+        for v in line.split(',') {
+            let x = v.trim().parse::<f64>().map_err(|_| {
+                app_err!(
+                    "{name}, line {}: expected numbers, found `{}`",
                     i + 1,
-                    v.len(),
-                    channels.len()
-                ))
-            }
-            Err(_) => {
-                return Err(app_err!(
-                    "{}, line {}: expected numbers",
-                    path.display(),
-                    i + 1
-                ))
-            }
+                    crate::error::abbreviated(v.trim())
+                )
+            })?;
+            values.push(x);
         }
+        if values.len() != channels.len() {
+            return Err(app_err!(
+                "{name}, line {}: {} values where the header has {} columns (a truncated file?)",
+                i + 1,
+                values.len(),
+                channels.len()
+            ));
+        }
+        sink.row(&values)
+            .map_err(|e| app_err!("{name}, line {}: {e}", i + 1))?;
+        rows += 1;
     }
-    Ok(series)
+    if rows == 0 {
+        return Err(app_err!("{name}: a header but no rows of values"));
+    }
+    Ok(rows)
+}
+
+/// Whether a file's last byte is a line break (every file awp writes
+/// ends with one: one that does not was cut off).
+pub fn ends_with_line_break(path: &Path) -> Result<bool, AppError> {
+    use std::io::{Read, Seek, SeekFrom};
+    let err = |e: std::io::Error| app_err!("cannot read {}: {e}", path.display());
+    let mut f = std::fs::File::open(path).map_err(err)?;
+    if f.metadata().map_err(err)?.len() == 0 {
+        return Ok(false);
+    }
+    f.seek(SeekFrom::End(-1)).map_err(err)?;
+    let mut last = [0u8];
+    f.read_exact(&mut last).map_err(err)?;
+    Ok(last[0] == b'\n')
 }

@@ -4,7 +4,9 @@
 //!
 //! * [`error`] — [`AppError`], one message for the user;
 //! * [`files`] — reading JSON (errors naming file, line and column or JSON
-//!   path) and CSV files, writing a set of result files all or nothing;
+//!   path) and CSV files (line by line);
+//! * [`output`] — writing a set of result files all or nothing, undone on
+//!   a signal;
 //! * [`report`] — the typed results (`summary.json`, the equilibrium,
 //!   modes and inspect reports, sweep rows), serialised only at the edge;
 //! * [`scenario`] — scenario, parameter and state files as typed values;
@@ -12,6 +14,7 @@
 //!   place that knows how a system is put together;
 //! * [`runner`] — any compiled-in model behind a trait object, and the
 //!   models by name;
+//! * [`traces`] — the lines a plot draws, in bounded memory;
 //! * [`plot`], [`sweep`] — PNG figures; parameter sweeps in parallel;
 //! * [`progress`] — progress bars on a terminal;
 //! * [`tables`] — the printouts: tables of the reports, the model listing.
@@ -21,6 +24,7 @@
 pub mod error;
 pub mod files;
 pub mod machine;
+pub mod output;
 pub mod plot;
 pub mod progress;
 pub mod report;
@@ -28,5 +32,6 @@ pub mod runner;
 pub mod scenario;
 pub mod sweep;
 pub mod tables;
+pub mod traces;
 
 pub use error::AppError;

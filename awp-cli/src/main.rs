@@ -5,13 +5,16 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use awp_cli::error::AppError;
-use awp_cli::files::{load, pretty, read_series, write_all};
-use awp_cli::plot::{figures, render, render_sweep};
+use awp_cli::files::{ends_with_line_break, load, pretty, read_rows};
+use awp_cli::output::{remove_on_signals, write_all, Staging};
+use awp_cli::plot::{figures, render, render_sweep, Figure, FIGURE_FILES};
 use awp_cli::progress::{SimulationProgress, SweepProgress};
 use awp_cli::report::{SavedSummary, SweepResults};
 use awp_cli::runner::{self, Runner};
 use awp_cli::scenario::{load_input, load_scenario, Input, StateFile};
+use awp_cli::traces::Traces;
 use awp_cli::{app_err, sweep, tables};
+use awp_runtime::results::CsvRows;
 use clap::{Parser, Subcommand, ValueEnum};
 
 /// Dynamic loads on aerial work platforms: models, equations, simulations.
@@ -159,54 +162,156 @@ fn print_written(files: &[PathBuf]) -> Result<(), AppError> {
     Ok(())
 }
 
+/// Prints the paths removed as stale.
+fn print_removed(files: &[PathBuf]) -> Result<(), AppError> {
+    for p in files {
+        say(&format!("removed {} (from an earlier run)\n", p.display()))?;
+    }
+    Ok(())
+}
+
+/// The name of a figure overlaid with a compared run.
+fn compare_name(file: &str) -> String {
+    format!("compare_{file}")
+}
+
+/// Runs a scenario into `out`: the rows stream to timeseries.csv (staged)
+/// and to the plots' traces as they are computed, then summary.json and
+/// the figures are staged, and all are moved into place or none. Figures
+/// of an earlier run in `out` that this one does not replace (all of
+/// them with `--no-plots`) are removed, so no stale figure stays beside
+/// new results.
 fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(), AppError> {
     let s = load_scenario(scenario)?;
     let runner = runner::find(&s.file.model)
         .map_err(|e| app_err!("{}: at `model`: {e}", scenario.display()))?;
     let out = out.unwrap_or_else(|| default_out(scenario, "run"));
+    let mut targets = vec!["timeseries.csv".to_string(), "summary.json".to_string()];
+    if !no_plots {
+        targets.extend(FIGURE_FILES.iter().map(|f| f.to_string()));
+    }
+    let mut staging = Staging::new(&out, &targets)?;
+    let mut rows = (
+        CsvRows::new(staging.create("timeseries.csv")?),
+        Traces::default(),
+    );
     let progress = SimulationProgress::new(s.file.t_end);
-    let result = runner.simulate(&s, &mut |t| progress.at(t));
+    let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t));
     progress.finish();
     let sim = result?;
-    let mut files = vec![
-        (
-            "timeseries.csv".to_string(),
-            sim.series.to_csv().into_bytes(),
-        ),
-        (
-            "summary.json".to_string(),
-            pretty(&sim.summary)?.into_bytes(),
-        ),
-    ];
-    if !no_plots {
-        for f in figures(&sim.summary.layout) {
-            let png = render(&f, &sim.series, None)?;
-            files.push((f.file.clone(), png));
-        }
+    let (csv, traces) = rows;
+    staging.close(csv.into_inner())?;
+    staging.write("summary.json", pretty(&sim.summary)?.as_bytes())?;
+    let drawn: Vec<Figure> = if no_plots {
+        Vec::new()
+    } else {
+        figures(&sim.summary.layout)
+    };
+    for f in &drawn {
+        staging.write(&f.file, &render(f, &traces, None)?)?;
     }
-    let written = write_all(&out, &files)?;
+    for f in FIGURE_FILES {
+        if !drawn.iter().any(|d| d.file == f) {
+            staging.remove(f);
+        }
+        staging.remove(&compare_name(f));
+    }
+    let (written, removed) = staging.commit()?;
     say(&tables::run(&sim))?;
-    print_written(&written)
+    print_written(&written)?;
+    print_removed(&removed)
+}
+
+/// Reads a results folder's timeseries.csv into plot traces, checked
+/// against the row count its summary.json records.
+fn saved_run(dir: &Path) -> Result<(Traces, SavedSummary), AppError> {
+    let csv = dir.join("timeseries.csv");
+    let mut traces = Traces::default();
+    let rows = read_rows(&csv, &mut traces)?;
+    if !ends_with_line_break(&csv)? {
+        return Err(app_err!(
+            "{}: does not end with a line break: the file is truncated",
+            csv.display()
+        ));
+    }
+    let saved = load::<SavedSummary>(&dir.join("summary.json"))?;
+    if let Some(n) = saved.output_rows.filter(|n| *n != rows) {
+        return Err(app_err!(
+            "{}: {rows} rows, but its summary.json says the run wrote {n}: the file is truncated or from another run",
+            csv.display()
+        ));
+    }
+    Ok((traces, saved))
+}
+
+/// Reads the run or measurement to compare with (a results folder or a
+/// CSV file), and says which of the plotted channels it has: none is an
+/// error.
+fn compared(path: &Path, layout_figures: &[Figure]) -> Result<Traces, AppError> {
+    let csv = if path.is_dir() {
+        path.join("timeseries.csv")
+    } else {
+        path.to_path_buf()
+    };
+    let mut other = Traces::default();
+    read_rows(&csv, &mut other)?;
+    let plotted: Vec<&String> = layout_figures
+        .iter()
+        .flat_map(|f| f.panels.iter().flat_map(|p| p.channels.iter()))
+        .collect();
+    let matched: Vec<&str> = plotted
+        .iter()
+        .filter(|c| other.channels().contains(c))
+        .map(|c| c.as_str())
+        .collect();
+    if matched.is_empty() {
+        let columns: Vec<&str> = other.channels().iter().map(|c| c.as_str()).collect();
+        return Err(app_err!(
+            "{}: no column matches a plotted channel of the run (its columns: {}; expected names such as {})",
+            csv.display(),
+            abbreviated_list(&columns),
+            abbreviated_list(&plotted.iter().map(|c| c.as_str()).collect::<Vec<_>>())
+        ));
+    }
+    say(&format!(
+        "compared {} of the {} plotted channels with {}: {}\n",
+        matched.len(),
+        plotted.len(),
+        csv.display(),
+        abbreviated_list(&matched)
+    ))?;
+    Ok(other)
+}
+
+/// A list of names for a message, cut after the first few.
+fn abbreviated_list(names: &[&str]) -> String {
+    const SHOWN: usize = 8;
+    let mut s = names
+        .iter()
+        .take(SHOWN)
+        .map(|n| format!("`{}`", awp_cli::error::abbreviated(n)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if names.len() > SHOWN {
+        s.push_str(&format!(" and {} more", names.len() - SHOWN));
+    }
+    s
 }
 
 fn plot(dir: &Path, compare: Option<PathBuf>, out: Option<PathBuf>) -> Result<(), AppError> {
-    let series = read_series(&dir.join("timeseries.csv"))?;
-    let layout = load::<SavedSummary>(&dir.join("summary.json"))?.layout;
-    let other = match &compare {
-        Some(p) if p.is_dir() => Some(read_series(&p.join("timeseries.csv"))?),
-        Some(p) => Some(read_series(p)?),
-        None => None,
-    };
+    let (series, saved) = saved_run(dir)?;
+    let figs = figures(&saved.layout);
+    let other = compare.as_deref().map(|p| compared(p, &figs)).transpose()?;
     let label = compare
         .as_ref()
         .and_then(|p| p.file_name())
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
     let mut files = Vec::new();
-    for f in figures(&layout) {
-        let png = render(&f, &series, other.as_ref().map(|o| (o, label.as_str())))?;
+    for f in &figs {
+        let png = render(f, &series, other.as_ref().map(|o| (o, label.as_str())))?;
         let name = if other.is_some() {
-            format!("compare_{}", f.file)
+            compare_name(&f.file)
         } else {
             f.file.clone()
         };
@@ -376,6 +481,9 @@ fn run(cli: Cli) -> Result<(), AppError> {
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = remove_on_signals() {
+        eprintln!("warning: {e}");
+    }
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

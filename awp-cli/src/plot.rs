@@ -3,7 +3,6 @@
 
 use std::sync::OnceLock;
 
-use awp_runtime::results::TimeSeries;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -11,6 +10,7 @@ use plotters::style::FontStyle;
 use crate::app_err;
 use crate::error::AppError;
 use crate::report::{Layout, SweepResults};
+use crate::traces::Traces;
 
 /// DejaVu Sans (free licence, see `assets/DejaVuSans-LICENSE.txt`).
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -56,25 +56,6 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
-/// Samples beyond this magnitude are left out of plots: an axis spanning
-/// ±1e308 overflows the drawing library's arithmetic.
-const PLOT_LIMIT: f64 = 1e150;
-
-/// The finite (t, value) points of a channel within ±[`PLOT_LIMIT`]; the
-/// rest are counted in `skipped`.
-fn column(series: &TimeSeries, name: &str, skipped: &mut usize) -> Option<Vec<(f64, f64)>> {
-    let t = series.column("t")?;
-    let v = series.column(name)?;
-    let all = t.len();
-    let finite: Vec<(f64, f64)> = t
-        .into_iter()
-        .zip(v)
-        .filter(|(t, v)| t.abs() <= PLOT_LIMIT && v.abs() <= PLOT_LIMIT)
-        .collect();
-    *skipped += all - finite.len();
-    Some(finite)
-}
-
 /// Named lines of (t, value) points.
 type Lines = Vec<(String, Vec<(f64, f64)>)>;
 
@@ -96,8 +77,8 @@ const MIN_RELATIVE_Y_PAD: f64 = 1e-9;
 /// its label.
 pub fn render(
     figure: &Figure,
-    series: &TimeSeries,
-    compare: Option<(&TimeSeries, &str)>,
+    series: &Traces,
+    compare: Option<(&Traces, &str)>,
 ) -> Result<Vec<u8>, AppError> {
     register_font()?;
     let height = PANEL_HEIGHT * figure.panels.len() as u32 + 50;
@@ -120,12 +101,16 @@ pub fn render(
 
 /// The panel's channels in `series`, their non-finite samples left out
 /// with a warning on stderr.
-fn panel_lines(panel: &Panel, series: &TimeSeries) -> Lines {
+fn panel_lines(panel: &Panel, series: &Traces) -> Lines {
     let mut skipped = 0;
     let lines = panel
         .channels
         .iter()
-        .filter_map(|c| column(series, c, &mut skipped).map(|v| (c.clone(), v)))
+        .filter_map(|c| {
+            let (points, left_out) = series.line(c)?;
+            skipped += left_out;
+            Some((c.clone(), points))
+        })
         .collect();
     if skipped > 0 {
         eprintln!(
@@ -165,8 +150,8 @@ fn extent(lines: &Lines, others: &Lines) -> Option<(f64, f64, f64, f64)> {
 fn draw_panel(
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
     panel: &Panel,
-    series: &TimeSeries,
-    compare: Option<(&TimeSeries, &str)>,
+    series: &Traces,
+    compare: Option<(&Traces, &str)>,
     err: DrawError,
 ) -> Result<(), AppError> {
     let lines = panel_lines(panel, series);
@@ -193,7 +178,7 @@ fn draw_panel(
         .draw()
         .map_err(|e| err(&e))?;
     draw_shaded(&mut chart, panel, &lines, (y0, y1), err)?;
-    draw_lines(&mut chart, panel, &lines, err)?;
+    draw_lines(&mut chart, panel, &lines, series.is_reduced(), err)?;
     if let Some((_, other_label)) = compare {
         draw_compared(&mut chart, &lines, &others, other_label, err)?;
     }
@@ -239,6 +224,7 @@ fn draw_lines(
     chart: &mut Chart,
     panel: &Panel,
     lines: &Lines,
+    reduced: bool,
     err: DrawError,
 ) -> Result<(), AppError> {
     for (i, (name, pts)) in lines.iter().enumerate() {
@@ -248,8 +234,16 @@ fn draw_lines(
         } else {
             name.clone()
         };
-        chart
-            .draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))
+        let style = colour.stroke_width(2);
+        // A reduced line zigzags between interval extremes: drawn as one
+        // path its sharp joins would be mitred into spikes, so it is
+        // drawn segment by segment.
+        let drawn = if reduced {
+            chart.draw_series(pts.windows(2).map(|w| PathElement::new(w.to_vec(), style)))
+        } else {
+            chart.draw_series(LineSeries::new(pts.iter().copied(), style))
+        };
+        drawn
             .map_err(|e| err(&e))?
             .label(label)
             .legend(move |(x, y)| {
@@ -297,6 +291,14 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError>
     Ok(out)
 }
 
+const COORDINATES_FILE: &str = "coordinates.png";
+const TYRES_FILE: &str = "tyre_forces.png";
+const PINS_FILE: &str = "pin_reactions.png";
+const ELEMENTS_FILE: &str = "element_moments.png";
+
+/// The file of every figure [`figures`] may draw.
+pub const FIGURE_FILES: [&str; 4] = [COORDINATES_FILE, TYRES_FILE, PINS_FILE, ELEMENTS_FILE];
+
 /// The standard figures: coordinates (as the study's Figure 12), tyre
 /// forces with lift-off shaded (Figure 13), pin reactions, and the force
 /// elements' moments.
@@ -339,7 +341,7 @@ fn coordinate_figure(layout: &Layout) -> Figure {
         panels.push(panel("Rotations", "angle (rad)", ang));
     }
     Figure {
-        file: "coordinates.png".into(),
+        file: COORDINATES_FILE.into(),
         title: "Generalised coordinates".into(),
         panels,
     }
@@ -350,7 +352,7 @@ fn tyre_figure(layout: &Layout) -> Option<Figure> {
         return None;
     }
     Some(Figure {
-        file: "tyre_forces.png".into(),
+        file: TYRES_FILE.into(),
         title: "Tyre forces".into(),
         panels: vec![Panel {
             shaded: layout.lift_off.clone(),
@@ -376,7 +378,7 @@ fn pin_figure(layout: &Layout) -> Option<Figure> {
             .collect()
     };
     Some(Figure {
-        file: "pin_reactions.png".into(),
+        file: PINS_FILE.into(),
         title: "Pin reactions (in the parent body's axes)".into(),
         panels: vec![
             panel("Pin forces", "force (N)", containing("_F")),
@@ -405,7 +407,7 @@ fn element_figure(layout: &Layout) -> Option<Figure> {
         return None;
     }
     Some(Figure {
-        file: "element_moments.png".into(),
+        file: ELEMENTS_FILE.into(),
         title: "Force elements".into(),
         panels,
     })

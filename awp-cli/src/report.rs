@@ -4,7 +4,7 @@
 //! figures and printouts read their fields.
 
 use awp_runtime::integrate::Integrator;
-use awp_runtime::results::{csv_number, Summary, TimeSeries};
+use awp_runtime::results::{csv_number, Summary};
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
 
@@ -59,6 +59,8 @@ pub struct SimSummary {
     pub max_axial_pin_moment: f64,
     /// Every switch of a force law's branch (s).
     pub switch_times: Vec<f64>,
+    /// The rows of `timeseries.csv` (a check that it is complete).
+    pub output_rows: usize,
     pub layout: Layout,
 }
 
@@ -66,12 +68,14 @@ pub struct SimSummary {
 #[derive(Clone, Debug, Deserialize)]
 pub struct SavedSummary {
     pub layout: Layout,
+    /// Absent in results written by earlier versions of awp.
+    #[serde(default)]
+    pub output_rows: Option<usize>,
 }
 
-/// A finished simulation, ready to be written.
+/// A finished simulation (its rows went to a sink as they came).
 #[derive(Clone, Debug)]
 pub struct SimOutput {
-    pub series: TimeSeries,
     pub summary: SimSummary,
 }
 

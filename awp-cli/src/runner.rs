@@ -7,7 +7,8 @@ use std::marker::PhantomData;
 use awp_runtime::equilibrium::static_equilibrium;
 use awp_runtime::linear::{linearize, modes};
 use awp_runtime::pins::{pin_channels, pin_reactions};
-use awp_runtime::simulate::{simulate_with_progress, Settings, Simulation, Start};
+use awp_runtime::results::{RowSink, Summary};
+use awp_runtime::simulate::{simulate_into, Settings, Start};
 use awp_runtime::{FunctionOps, Machine, Model, State, System, Workspace};
 use indexmap::IndexMap;
 use models::registry::{self, MachineVisitor};
@@ -60,7 +61,13 @@ impl ModelInfo {
 /// What the command line can do with a model.
 pub trait Runner: Send + Sync {
     fn info(&self) -> ModelInfo;
-    fn simulate(&self, s: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimOutput, AppError>;
+    /// Runs a scenario, its rows going to `rows` as they are computed.
+    fn simulate(
+        &self,
+        s: &Scenario,
+        rows: &mut dyn RowSink,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<SimOutput, AppError>;
     /// The channel groups of a scenario's run, before running it (no
     /// lift-off intervals yet).
     fn layout(&self, s: &Scenario) -> Result<Layout, AppError>;
@@ -187,9 +194,8 @@ fn loads<M: Machine<N>, const N: usize>(
 }
 
 /// The channel groups of a run of `sys`, for `summary.json` and the plots.
-fn layout<M: Machine<N>, const N: usize>(sys: &System<M, N>, sim: &Simulation<N>) -> Layout {
-    let lift_off = sim
-        .summary
+fn layout<M: Machine<N>, const N: usize>(sys: &System<M, N>, run: &Summary) -> Layout {
+    let lift_off = run
         .lift_off
         .iter()
         .map(|(k, v)| (k.clone(), v.clone()))
@@ -217,7 +223,12 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
         ModelInfo::of::<M, N>()
     }
 
-    fn simulate(&self, s: &Scenario, progress: &mut dyn FnMut(f64)) -> Result<SimOutput, AppError> {
+    fn simulate(
+        &self,
+        s: &Scenario,
+        rows: &mut dyn RowSink,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<SimOutput, AppError> {
         let origin = s.path.display().to_string();
         let sys = scenario_system::<M, N>(s)?;
         let settings = Settings {
@@ -226,7 +237,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
             output_rate_hz: s.file.output_rate_hz,
             integrator: s.file.integrator.unwrap_or_default(),
         };
-        let sim = simulate_with_progress(&sys, &settings, progress)
+        let sim = simulate_into(&sys, &settings, rows, progress)
             .map_err(|e| app_err!("{origin}: {e}"))?;
         let summary = SimSummary {
             model: M::NAME.to_string(),
@@ -240,13 +251,11 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
             }),
             max_axial_pin_moment: sim.max_axial_pin_moment,
             switch_times: sim.switch_times.clone(),
-            layout: layout(&sys, &sim),
+            output_rows: sim.rows,
+            layout: layout(&sys, &sim.summary),
             run: sim.summary,
         };
-        Ok(SimOutput {
-            series: sim.series,
-            summary,
-        })
+        Ok(SimOutput { summary })
     }
 
     fn layout(&self, s: &Scenario) -> Result<Layout, AppError> {

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use awp_runtime::results::ChannelSummary;
+use awp_runtime::results::{ChannelSummary, Discard};
 use indexmap::IndexMap;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -333,7 +333,7 @@ impl Sweep {
 
     fn run_case(&self, i: usize) -> CaseRow {
         let result = self.scenario(i).and_then(|s| {
-            let out = runner::find(&s.file.model)?.simulate(&s, &mut |_| {})?;
+            let out = runner::find(&s.file.model)?.simulate(&s, &mut Discard, &mut |_| {})?;
             Ok(figures(&out))
         });
         let (status, figures) = match result {

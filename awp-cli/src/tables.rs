@@ -80,7 +80,7 @@ pub fn run(sim: &SimOutput) -> String {
         s,
         "{}: {} rows, {} steps ({} rejected), {} right-hand-side evaluations, {} events, {:.3} s wall",
         summary.model,
-        sim.series.rows(),
+        summary.output_rows,
         stats.steps,
         stats.rejected_steps,
         stats.rhs_evaluations,

@@ -2,50 +2,11 @@
 //! input giving one clear message on stderr, a non-zero exit, no panic
 //! and nothing half-written.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn awp(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_awp"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("the awp binary runs")
-}
+use std::process::Command;
 
-/// The `models` folder, with the shipped parameter files and scenarios.
-fn models() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models")
-}
-
-/// A scratch directory with copies of the reference files.
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("awp-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    for f in ["medium_awp.json", "curb.json"] {
-        std::fs::copy(models().join("medium_awp").join(f), d.join(f)).unwrap();
-    }
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
-
-/// One line, starting with "error:", exit code 1, no panic.
-fn assert_clean_error(o: &Output, contains: &[&str]) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(1), "stderr: {e}");
-    assert!(e.starts_with("error: "), "{e}");
-    assert!(
-        !e.contains("panicked") && !e.contains("RUST_BACKTRACE"),
-        "{e}"
-    );
-    for c in contains {
-        assert!(e.contains(c), "expected `{c}` in: {e}");
-    }
-}
+use common::{assert_clean_error, awp, scratch, stderr};
 
 #[test]
 fn simulate_writes_results_and_plots() {
@@ -490,7 +451,7 @@ fn a_run_too_long_to_keep_is_refused_before_any_work() {
     // aborted with "memory allocation failed".
     let d = scratch("rows");
     let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
-    for (t_end, rate) in [("1e300", "1e300"), ("1e9", "1e12"), ("40000", "1000")] {
+    for (t_end, rate) in [("1e300", "1e300"), ("1e9", "1e12"), ("200000", "1000")] {
         let s = curb
             .replace("\"t_end\": 5.0", &format!("\"t_end\": {t_end}"))
             .replace(
@@ -503,7 +464,8 @@ fn a_run_too_long_to_keep_is_refused_before_any_work() {
             &o,
             &[
                 "long.json: invalid settings",
-                "output rows, more than the 2e7",
+                "output rows (about ",
+                " GB of CSV), more than the 1e8 a run may write",
             ],
         );
         assert!(!d.join("out").exists());

@@ -1,9 +1,8 @@
-//! Results: the time series of every output channel, its summary, and
-//! writing a set of result files all or nothing.
+//! Results: the rows of every output channel (kept in memory or streamed
+//! to a sink as CSV), and the summary of a run.
 
 use indexmap::IndexMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -51,19 +50,123 @@ impl TimeSeries {
         Some((0..self.rows()).map(|i| self.row(i)[k]).collect())
     }
 
-    /// As CSV text with a header row; numbers in shortest round-trip form.
+    /// As CSV text with a header row; numbers in shortest round-trip form
+    /// (see [`CsvRows`]).
     pub fn to_csv(&self) -> String {
-        let mut s = self.channels.join(",");
-        s.push('\n');
-        for i in 0..self.rows() {
-            let line: Vec<String> = self.row(i).iter().map(|v| csv_number(*v)).collect();
-            s.push_str(&line.join(","));
-            s.push('\n');
-        }
-        s
+        let mut csv = CsvRows::new(Vec::new());
+        let written = csv
+            .begin(&self.channels)
+            .and_then(|()| (0..self.rows()).try_for_each(|i| csv.row(self.row(i))));
+        written.expect("writing to memory cannot fail");
+        String::from_utf8(csv.into_inner()).expect("CSV text is ASCII")
     }
 }
 
+/// Where a run's output rows go as they are computed: kept in memory (a
+/// [`TimeSeries`]), written out as CSV ([`CsvRows`]), or both (a pair of
+/// sinks).
+pub trait RowSink {
+    /// The channel names, once, before any row.
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()>;
+    /// One row: a value per channel, the time (s) first.
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()>;
+}
+
+impl RowSink for TimeSeries {
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
+        self.channels = channels.to_vec();
+        self.values.clear();
+        Ok(())
+    }
+
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.push(row);
+        Ok(())
+    }
+}
+
+impl<T: RowSink + ?Sized> RowSink for &mut T {
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
+        (**self).begin(channels)
+    }
+
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        (**self).row(row)
+    }
+}
+
+/// Rows that go nowhere: a run wanted for its summary alone (a sweep's
+/// case).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Discard;
+
+impl RowSink for Discard {
+    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn row(&mut self, _: &[f64]) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl<A: RowSink, B: RowSink> RowSink for (A, B) {
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
+        self.0.begin(channels)?;
+        self.1.begin(channels)
+    }
+
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.0.row(row)?;
+        self.1.row(row)
+    }
+}
+
+/// Rows written as CSV text as they come: a header row of the channel
+/// names, then one line per row, each number by [`csv_number`]. Nothing
+/// is kept but the line being written, so memory stays bounded however
+/// long the run.
+#[derive(Debug)]
+pub struct CsvRows<W: Write> {
+    out: W,
+    line: String,
+}
+
+impl<W: Write> CsvRows<W> {
+    pub fn new(out: W) -> Self {
+        CsvRows {
+            out,
+            line: String::new(),
+        }
+    }
+
+    /// The writer, with everything written so far.
+    pub fn into_inner(self) -> W {
+        self.out
+    }
+}
+
+impl<W: Write> RowSink for CsvRows<W> {
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
+        self.line.clear();
+        self.line.push_str(&channels.join(","));
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        self.line.clear();
+        for (k, v) in row.iter().enumerate() {
+            if k > 0 {
+                self.line.push(',');
+            }
+            write!(self.line, "{}", CsvNumber(*v)).expect("writing to a String cannot fail");
+        }
+        self.line.push('\n');
+        self.out.write_all(self.line.as_bytes())
+    }
+}
 /// Magnitudes from here up are written with an exponent.
 const EXPONENT_FROM: f64 = 1e16;
 /// Magnitudes below this (but not 0) are written with an exponent.
@@ -73,11 +176,21 @@ const EXPONENT_BELOW: f64 = 1e-4;
 /// as the same f64, plain (`0.125`) or, as Python's `repr` does, with an
 /// exponent for magnitudes ≥ 1e16 or < 1e-4 (`1e308`, not 309 digits).
 pub fn csv_number(v: f64) -> String {
-    let a = v.abs();
-    if a.is_finite() && a != 0.0 && !(EXPONENT_BELOW..EXPONENT_FROM).contains(&a) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
+    CsvNumber(v).to_string()
+}
+
+/// [`csv_number`]'s form, written without an allocation.
+struct CsvNumber(f64);
+
+impl std::fmt::Display for CsvNumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if a.is_finite() && a != 0.0 && !(EXPONENT_BELOW..EXPONENT_FROM).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
     }
 }
 
@@ -190,70 +303,6 @@ fn lift_off_intervals(
     intervals
 }
 
-/// Why a set of result files could not be written.
-#[derive(Debug, thiserror::Error)]
-pub enum WriteError {
-    #[error("cannot create the output directory {}: {source}", dir.display())]
-    CreateDir {
-        dir: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("cannot write {}: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-}
-
-/// Writes `files` (name, contents) into `dir`, creating it if needed, so
-/// that a failure leaves none of them half-written: each is first written
-/// in full and flushed to a temporary file beside its target, and only
-/// when all are complete are they renamed into place. Returns the paths
-/// written.
-pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, WriteError> {
-    std::fs::create_dir_all(dir).map_err(|source| WriteError::CreateDir {
-        dir: dir.to_path_buf(),
-        source,
-    })?;
-    let mut staged: Vec<(PathBuf, PathBuf)> = Vec::new();
-    for (name, contents) in files {
-        let target = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        if let Err(source) = write_flushed(&tmp, contents) {
-            let _ = std::fs::remove_file(&tmp);
-            remove_staged(&staged);
-            return Err(WriteError::Write {
-                path: target,
-                source,
-            });
-        }
-        staged.push((tmp, target));
-    }
-    for (tmp, target) in &staged {
-        if let Err(source) = std::fs::rename(tmp, target) {
-            remove_staged(&staged);
-            return Err(WriteError::Write {
-                path: target.clone(),
-                source,
-            });
-        }
-    }
-    Ok(staged.into_iter().map(|(_, target)| target).collect())
-}
-
-fn write_flushed(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let mut f = std::fs::File::create(path)?;
-    f.write_all(contents)?;
-    f.sync_all()
-}
-
-/// Removes the temporary files still in place.
-fn remove_staged(staged: &[(PathBuf, PathBuf)]) {
-    for (tmp, _) in staged {
-        let _ = std::fs::remove_file(tmp);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -324,43 +373,5 @@ mod tests {
         let back: Summary = serde_json::from_str(&text).unwrap();
         assert_eq!(serde_json::to_string(&back).unwrap(), text);
         assert_eq!((back.channels, back.lift_off), (sum.channels, sum.lift_off));
-    }
-
-    #[test]
-    fn writes_are_all_or_nothing() {
-        let dir = std::env::temp_dir().join(format!("awp-atomic-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        let files = vec![
-            ("out.csv".to_string(), b"a,b\n".to_vec()),
-            ("out.json".to_string(), b"{}".to_vec()),
-        ];
-        // Creates the directory, writes every file.
-        let written = write_all(&dir, &files).unwrap();
-        assert_eq!(written, [dir.join("out.csv"), dir.join("out.json")]);
-        assert_eq!(
-            std::fs::read_to_string(dir.join("out.csv")).unwrap(),
-            "a,b\n"
-        );
-        // A directory where the directory should be: an error naming it.
-        let blocker = dir.join("blocker");
-        std::fs::write(&blocker, "a file").unwrap();
-        let e = write_all(&blocker.join("sub"), &files).unwrap_err();
-        assert!(e
-            .to_string()
-            .starts_with("cannot create the output directory"));
-        // The second file cannot be staged (a directory is in the way of
-        // its temporary file): an error, and neither file is written.
-        let d2 = dir.join("d2");
-        std::fs::create_dir_all(d2.join(format!(".out.json.tmp-{}", std::process::id()))).unwrap();
-        let e = write_all(&d2, &files).unwrap_err();
-        assert!(e.to_string().starts_with("cannot write"), "{e}");
-        assert!(!d2.join("out.csv").exists() && !d2.join("out.json").exists());
-        let leftovers: Vec<_> = std::fs::read_dir(&d2)
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".out.csv.tmp-"))
-            .collect();
-        assert!(leftovers.is_empty());
-        let _ = std::fs::remove_dir_all(&dir);
     }
 }

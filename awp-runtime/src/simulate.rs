@@ -9,9 +9,11 @@ use nalgebra::SVector;
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::extremes::{state_at, Extremes};
-use crate::integrate::{integrate, Event, Integrator, Monitor, Run, Statistics, StepSpan};
+use crate::integrate::{
+    integrate, Event, Integrator, Monitor, OutputTimes, Run, Statistics, StepSpan,
+};
 use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
-use crate::results::{ChannelSummary, Summary, TimeSeries};
+use crate::results::{ChannelSummary, RowSink, Summary, TimeSeries};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
@@ -35,10 +37,13 @@ pub struct Settings<const N: usize> {
     pub integrator: Integrator,
 }
 
-/// Everything a simulation produced.
+/// Everything a simulation produced; its rows went to `series`, a
+/// [`RowSink`] (by default kept in memory as a [`TimeSeries`]).
 #[derive(Clone, Debug)]
-pub struct Simulation<const N: usize> {
-    pub series: TimeSeries,
+pub struct Simulation<const N: usize, S = TimeSeries> {
+    pub series: S,
+    /// The number of output rows.
+    pub rows: usize,
     pub events: Vec<Event>,
     /// Every switch of a force law's branch, effective or not.
     pub switch_times: Vec<f64>,
@@ -65,20 +70,66 @@ pub enum SimulationError {
 /// output intervals, up to rounding, gets its last output.
 const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 
-/// The most output rows a run may have: every row is kept in memory until
-/// the run ends (about 0.8 kB each for the reference machine), so more
-/// would exhaust it. Refused before any work.
-pub const MAX_OUTPUT_ROWS: f64 = 2e7;
+/// The most output rows a run may have, refused before any work: rows
+/// stream to their sink as they are computed, so memory does not limit
+/// them, but 1e8 rows are an 8-hour run at 3.5 kHz and about 70 GB of CSV
+/// for the reference machine (a row of its 39 channels is about 0.7 kB).
+pub const MAX_OUTPUT_ROWS: f64 = 1e8;
+
+/// The bytes of a CSV row per channel, about, for the estimate in the
+/// message that refuses too many rows.
+const CSV_BYTES_PER_VALUE: f64 = 18.0;
+
+/// The output times of a run: k / rate for k = 0 … t_end·rate, and
+/// t_end itself when it is not one of them (both ends are always
+/// included), computed one at a time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputGrid {
+    rate: f64,
+    t_end: f64,
+    /// The number of times k / rate.
+    on_grid: usize,
+    /// Whether t_end follows them.
+    end_after: bool,
+}
+
+impl OutputGrid {
+    /// For a run to `t_end` (s) at `rate` (Hz), both > 0 and finite with
+    /// t_end·rate below [`MAX_OUTPUT_ROWS`].
+    pub fn new(t_end: f64, rate: f64) -> OutputGrid {
+        let n = (t_end * rate + OUTPUT_COUNT_SLACK).floor() as usize;
+        OutputGrid {
+            rate,
+            t_end,
+            on_grid: n + 1,
+            end_after: (t_end - n as f64 / rate) * rate > OUTPUT_COUNT_SLACK,
+        }
+    }
+
+    /// Every time, as a list.
+    pub fn to_vec(&self) -> Vec<f64> {
+        (0..self.count()).map(|k| self.at(k)).collect()
+    }
+}
+
+impl OutputTimes for OutputGrid {
+    fn count(&self) -> usize {
+        self.on_grid + usize::from(self.end_after)
+    }
+
+    fn at(&self, k: usize) -> f64 {
+        if k < self.on_grid {
+            k as f64 / self.rate
+        } else {
+            self.t_end
+        }
+    }
+}
 
 /// The output times k / rate for k = 0 … t_end·rate, and t_end itself
 /// when it is not one of them: both ends are always included.
 pub fn output_times(t_end: f64, rate: f64) -> Vec<f64> {
-    let n = (t_end * rate + OUTPUT_COUNT_SLACK).floor() as usize;
-    let mut times: Vec<f64> = (0..=n).map(|k| k as f64 / rate).collect();
-    if (t_end - n as f64 / rate) * rate > OUTPUT_COUNT_SLACK {
-        times.push(t_end);
-    }
-    times
+    OutputGrid::new(t_end, rate).to_vec()
 }
 
 /// The output channels of a system, in order: `t`, the coordinates, their
@@ -131,16 +182,30 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     settings: &Settings<N>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Simulation<N>, SimulationError> {
+    simulate_into(sys, settings, TimeSeries::new(Vec::new()), progress)
+}
+
+/// Runs a simulation, each output row going to `sink` as soon as it is
+/// computed (the summary is kept on the fly), reporting the time reached
+/// at each output; the sink is returned in the result. A sink's write
+/// error stops the run with the time reached.
+pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
+    sys: &System<M, N>,
+    settings: &Settings<N>,
+    sink: S,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Simulation<N, S>, SimulationError> {
     let wall = Instant::now();
-    check_settings(settings)?;
+    check_settings(sys, settings)?;
     let (x0, equilibrium) = start_state(sys, &settings.start)?;
     let mut ws = sys.workspace();
     let Recorded {
         series,
+        rows,
         run,
         extremes,
         axial,
-    } = record(sys, &mut ws, x0, settings, progress)?;
+    } = record(sys, &mut ws, x0, settings, sink, progress)?;
     let mut statistics = run.statistics;
     statistics.rhs_evaluations = ws.rhs_evaluations;
     let initially_off = tyres_off_the_ground(sys, &mut ws, &x0);
@@ -156,6 +221,7 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     );
     Ok(Simulation {
         series,
+        rows,
         events: run.events,
         switch_times: run.switch_times,
         statistics,
@@ -165,7 +231,10 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
     })
 }
 
-fn check_settings<const N: usize>(settings: &Settings<N>) -> Result<(), SimulationError> {
+fn check_settings<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    settings: &Settings<N>,
+) -> Result<(), SimulationError> {
     if !(settings.t_end > 0.0 && settings.t_end.is_finite()) {
         return Err(SimulationError::Settings(format!(
             "`t_end` must be > 0, got {}",
@@ -180,8 +249,15 @@ fn check_settings<const N: usize>(settings: &Settings<N>) -> Result<(), Simulati
     }
     let rows = settings.t_end * settings.output_rate_hz + 1.0;
     if rows > MAX_OUTPUT_ROWS {
+        let gigabytes = rows * channels(sys).len() as f64 * CSV_BYTES_PER_VALUE / 1e9;
+        let beyond = |x: f64| match x.is_finite() {
+            true => format!("{x:.4e}"),
+            false => "more than 1e308".to_string(),
+        };
         return Err(SimulationError::Settings(format!(
-            "`t_end` · `output_rate_hz` asks for {rows:.4e} output rows, more than the {MAX_OUTPUT_ROWS:.0e} a run may keep in memory; lower the output rate or split the run"
+            "`t_end` · `output_rate_hz` asks for {} output rows (about {} GB of CSV), more than the {MAX_OUTPUT_ROWS:.0e} a run may write; lower the output rate or split the run",
+            beyond(rows),
+            beyond(gigabytes)
         )));
     }
     settings
@@ -210,9 +286,10 @@ fn start_state<M: Model<N>, const N: usize>(
 
 /// What a run records as it goes: the output rows, the channels'
 /// extremes over outputs and step ends, the largest |axial pin moment|.
-struct Recorder<'a, M: Model<N>, const N: usize> {
+struct Recorder<'a, M: Model<N>, S, const N: usize> {
     sys: &'a System<M, N>,
-    series: TimeSeries,
+    series: S,
+    rows: usize,
     extremes: Extremes<N>,
     pins: PinScratch<N>,
     row: Vec<f64>,
@@ -222,7 +299,7 @@ struct Recorder<'a, M: Model<N>, const N: usize> {
     last_mode: Vec<bool>,
 }
 
-impl<M: Model<N>, const N: usize> Recorder<'_, M, N> {
+impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
     /// The row at (t, x) with `mode` into `self.row`.
     fn evaluate(
         &mut self,
@@ -238,7 +315,7 @@ impl<M: Model<N>, const N: usize> Recorder<'_, M, N> {
     }
 }
 
-impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
+impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, N> {
     fn output(
         &mut self,
         t: f64,
@@ -247,7 +324,13 @@ impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
         self.evaluate(ws, t, x, mode)?;
-        self.series.push(&self.row);
+        self.series
+            .row(&self.row)
+            .map_err(|e| DynamicsError::Output {
+                t,
+                message: e.to_string(),
+            })?;
+        self.rows += 1;
         (self.progress)(t);
         Ok(())
     }
@@ -273,20 +356,26 @@ impl<M: Model<N>, const N: usize> Monitor<N> for Recorder<'_, M, N> {
 /// Integrates from `x0`, recording every output row; also the extremes of
 /// every channel over the solution (by name) and the largest |axial pin
 /// moment| over the rows evaluated.
-fn record<M: Model<N>, const N: usize>(
+fn record<M: Model<N>, S: RowSink, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     x0: State<N>,
     settings: &Settings<N>,
+    mut sink: S,
     progress: &mut dyn FnMut(f64),
-) -> Result<Recorded, SimulationError> {
-    let times = output_times(settings.t_end, settings.output_rate_hz);
+) -> Result<Recorded<S>, SimulationError> {
+    let times = OutputGrid::new(settings.t_end, settings.output_rate_hz);
     let names = channels(sys);
+    sink.begin(&names).map_err(|e| DynamicsError::Output {
+        t: 0.0,
+        message: e.to_string(),
+    })?;
     let mut rec = Recorder {
         sys,
         extremes: Extremes::new(names.len()),
         row: Vec::with_capacity(names.len()),
-        series: TimeSeries::new(names),
+        series: sink,
+        rows: 0,
         pins: PinScratch::default(),
         axial: 0.0,
         progress,
@@ -304,6 +393,7 @@ fn record<M: Model<N>, const N: usize>(
     )?;
     let Recorder {
         series,
+        rows,
         extremes,
         mut pins,
         mut row,
@@ -321,9 +411,10 @@ fn record<M: Model<N>, const N: usize>(
         Ok::<_, DynamicsError>(row.clone())
     })?;
     ws.rhs_evaluations = counted;
-    let extremes = series.channels[1..].iter().cloned().zip(found).collect();
+    let extremes = names.into_iter().skip(1).zip(found).collect();
     Ok(Recorded {
         series,
+        rows,
         run,
         extremes,
         axial,
@@ -331,8 +422,9 @@ fn record<M: Model<N>, const N: usize>(
 }
 
 /// What [`record`] returns.
-struct Recorded {
-    series: TimeSeries,
+struct Recorded<S> {
+    series: S,
+    rows: usize,
     run: Run,
     extremes: IndexMap<String, ChannelSummary>,
     axial: f64,

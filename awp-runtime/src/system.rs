@@ -58,6 +58,8 @@ pub enum DynamicsError {
     NewtonFailure { t: f64, h: f64, state: Vec<f64> },
     #[error("{0}")]
     Setup(String),
+    #[error("at t = {t} s the output rows could not be written: {message}")]
+    Output { t: f64, message: String },
 }
 
 fn state_text(s: &[f64]) -> String {

@@ -290,7 +290,7 @@ fn divergence_stops_with_time_and_state() {
         0.0,
         State::zeros(),
         2.0,
-        &[],
+        &Vec::new(),
         Integrator::default(),
         &mut obs,
     )

@@ -6,17 +6,26 @@ use std::path::Path;
 use awp_cli::report::SimOutput;
 use awp_cli::runner;
 use awp_cli::scenario::{load_input, load_scenario};
+use awp_runtime::results::TimeSeries;
 
 fn models_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"))
 }
 
-fn run(scenario: &str) -> SimOutput {
+/// A scenario's run: its summary and its rows (kept in memory).
+struct Run {
+    summary: awp_cli::report::SimSummary,
+    series: TimeSeries,
+}
+
+fn run(scenario: &str) -> Run {
     let s = load_scenario(&models_dir().join(scenario)).unwrap();
-    runner::find(&s.file.model)
+    let mut series = TimeSeries::new(Vec::new());
+    let SimOutput { summary } = runner::find(&s.file.model)
         .unwrap()
-        .simulate(&s, &mut |_| {})
-        .unwrap()
+        .simulate(&s, &mut series, &mut |_| {})
+        .unwrap();
+    Run { summary, series }
 }
 
 #[test]
@@ -106,6 +115,7 @@ fn compact_machine_stands_and_crosses_a_pothole() {
     assert!((sum - weight).abs() < 1e-9 * weight, "{sum} vs {weight}");
     let out = run("compact_awp/pothole.json");
     assert_eq!(out.series.rows(), 5001);
+    assert_eq!(out.summary.output_rows, 5001);
     // The right front wheel drops into the pothole (at ξ = 2 m, t ≈ 0.85 s)
     // and the diagonal left front tyre unloads.
     let lift = &out.summary.run.lift_off;

@@ -40,7 +40,7 @@ pub use dopri5::DormandPrince;
 pub use driver::{Run, Statistics};
 pub use events::{Event, Switched, EVENT_TOL};
 pub use rk4::Rk4;
-pub use schedule::{Monitor, StepSpan};
+pub use schedule::{Monitor, OutputTimes, StepSpan};
 pub use sdirk4::Sdirk4;
 pub use stepper::{Attempt, Point, StepResult, Stepper};
 
@@ -127,7 +127,7 @@ pub fn integrate<M: Model<N>, const N: usize>(
     t0: f64,
     x0: State<N>,
     t_end: f64,
-    outputs: &[f64],
+    outputs: &dyn OutputTimes,
     integrator: Integrator,
     observer: &mut dyn Monitor<N>,
 ) -> Result<Run, DynamicsError> {

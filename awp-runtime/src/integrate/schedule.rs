@@ -80,15 +80,44 @@ impl Stops {
     }
 }
 
+/// Sorted output times (s), read one at a time: a list, or a rule that
+/// computes the k-th (so a long run needs no list of them in memory).
+pub trait OutputTimes {
+    /// How many there are.
+    fn count(&self) -> usize;
+    /// The k-th (s), for k < `count()`.
+    fn at(&self, k: usize) -> f64;
+}
+
+impl OutputTimes for [f64] {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn at(&self, k: usize) -> f64 {
+        self[k]
+    }
+}
+
+impl OutputTimes for Vec<f64> {
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    fn at(&self, k: usize) -> f64 {
+        self[k]
+    }
+}
+
 /// The sorted output times (s) and the monitor that receives them.
 pub struct Outputs<'o, 'a, const N: usize> {
-    times: &'o [f64],
+    times: &'o dyn OutputTimes,
     next: usize,
     observer: &'o mut (dyn Monitor<N> + 'a),
 }
 
 impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
-    pub fn new(times: &'o [f64], observer: &'o mut (dyn Monitor<N> + 'a)) -> Self {
+    pub fn new(times: &'o dyn OutputTimes, observer: &'o mut (dyn Monitor<N> + 'a)) -> Self {
         Outputs {
             times,
             next: 0,
@@ -104,8 +133,8 @@ impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
         mode: &[bool],
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
-        while self.next < self.times.len() && self.times[self.next] <= t0 {
-            if self.times[self.next] == t0 {
+        while self.next < self.times.count() && self.times.at(self.next) <= t0 {
+            if self.times.at(self.next) == t0 {
                 self.observer.output(t0, x, mode, ws)?;
             }
             self.next += 1;
@@ -124,8 +153,8 @@ impl<'o, 'a, const N: usize> Outputs<'o, 'a, N> {
         mode: &[bool],
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
-        while self.next < self.times.len() && self.times[self.next] <= t_until + OUTPUT_SLACK {
-            let to = self.times[self.next];
+        while self.next < self.times.count() && self.times.at(self.next) <= t_until + OUTPUT_SLACK {
+            let to = self.times.at(self.next);
             let theta = ((to - t) / h).clamp(0.0, 1.0);
             let x = dense.at(theta);
             self.observer.output(to, &x, mode, ws)?;

@@ -1,0 +1,537 @@
+//! Result files written all or nothing.
+//!
+//! A [`Staging`] of a folder first checks every target (none may be a
+//! folder), then each file is written in full to a temporary beside its
+//! target (a large one as it is computed), and [`Staging::commit`] moves
+//! them all into place or none: a target that existed is set aside first
+//! and put back if any move fails. A failure, a dropped staging, or
+//! SIGINT/SIGTERM/SIGHUP (see [`remove_on_signals`]) removes the
+//! temporaries; those of an earlier run that was killed outright
+//! (SIGKILL, a power cut) are removed by the next write into the folder.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use crate::app_err;
+use crate::error::AppError;
+
+/// What an interrupted write leaves behind, registered while it exists so
+/// that a signal handler can undo it.
+#[derive(Clone, Debug, PartialEq)]
+enum Leftover {
+    /// A temporary file, to remove.
+    Temporary(PathBuf),
+    /// An old target set aside during a commit, to put back.
+    SetAside { aside: PathBuf, target: PathBuf },
+    /// A new file moved onto a target that did not exist, to remove.
+    Placed(PathBuf),
+    /// A folder created for the results, to remove if still empty.
+    CreatedDir(PathBuf),
+}
+
+/// Every leftover of the writes in progress in this process.
+static LEFTOVERS: Mutex<Vec<Leftover>> = Mutex::new(Vec::new());
+
+fn register(l: Leftover) {
+    LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner()).push(l);
+}
+
+fn unregister(l: &Leftover) {
+    LEFTOVERS
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|x| x != l);
+}
+
+/// Undoes every write in progress: temporaries removed, set-aside targets
+/// put back, new files without an old one removed.
+fn undo_all() {
+    undo_where(|_| true);
+}
+
+/// Undoes the writes in progress whose files `within` accepts.
+fn undo_where(within: impl Fn(&Path) -> bool) {
+    let mut all = LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner());
+    let (mine, others): (Vec<Leftover>, Vec<Leftover>) =
+        all.drain(..).partition(|l| within(l.path()));
+    *all = others;
+    for l in mine.iter().rev() {
+        undo(l);
+    }
+}
+
+impl Leftover {
+    fn path(&self) -> &Path {
+        match self {
+            Leftover::Temporary(p) | Leftover::Placed(p) | Leftover::CreatedDir(p) => p,
+            Leftover::SetAside { target, .. } => target,
+        }
+    }
+}
+
+fn undo(l: &Leftover) {
+    match l {
+        Leftover::Temporary(p) | Leftover::Placed(p) => {
+            let _ = std::fs::remove_file(p);
+        }
+        Leftover::SetAside { aside, target } => {
+            let _ = std::fs::rename(aside, target);
+        }
+        Leftover::CreatedDir(d) => {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// The exit status after SIGINT (128 + 2), as shells report it.
+const INTERRUPTED_STATUS: i32 = 130;
+
+/// On SIGINT, SIGTERM or SIGHUP: undo the writes in progress, then exit
+/// with status 130. Call once, at the start of the program.
+pub fn remove_on_signals() -> Result<(), AppError> {
+    ctrlc::set_handler(|| {
+        undo_all();
+        eprintln!("awp: interrupted; no result file was written");
+        std::process::exit(INTERRUPTED_STATUS);
+    })
+    .map_err(|e| app_err!("cannot install the signal handler: {e}"))
+}
+
+/// The temporary name of `name` in a write by process `pid`.
+fn temporary_name(name: &str, pid: u32) -> String {
+    format!(".{name}.tmp-{pid}")
+}
+
+/// The name an old `name` is set aside under during a commit by `pid`.
+fn aside_name(name: &str, pid: u32) -> String {
+    format!(".{name}.old-{pid}")
+}
+
+/// A leftover's name parsed: (target name, pid, set aside?).
+fn parse_leftover(file: &str) -> Option<(&str, u32, bool)> {
+    let rest = file.strip_prefix('.')?;
+    let (stem, pid, aside) = if let Some((stem, pid)) = rest.rsplit_once(".tmp-") {
+        (stem, pid, false)
+    } else {
+        let (stem, pid) = rest.rsplit_once(".old-")?;
+        (stem, pid, true)
+    };
+    Some((stem, pid.parse().ok()?, aside))
+}
+
+/// A leftover this old (s) is stale where liveness cannot be checked.
+const STALE_AGE_S: u64 = 24 * 3600;
+
+/// Whether the process that wrote `path` is gone: by /proc where there is
+/// one, else by the file's age.
+fn writer_is_gone(path: &Path, pid: u32) -> bool {
+    if pid == std::process::id() {
+        return false;
+    }
+    if Path::new("/proc/self").exists() {
+        return !Path::new("/proc").join(pid.to_string()).exists();
+    }
+    path.metadata()
+        .and_then(|m| m.modified())
+        .ok()
+        .and_then(|t| t.elapsed().ok())
+        .is_some_and(|age| age.as_secs() > STALE_AGE_S)
+}
+
+/// Removes the temporaries of dead earlier runs in `dir` (a set-aside old
+/// file goes back where its target is missing); returns what it removed.
+fn remove_stale(dir: &Path) -> Vec<PathBuf> {
+    let mut removed = Vec::new();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return removed;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some((stem, pid, aside)) = file.to_str().and_then(parse_leftover) else {
+            continue;
+        };
+        let path = entry.path();
+        if !writer_is_gone(&path, pid) {
+            continue;
+        }
+        let target = dir.join(stem);
+        if aside && !target.exists() {
+            let _ = std::fs::rename(&path, &target);
+        } else if std::fs::remove_file(&path).is_ok() {
+            removed.push(path);
+        }
+    }
+    removed
+}
+
+/// A set of result files being written into one folder.
+#[derive(Debug)]
+pub struct Staging {
+    dir: PathBuf,
+    /// (temporary, target) of each file staged.
+    staged: Vec<(PathBuf, PathBuf)>,
+    /// Old files to remove at the commit (stale figures).
+    obsolete: Vec<PathBuf>,
+    /// The folders it created, outermost first: removed again (if empty)
+    /// when nothing is committed.
+    created: Vec<PathBuf>,
+}
+
+/// A file being written as it is computed, into its temporary.
+pub struct StagedFile {
+    path: PathBuf,
+    out: BufWriter<File>,
+}
+
+impl Write for StagedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl Staging {
+    /// Prepares writing the files `names` into `dir`: creates it, refuses
+    /// a target that is a folder (before anything is written), removes
+    /// the temporaries of earlier runs that were killed.
+    pub fn new(dir: &Path, names: &[String]) -> Result<Staging, AppError> {
+        let created = create_dirs(dir)
+            .map_err(|e| app_err!("cannot create the output directory {}: {e}", dir.display()))?;
+        let staging = Staging {
+            dir: dir.to_path_buf(),
+            staged: Vec::new(),
+            obsolete: Vec::new(),
+            created,
+        };
+        for name in names {
+            let target = dir.join(name);
+            if target.is_dir() {
+                return Err(app_err!(
+                    "cannot write {}: a directory is in the way; nothing was written",
+                    target.display()
+                ));
+            }
+        }
+        remove_stale(dir);
+        Ok(staging)
+    }
+
+    /// A new temporary for `name`, registered for removal.
+    fn temporary(&mut self, name: &str) -> Result<(PathBuf, File), AppError> {
+        let target = self.dir.join(name);
+        let tmp = self.dir.join(temporary_name(name, std::process::id()));
+        register(Leftover::Temporary(tmp.clone()));
+        self.staged.push((tmp.clone(), target.clone()));
+        let file = File::create(&tmp).map_err(|e| write_error(&target, &e))?;
+        Ok((tmp, file))
+    }
+
+    /// A file to write `name` into as its contents are computed; finish
+    /// it with [`Staging::close`].
+    pub fn create(&mut self, name: &str) -> Result<StagedFile, AppError> {
+        let (path, file) = self.temporary(name)?;
+        Ok(StagedFile {
+            path,
+            out: BufWriter::new(file),
+        })
+    }
+
+    /// Flushes a file from [`Staging::create`] to disk.
+    pub fn close(&self, file: StagedFile) -> Result<(), AppError> {
+        let target = self.target_of(&file.path);
+        let f = file
+            .out
+            .into_inner()
+            .map_err(|e| write_error(&target, e.error()))?;
+        f.sync_all().map_err(|e| write_error(&target, &e))
+    }
+
+    /// Stages `name` with these contents.
+    pub fn write(&mut self, name: &str, contents: &[u8]) -> Result<(), AppError> {
+        let (_, mut f) = self.temporary(name)?;
+        let target = self.dir.join(name);
+        f.write_all(contents)
+            .and_then(|()| f.sync_all())
+            .map_err(|e| write_error(&target, &e))
+    }
+
+    /// Removes the file `name`, if there is one, at the commit (a result
+    /// of an earlier run that this one does not replace).
+    pub fn remove(&mut self, name: &str) {
+        let path = self.dir.join(name);
+        if path.is_file() {
+            self.obsolete.push(path);
+        }
+    }
+
+    fn target_of(&self, tmp: &Path) -> PathBuf {
+        self.staged
+            .iter()
+            .find(|(t, _)| t == tmp)
+            .map(|(_, target)| target.clone())
+            .unwrap_or_else(|| tmp.to_path_buf())
+    }
+
+    /// Moves every staged file into place, or none: a target that exists
+    /// is set aside first and put back if a move fails. Returns the paths
+    /// written, then those removed as obsolete.
+    pub fn commit(mut self) -> Result<(Vec<PathBuf>, Vec<PathBuf>), AppError> {
+        let staged = std::mem::take(&mut self.staged);
+        let mut done: Vec<Leftover> = Vec::new();
+        let pid = std::process::id();
+        for (tmp, target) in &staged {
+            if let Err(e) = place(tmp, target, pid, &mut done) {
+                for l in done.iter().rev() {
+                    undo(l);
+                    unregister(l);
+                }
+                self.staged = staged.clone();
+                return Err(write_error(target, &e));
+            }
+        }
+        for l in &done {
+            if let Leftover::SetAside { aside, .. } = l {
+                let _ = std::fs::remove_file(aside);
+            }
+            unregister(l);
+        }
+        for (tmp, _) in &staged {
+            unregister(&Leftover::Temporary(tmp.clone()));
+        }
+        for d in std::mem::take(&mut self.created) {
+            unregister(&Leftover::CreatedDir(d));
+        }
+        let removed = std::mem::take(&mut self.obsolete)
+            .into_iter()
+            .filter(|p| std::fs::remove_file(p).is_ok())
+            .collect();
+        Ok((staged.into_iter().map(|(_, t)| t).collect(), removed))
+    }
+}
+
+/// Creates `dir` and its missing parents; returns those it created,
+/// outermost first, each registered for removal.
+fn create_dirs(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let mut missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|a| !a.as_os_str().is_empty() && !a.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    missing.reverse();
+    for d in &missing {
+        register(Leftover::CreatedDir(d.clone()));
+    }
+    if let Err(e) = std::fs::create_dir_all(dir) {
+        for d in missing.iter().rev() {
+            let l = Leftover::CreatedDir(d.clone());
+            undo(&l);
+            unregister(&l);
+        }
+        return Err(e);
+    }
+    Ok(missing)
+}
+
+/// Moves `tmp` onto `target`, setting an existing target aside first;
+/// records (and registers) what it did in `done`.
+fn place(tmp: &Path, target: &Path, pid: u32, done: &mut Vec<Leftover>) -> std::io::Result<()> {
+    if target.exists() {
+        let name = target.file_name().unwrap_or_default().to_string_lossy();
+        let aside = target.with_file_name(aside_name(&name, pid));
+        let l = Leftover::SetAside {
+            aside: aside.clone(),
+            target: target.to_path_buf(),
+        };
+        register(l.clone());
+        if let Err(e) = std::fs::rename(target, &aside) {
+            unregister(&l);
+            return Err(e);
+        }
+        done.push(l);
+    } else {
+        let l = Leftover::Placed(target.to_path_buf());
+        register(l.clone());
+        done.push(l);
+    }
+    std::fs::rename(tmp, target)
+}
+
+impl Drop for Staging {
+    /// An uncommitted staging removes its temporaries.
+    fn drop(&mut self) {
+        for (tmp, _) in &self.staged {
+            let l = Leftover::Temporary(tmp.clone());
+            undo(&l);
+            unregister(&l);
+        }
+        for d in self.created.iter().rev() {
+            let l = Leftover::CreatedDir(d.clone());
+            undo(&l);
+            unregister(&l);
+        }
+    }
+}
+
+fn write_error(target: &Path, e: &std::io::Error) -> AppError {
+    app_err!(
+        "cannot write {}: {e}; no result file was written",
+        target.display()
+    )
+}
+
+/// Writes `files` (name, contents) into `dir`, all or nothing; returns
+/// the paths written.
+pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, AppError> {
+    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+    let mut staging = Staging::new(dir, &names)?;
+    for (name, contents) in files {
+        staging.write(name, contents)?;
+    }
+    Ok(staging.commit()?.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("awp-output-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    fn names_in(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+        v.sort();
+        v
+    }
+
+    fn files() -> Vec<(String, Vec<u8>)> {
+        vec![
+            ("out.csv".to_string(), b"a,b\n".to_vec()),
+            ("out.json".to_string(), b"{}".to_vec()),
+        ]
+    }
+
+    #[test]
+    fn writes_every_file_or_none() {
+        let dir = scratch("all");
+        let written = write_all(&dir, &files()).unwrap();
+        assert_eq!(written, [dir.join("out.csv"), dir.join("out.json")]);
+        assert_eq!(std::fs::read(dir.join("out.csv")).unwrap(), b"a,b\n");
+        // A file where the directory should be.
+        let blocker = dir.join("blocker");
+        std::fs::write(&blocker, "a file").unwrap();
+        let e = write_all(&blocker.join("sub"), &files()).unwrap_err();
+        assert!(e.0.starts_with("cannot create the output directory"), "{e}");
+        // A directory where a target should be: refused before anything
+        // is written, the old files untouched.
+        std::fs::remove_file(dir.join("out.json")).unwrap();
+        std::fs::create_dir(dir.join("out.json")).unwrap();
+        let new = vec![
+            ("out.csv".to_string(), b"new\n".to_vec()),
+            files()[1].clone(),
+        ];
+        let e = write_all(&dir, &new).unwrap_err();
+        assert!(e.0.contains("out.json: a directory is in the way"), "{e}");
+        assert_eq!(std::fs::read(dir.join("out.csv")).unwrap(), b"a,b\n");
+        assert_eq!(names_in(&dir), ["blocker", "out.csv", "out.json"]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_failed_move_puts_the_old_files_back() {
+        let dir = scratch("rollback");
+        write_all(&dir, &files()).unwrap();
+        let mut s = Staging::new(&dir, &["out.csv".into(), "out.json".into()]).unwrap();
+        s.write("out.csv", b"new\n").unwrap();
+        s.write("out.json", b"[]").unwrap();
+        // The second temporary vanishes before the commit: its move fails.
+        std::fs::remove_file(dir.join(temporary_name("out.json", std::process::id()))).unwrap();
+        assert!(s.commit().is_err());
+        assert_eq!(std::fs::read(dir.join("out.csv")).unwrap(), b"a,b\n");
+        assert_eq!(std::fs::read(dir.join("out.json")).unwrap(), b"{}");
+        assert_eq!(names_in(&dir), ["out.csv", "out.json"]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_dropped_or_interrupted_write_leaves_nothing() {
+        let dir = scratch("drop");
+        {
+            let mut s = Staging::new(&dir, &["big.csv".into()]).unwrap();
+            let mut f = s.create("big.csv").unwrap();
+            f.write_all(b"t\n0\n").unwrap();
+            s.close(f).unwrap();
+        }
+        // The folder it created is gone again, with its parent.
+        assert!(!dir.exists());
+        {
+            let _s = Staging::new(&dir.join("a/b"), &[]).unwrap();
+            assert!(dir.join("a/b").is_dir());
+        }
+        assert!(!dir.exists());
+        std::fs::create_dir_all(&dir).unwrap();
+        // What the signal handler does, mid-write.
+        let mut s = Staging::new(&dir, &["big.csv".into()]).unwrap();
+        s.write("big.csv", b"t\n").unwrap();
+        undo_where(|p| p.starts_with(&dir));
+        assert!(names_in(&dir).is_empty());
+        std::mem::forget(s);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn stale_temporaries_of_dead_runs_are_removed() {
+        let dir = scratch("stale");
+        std::fs::create_dir_all(&dir).unwrap();
+        // No process has pid u32::MAX - 1 (Linux pids stay below 2^22).
+        let dead = u32::MAX - 1;
+        std::fs::write(dir.join(temporary_name("timeseries.csv", dead)), "t\n").unwrap();
+        std::fs::write(dir.join(aside_name("summary.json", dead)), "{}").unwrap();
+        let mine = temporary_name("x.csv", std::process::id());
+        std::fs::write(dir.join(&mine), "").unwrap();
+        std::fs::write(dir.join(".hidden.tmp-notapid"), "").unwrap();
+        write_all(&dir, &files()).unwrap();
+        // The dead run's temporary is gone, its set-aside old summary back
+        // in place; this process's own and unrelated files are kept.
+        assert_eq!(
+            names_in(&dir),
+            [
+                ".hidden.tmp-notapid",
+                mine.as_str(),
+                "out.csv",
+                "out.json",
+                "summary.json"
+            ]
+        );
+        assert_eq!(parse_leftover(".a.b.tmp-12"), Some(("a.b", 12, false)));
+        assert_eq!(parse_leftover(".a.old-7"), Some(("a", 7, true)));
+        assert_eq!(parse_leftover("a.tmp-7"), None);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn obsolete_files_are_removed_at_the_commit() {
+        let dir = scratch("obsolete");
+        write_all(&dir, &[("old.png".to_string(), b"png".to_vec())]).unwrap();
+        let mut s = Staging::new(&dir, &["out.csv".into()]).unwrap();
+        s.write("out.csv", b"t\n").unwrap();
+        s.remove("old.png");
+        s.remove("never-there.png");
+        let (written, removed) = s.commit().unwrap();
+        assert_eq!(written, [dir.join("out.csv")]);
+        assert_eq!(removed, [dir.join("old.png")]);
+        assert_eq!(names_in(&dir), ["out.csv"]);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
