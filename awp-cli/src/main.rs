@@ -217,6 +217,9 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         staging.remove(&compare_name(f));
     }
     let (written, removed) = staging.commit()?;
+    for w in &sim.summary.run.warnings {
+        eprintln!("warning: {w}");
+    }
     say(&tables::run(&sim))?;
     print_written(&written)?;
     print_removed(&removed)

@@ -74,6 +74,27 @@ pub struct SweepFile {
     pub plot: Option<PlotSpec>,
 }
 
+/// The most cases a sweep may have (all shards together), refused before
+/// any work: each case's results row is kept until the sweep ends, and a
+/// million cases are some hours on a workstation.
+pub const MAX_CASES: usize = 1_000_000;
+
+/// The number of cases of a grid with these axis lengths, refused when
+/// beyond [`MAX_CASES`] (multiplied with overflow checks: 2^64 cases
+/// are refused, not wrapped).
+fn grid_size(lengths: &[usize], origin: &str) -> Result<usize, AppError> {
+    let product = lengths
+        .iter()
+        .try_fold(1usize, |acc, &n| acc.checked_mul(n))
+        .filter(|&n| n <= MAX_CASES);
+    product.ok_or_else(|| {
+        let estimate: f64 = lengths.iter().map(|&n| n as f64).product();
+        app_err!(
+            "{origin}: at `vary`: the grid has {estimate:.3e} cases, more than the {MAX_CASES:.0e} a sweep may have; use fewer steps, or a Latin hypercube"
+        )
+    })
+}
+
 /// The cases: one value per varied parameter.
 pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError> {
     if sweep.vary.is_empty() {
@@ -89,6 +110,9 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
                 if n < 2 || !a.is_finite() || !b.is_finite() {
                     return Err(app_err!("{origin}: at `vary.{name}`: a range needs finite ends and at least 2 steps"));
                 }
+                if n > MAX_CASES {
+                    return Err(app_err!("{origin}: at `vary.{name}.steps`: {n} steps, more than the {MAX_CASES:.0e} cases a sweep may have"));
+                }
                 Ok((0..n).map(|k| a + (b - a) * k as f64 / (n - 1) as f64).collect())
             }
             _ => Err(app_err!("{origin}: at `vary.{name}`: give either `values` (a non-empty list) or `range` ([low, high], with optional `steps`)")),
@@ -96,9 +120,14 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
     };
     match &sweep.design {
         Design::Grid => {
+            let axes = sweep
+                .vary
+                .iter()
+                .map(|(name, v)| axis(name, v))
+                .collect::<Result<Vec<_>, _>>()?;
+            grid_size(&axes.iter().map(Vec::len).collect::<Vec<_>>(), origin)?;
             let mut out: Vec<Vec<f64>> = vec![vec![]];
-            for (name, v) in &sweep.vary {
-                let values = axis(name, v)?;
+            for values in axes {
                 out = out
                     .into_iter()
                     .flat_map(|c| values.iter().map(move |x| [c.clone(), vec![*x]].concat()))
@@ -107,9 +136,9 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
             Ok(out)
         }
         Design::LatinHypercube { samples, seed } => {
-            if *samples == 0 {
+            if *samples == 0 || *samples > MAX_CASES {
                 return Err(app_err!(
-                    "{origin}: at `design.latin_hypercube.samples`: must be at least 1"
+                    "{origin}: at `design.latin_hypercube.samples`: must be from 1 to {MAX_CASES:.0e}, got {samples}"
                 ));
             }
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(*seed);

@@ -572,3 +572,45 @@ fn roads_that_end_before_the_run_does_are_refused() {
     let o = awp(&["simulate", "own.json", "--out", "o3", "--no-plots"], &d);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn a_tyre_deflected_beyond_its_radius_is_warned_of() {
+    let d = scratch("deflection");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let short = curb.replace("\"t_end\": 5.0", "\"t_end\": 1.2");
+    // The reference curb: no warning.
+    std::fs::write(d.join("low.json"), &short).unwrap();
+    let o = awp(&["simulate", "low.json", "--out", "low", "--no-plots"], &d);
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+    let low: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("low/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(low["warnings"], serde_json::json!([]));
+    // A curb of 0.8 m: the front left tyre (R0 = 0.5 m) deflects by about
+    // 0.69 m (its peak force 4.2e5 N over k_t = 6e5 N/m, less damping).
+    std::fs::write(
+        d.join("high.json"),
+        short.replace("\"H\": 0.10", "\"H\": 0.8"),
+    )
+    .unwrap();
+    let o = awp(
+        &["simulate", "high.json", "--out", "high", "--no-plots"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("warning: `F_fl`: the tyre deflects by 0.68")
+            && e.contains("more than its unloaded radius R0 = 0.5 m"),
+        "{e}"
+    );
+    assert!(!e.contains("`F_fr`"), "{e}");
+    let high: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("high/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(high["warnings"].as_array().unwrap().len(), 1);
+}

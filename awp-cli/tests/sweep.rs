@@ -97,6 +97,57 @@ fn mistakes_in_a_sweep_file_are_named() {
 }
 
 #[test]
+fn absurd_case_counts_are_refused_before_any_work() {
+    // 2^64 grid cases used to abort with "memory allocation failed".
+    let d = dir("absurd");
+    let axis = r#"{"range": [1.0, 2.0], "steps": 65536}"#;
+    let p = write(
+        &d,
+        "grid.json",
+        &format!(
+            r#"{{"base": "curb.json", "vary": {{"speed": {axis}, "parameters.tyre.k_t": {axis}, "parameters.tyre.c_t": {axis}, "parameters.tyre.R0": {axis}}}}}"#
+        ),
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains(
+            "grid.json: at `vary`: the grid has 1.845e19 cases, more than the 1e6 a sweep may have"
+        ),
+        "{e}"
+    );
+    let p = write(
+        &d,
+        "steps.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0], "steps": 18446744073709551615}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains("at `vary.speed.steps`: 18446744073709551615 steps, more than the 1e6"),
+        "{e}"
+    );
+    let p = write(
+        &d,
+        "lhs.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0]}}, "design": {"latin_hypercube": {"samples": 1000000000, "seed": 1}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains("samples`: must be from 1 to 1e6, got 1000000000"),
+        "{e}"
+    );
+    // At the limit itself a grid is fine.
+    assert_eq!(
+        sweep::cases(
+            &serde_json::from_str(r#"{"base": "x", "vary": {"a": {"range": [0, 1], "steps": 1000}, "b": {"range": [0, 1], "steps": 1000}}}"#).unwrap(),
+            "s"
+        )
+        .unwrap()
+        .len(),
+        1_000_000
+    );
+}
+
+#[test]
 fn a_failing_case_is_recorded_and_the_others_run() {
     let d = dir("failing");
     let p = write(

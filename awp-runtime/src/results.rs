@@ -214,6 +214,10 @@ pub struct Summary {
     pub statistics: Statistics,
     /// Wall time of the run (s).
     pub wall_time_s: f64,
+    /// What the run did that its models do not cover (a tyre deflected
+    /// beyond its radius), one sentence each.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 impl Summary {
@@ -245,6 +249,7 @@ impl Summary {
             events: events.to_vec(),
             statistics: statistics.clone(),
             wall_time_s,
+            warnings: Vec::new(),
         }
     }
 }

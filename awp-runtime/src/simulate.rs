@@ -202,6 +202,7 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
     let Recorded {
         series,
         rows,
+        deepest,
         run,
         extremes,
         axial,
@@ -210,7 +211,7 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
     statistics.rhs_evaluations = ws.rhs_evaluations;
     let initially_off = tyres_off_the_ground(sys, &mut ws, &x0);
     let tyres: Vec<String> = sys.wheels.iter().map(|w| w.channel.clone()).collect();
-    let summary = Summary::new(
+    let mut summary = Summary::new(
         extremes,
         &run.events,
         &tyres,
@@ -219,6 +220,7 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
         &statistics,
         wall.elapsed().as_secs_f64(),
     );
+    summary.warnings = deflection_warnings(sys, &deepest);
     Ok(Simulation {
         series,
         rows,
@@ -297,6 +299,10 @@ struct Recorder<'a, M: Model<N>, S, const N: usize> {
     progress: &'a mut dyn FnMut(f64),
     /// The branches of the step before (empty before the first).
     last_mode: Vec<bool>,
+    /// Per wheel, the largest tyre deflection (m) and its time (s) over
+    /// the rows evaluated.
+    deepest: Vec<(f64, f64)>,
+    deflections: Vec<f64>,
 }
 
 impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
@@ -311,6 +317,12 @@ impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
         let axial = output_row(self.sys, ws, &mut self.pins, t, x, mode, &mut self.row)?;
         self.axial = self.axial.max(axial);
         self.extremes.observe(&self.row);
+        self.sys.tyre_deflections(ws, t, x, &mut self.deflections);
+        for (deepest, &d) in self.deepest.iter_mut().zip(&self.deflections) {
+            if d > deepest.0 {
+                *deepest = (d, t);
+            }
+        }
         Ok(())
     }
 }
@@ -380,6 +392,8 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         axial: 0.0,
         progress,
         last_mode: Vec::new(),
+        deepest: vec![(f64::NEG_INFINITY, 0.0); sys.wheels.len()],
+        deflections: Vec::new(),
     };
     let run = integrate(
         sys,
@@ -394,6 +408,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     let Recorder {
         series,
         rows,
+        deepest,
         extremes,
         mut pins,
         mut row,
@@ -415,6 +430,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     Ok(Recorded {
         series,
         rows,
+        deepest,
         run,
         extremes,
         axial,
@@ -425,6 +441,8 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
 struct Recorded<S> {
     series: S,
     rows: usize,
+    /// Per wheel, the largest tyre deflection (m) and its time (s).
+    deepest: Vec<(f64, f64)>,
     run: Run,
     extremes: IndexMap<String, ChannelSummary>,
     axial: f64,
@@ -443,5 +461,26 @@ fn tyres_off_the_ground<M: Model<N>, const N: usize>(
         .enumerate()
         .filter(|(e, _)| !sys.element_mode(*e, &mode)[Tyre::CONTACT])
         .map(|(_, w)| w.channel.clone())
+        .collect()
+}
+
+/// A warning for each tyre that deflected by more than its unloaded
+/// radius R₀ (`deepest`: per wheel, the largest deflection (m) and its
+/// time (s)): the rim would be on the road, where the point-contact tyre
+/// model does not hold.
+fn deflection_warnings<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    deepest: &[(f64, f64)],
+) -> Vec<String> {
+    sys.wheels
+        .iter()
+        .zip(deepest)
+        .filter(|(w, (d, _))| *d > w.tyre.r0)
+        .map(|(w, (d, t))| {
+            format!(
+                "`{}`: the tyre deflects by {d:.4} m at t = {t:.4} s, more than its unloaded radius R0 = {} m: the rim would be on the road, where the tyre model does not hold",
+                w.channel, w.tyre.r0
+            )
+        })
         .collect()
 }

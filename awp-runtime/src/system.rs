@@ -5,7 +5,7 @@ use nalgebra::SVector;
 
 use std::sync::Arc;
 
-use crate::elements::{Element, Evaluation, Kinematics, Tyre};
+use crate::elements::{tyre_deflection, Element, Evaluation, Kinematics, Tyre};
 use crate::machine::{Machine, Wheel};
 use crate::road::Road;
 use crate::{InvalidParameters, MarkerKinematics, Model, State};
@@ -375,6 +375,22 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// The machine's elements other than the tyres.
     pub fn other_elements(&self) -> &[Element<N>] {
         &self.elements[self.wheels.len()..]
+    }
+
+    /// Each wheel's tyre deflection δ = h + R₀ − y_w (m) at (t, x), from
+    /// the marker kinematics and road inputs `ws` holds for them (after
+    /// any evaluation at (t, x)), into `out`.
+    pub fn tyre_deflections(&self, ws: &Workspace<N>, t: f64, x: &State<N>, out: &mut Vec<f64>) {
+        let k = Kinematics {
+            t,
+            q: &x.q,
+            qd: &x.qd,
+            markers: &ws.markers,
+            road: &ws.road,
+        };
+        out.clear();
+        let deflections = self.wheels.iter().enumerate();
+        out.extend(deflections.map(|(i, w)| tyre_deflection(&w.tyre, w.marker, i, &k).0));
     }
 
     /// The output channels of the elements, in order.

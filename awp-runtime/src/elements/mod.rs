@@ -26,4 +26,4 @@ pub use cylinder::{Cylinder, CylinderPair, HydraulicCylinder};
 pub use law::{BodyLoad, Element, Evaluation, ForceElement, IndicatorMeaning, Kinematics};
 pub use springs::{ExternalForce, Spring, TorsionalSpring};
 pub use stops::FreePlayStops;
-pub use tyre::{Tyre, TyreLaw};
+pub use tyre::{deflection as tyre_deflection, Tyre, TyreLaw};

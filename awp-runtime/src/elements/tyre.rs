@@ -68,10 +68,22 @@ impl Tyre {
 
     /// Deflection δ = h + R_0 − y_w (m) and its rate δ̇ = ḣ − ẏ_w (m/s).
     pub fn deflection<const N: usize>(&self, k: &Kinematics<N>) -> (f64, f64) {
-        let m = &k.markers[self.marker];
-        let (h, hd) = k.road[self.wheel];
-        (h + self.law.r0 - m.position[1], hd - m.velocity[1])
+        deflection(&self.law, self.marker, self.wheel, k)
     }
+}
+
+/// The deflection δ = h + R_0 − y_w (m) and its rate δ̇ = ḣ − ẏ_w (m/s)
+/// of a tyre of `law` under the wheel-centre `marker` on road input
+/// `wheel`.
+pub fn deflection<const N: usize>(
+    law: &TyreLaw,
+    marker: usize,
+    wheel: usize,
+    k: &Kinematics<N>,
+) -> (f64, f64) {
+    let m = &k.markers[marker];
+    let (h, hd) = k.road[wheel];
+    (h + law.r0 - m.position[1], hd - m.velocity[1])
 }
 
 impl<const N: usize> ForceElement<N> for Tyre {

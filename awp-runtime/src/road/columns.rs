@@ -3,6 +3,32 @@
 
 use std::path::Path;
 
+/// The most samples a sampled road (measured or ISO 8608) may have, per
+/// side: 2e6 is 100 km at the default ISO spacing of 5 cm, and about 50 MB
+/// of spline. Refused before any work.
+pub const MAX_ROAD_SAMPLES: f64 = 2e6;
+
+/// The largest road or time-history file read (bytes): far above the
+/// [`MAX_ROAD_SAMPLES`] rows a road may have, so `/dev/zero` given as one
+/// is refused instead of read until memory runs out.
+pub const MAX_ROAD_FILE_BYTES: u64 = 256 << 20;
+
+/// A text file of at most [`MAX_ROAD_FILE_BYTES`].
+fn read_capped(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_ROAD_FILE_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_ROAD_FILE_BYTES {
+        return Err(std::io::Error::other(format!(
+            "larger than {} MB, not a road file",
+            MAX_ROAD_FILE_BYTES >> 20
+        )));
+    }
+    Ok(text)
+}
+
 /// Two or three numeric columns of a CSV file.
 pub type Columns = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 
@@ -10,7 +36,7 @@ pub type Columns = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 /// allowed); a bad line is an error naming the file and the line.
 pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, String> {
     let name = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{name}: {e}"))?;
+    let text = read_capped(path).map_err(|e| format!("{name}: {e}"))?;
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(false)
         .trim(csv::Trim::All)
@@ -28,10 +54,11 @@ pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, Strin
             // A header row is allowed as the first record.
             Err(_) if k == 0 => continue,
             Err(_) => {
+                let found = rec.iter().collect::<Vec<_>>().join(",");
                 return Err(format!(
                     "{name}, line {line}: expected numbers, found `{}`",
-                    rec.iter().collect::<Vec<_>>().join(",")
-                ))
+                    shortened(&found)
+                ));
             }
         };
         if values.len() < min || values.len() > max {
@@ -55,6 +82,11 @@ pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, Strin
         if let Some(v) = values.iter().find(|v| !v.is_finite()) {
             return Err(format!("{name}, line {line}: {v} is not a finite number"));
         }
+        if a.len() as f64 >= MAX_ROAD_SAMPLES {
+            return Err(format!(
+                "{name}, line {line}: more than the {MAX_ROAD_SAMPLES:.0e} samples a road or time history may have"
+            ));
+        }
         a.push(values[0]);
         b.push(values[1]);
         if values.len() > 2 {
@@ -67,3 +99,14 @@ pub fn csv_columns(path: &Path, min: usize, max: usize) -> Result<Columns, Strin
     let c = if c.is_empty() { None } else { Some(c) };
     Ok((a, b, c))
 }
+
+/// A found text for a message: at most [`SHOWN_CHARS`] characters.
+fn shortened(text: &str) -> String {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        Some((k, _)) => format!("{}…", &text[..k]),
+        None => text.to_string(),
+    }
+}
+
+/// The characters of a bad line a message shows.
+const SHOWN_CHARS: usize = 60;

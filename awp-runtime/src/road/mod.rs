@@ -6,7 +6,7 @@ pub mod spline;
 
 use std::sync::Arc;
 
-pub use columns::{csv_columns, Columns};
+pub use columns::{csv_columns, Columns, MAX_ROAD_FILE_BYTES, MAX_ROAD_SAMPLES};
 pub use profile::{
     AnalyticProfile, Bump, Curb, Iso8608, IsoClass, Measured, Pothole, Profile, ProfileSpec, Ramp,
     Step, TimeHistory,

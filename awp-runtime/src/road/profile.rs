@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
+use super::columns::MAX_ROAD_SAMPLES;
 use super::spline::{CubicSpline, Hermite};
 
 pub mod read;
@@ -307,16 +308,68 @@ impl ProfileSpec {
                     "dx",
                     "must be > 0 and well below the length",
                 )?;
-                Ok(Profile::Sampled(iso8608(spec, dx)))
+                Ok(Profile::Sampled(iso8608(spec, dx)?))
             }
         }
     }
 }
 
-/// Samples of an ISO 8608 road: a sum of cosines with the class' PSD
-/// G(n) = G(n₀)·(n/n₀)⁻² at spatial frequencies k/length up to the
-/// Nyquist frequency of `dx`, random phases from `seed`.
-fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
+/// The samples of an ISO 8608 road of `length` (m) at spacing `dx` (m),
+/// refused (with the count) beyond [`MAX_ROAD_SAMPLES`].
+fn iso8608_samples(length: f64, dx: f64) -> Result<usize, String> {
+    let samples = (length / dx).round();
+    if samples > MAX_ROAD_SAMPLES {
+        return Err(format!(
+            "at `length` / `dx`: {length:e} m at {dx:e} m asks for {samples:.3e} samples, more than the {MAX_ROAD_SAMPLES:.0e} a road may have; use a larger `dx` or a shorter road"
+        ));
+    }
+    Ok(samples as usize)
+}
+
+/// The waves of an ISO 8608 road of `samples` spacings of `dx` (m): for
+/// k = 1 … samples/2 (up to the Nyquist frequency of `dx`), the spatial
+/// frequency n_k = k/(samples·dx) (cycle/m), the amplitude √(2·G(n_k)·Δn)
+/// (m) of the class' PSD G(n) = G(n₀)·(n/n₀)⁻², and a random phase (rad)
+/// from `seed`.
+pub(super) fn iso8608_waves(
+    class: IsoClass,
+    seed: u64,
+    samples: usize,
+    dx: f64,
+) -> Vec<(f64, f64, f64)> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let dn = 1.0 / (samples as f64 * dx);
+    let g0 = class.psd_at_n0();
+    (1..=samples / 2)
+        .map(|k| {
+            let n = k as f64 * dn;
+            let g = g0 * (n / ISO8608_N0).powi(-2);
+            (n, (2.0 * g * dn).sqrt(), rng.gen_range(0.0..2.0 * PI))
+        })
+        .collect()
+}
+
+/// The sum of the waves Σ a·cos(2π·n·s + φ) at s = i·dx for i = 0 …
+/// samples, by one inverse FFT: the frequencies are the harmonics of the
+/// road's length samples·dx, so the sum is periodic over the samples
+/// (O(N log N), where the direct sum is O(N²)).
+pub(super) fn sum_of_waves(waves: &[(f64, f64, f64)], samples: usize) -> Vec<f64> {
+    use rustfft::num_complex::Complex;
+    let mut spectrum = vec![Complex::new(0.0, 0.0); samples];
+    for (k, &(_, a, phase)) in waves.iter().enumerate() {
+        spectrum[k + 1] = Complex::from_polar(a, phase);
+    }
+    rustfft::FftPlanner::new()
+        .plan_fft_inverse(samples)
+        .process(&mut spectrum);
+    let mut h: Vec<f64> = spectrum.iter().map(|c| c.re).collect();
+    h.push(h[0]);
+    h
+}
+
+/// Samples of an ISO 8608 road (see [`iso8608_waves`]), faded in over its
+/// first metre so that it starts level at 0, as a spline from `xi_0`.
+fn iso8608(spec: &Iso8608, dx: f64) -> Result<CubicSpline, String> {
     let Iso8608 {
         class,
         seed,
@@ -324,29 +377,13 @@ fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
         xi_0,
         ..
     } = *spec;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let dn = 1.0 / length;
-    let n_max = 0.5 / dx;
-    let g0 = class.psd_at_n0();
-    let mut waves = Vec::new();
-    let mut k = 1;
-    while k as f64 * dn <= n_max {
-        let n = k as f64 * dn;
-        let g = g0 * (n / ISO8608_N0).powi(-2);
-        let amplitude = (2.0 * g * dn).sqrt();
-        waves.push((n, amplitude, rng.gen_range(0.0..2.0 * PI)));
-        k += 1;
-    }
-    let samples = (length / dx).round() as usize;
+    let samples = iso8608_samples(length, dx)?;
+    let waves = iso8608_waves(class, seed, samples, dx);
+    let heights = sum_of_waves(&waves, samples);
     let mut x = Vec::with_capacity(samples + 1);
     let mut y = Vec::with_capacity(samples + 1);
-    for i in 0..=samples {
+    for (i, h) in heights.into_iter().enumerate() {
         let s = i as f64 * dx;
-        let h: f64 = waves
-            .iter()
-            .map(|&(n, a, phase)| a * (2.0 * PI * n * s + phase).cos())
-            .sum();
-        // Fade in over the first metre so the road starts level at 0.
         let w = if s < ISO8608_FADE_IN {
             0.5 * (1.0 - (PI * s / ISO8608_FADE_IN).cos())
         } else {
@@ -355,7 +392,7 @@ fn iso8608(spec: &Iso8608, dx: f64) -> CubicSpline {
         x.push(xi_0 + s);
         y.push(w * h);
     }
-    CubicSpline::new(x, y).expect("increasing samples")
+    Ok(CubicSpline::new(x, y).expect("increasing samples"))
 }
 
 impl Profile {

@@ -290,3 +290,72 @@ fn profiles_are_read_by_type_with_errors_naming_the_key() {
     );
     assert_eq!(profile::read::PROFILE_TYPES.len(), 8);
 }
+
+#[test]
+fn iso8608_heights_by_fft_equal_the_direct_sum_of_waves() {
+    // A second formulation: Σ a·cos(2π·n·s + φ) summed directly.
+    for (samples, dx) in [(200, 0.05), (257, 0.03), (1001, 0.01)] {
+        let waves = profile::iso8608_waves(IsoClass::D, 3, samples, dx);
+        assert_eq!(waves.len(), samples / 2);
+        let fast = profile::sum_of_waves(&waves, samples);
+        assert_eq!(fast.len(), samples + 1);
+        let peak = fast.iter().fold(0.0f64, |m, h| m.max(h.abs()));
+        for (i, h) in fast.iter().enumerate() {
+            let s = i as f64 * dx;
+            let direct: f64 = waves
+                .iter()
+                .map(|&(n, a, phase)| a * (2.0 * PI * n * s + phase).cos())
+                .sum();
+            assert!(
+                (h - direct).abs() < 1e-12 * peak,
+                "{samples} {i}: {h} vs {direct}"
+            );
+        }
+    }
+}
+
+#[test]
+fn roads_with_too_many_samples_are_refused_before_any_work() {
+    for (length, dx) in [(1e9, 0.05), (1000.0, 1e-9)] {
+        let spec = ProfileSpec::Iso8608(Iso8608 {
+            class: IsoClass::C,
+            seed: 1,
+            length,
+            xi_0: 0.0,
+            dx: Some(dx),
+        });
+        let e = spec.load(Path::new(".")).unwrap_err();
+        assert!(
+            e.contains("samples, more than the 2e6 a road may have"),
+            "{e}"
+        );
+    }
+    // A 10 km road at the default spacing is fine, and fast (one FFT).
+    let long = ProfileSpec::Iso8608(Iso8608 {
+        class: IsoClass::C,
+        seed: 1,
+        length: 1e4,
+        xi_0: 0.0,
+        dx: None,
+    });
+    assert!(long.load(Path::new(".")).is_ok());
+}
+
+#[test]
+fn a_road_file_too_large_or_too_long_is_refused() {
+    let rows: String = (0..2_000_001).map(|i| format!("{i},0\n")).collect();
+    let path = temp_file("too_long.csv", &rows);
+    let e = csv_columns(&path, 2, 2).unwrap_err();
+    assert!(e.contains("line 2000001: more than the 2e6 samples"), "{e}");
+    let bad = temp_file("bad_line.csv", &format!("0,0\n1,{}\n", "x".repeat(10_000)));
+    let e = csv_columns(&bad, 2, 2).unwrap_err();
+    assert!(
+        e.len() < 200 && e.contains("expected numbers, found `1,xxx"),
+        "{e}"
+    );
+    #[cfg(unix)]
+    {
+        let e = csv_columns(Path::new("/dev/zero"), 2, 2).unwrap_err();
+        assert!(e.contains("larger than 256 MB, not a road file"), "{e}");
+    }
+}
