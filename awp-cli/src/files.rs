@@ -129,6 +129,19 @@ pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, AppError> {
     parse(&read(path)?, &path.display().to_string())
 }
 
+/// Reads the JSON file that `origin` names at its key `key` (a scenario's
+/// `parameters`, a sweep's `base`): a file that cannot be read is an
+/// error naming `origin` and the key as well; a mistake inside the file
+/// names that file.
+pub fn load_referenced(
+    path: &Path,
+    origin: &str,
+    key: &str,
+) -> Result<serde_json::Value, AppError> {
+    let text = read(path).map_err(|e| app_err!("{origin}: at `{key}`: {e}"))?;
+    parse_json(&text, &path.display().to_string())
+}
+
 /// Deserialises a JSON value into `T`; errors name the JSON path.
 pub fn from_value<T: DeserializeOwned>(
     value: &serde_json::Value,

@@ -11,7 +11,7 @@ use serde::Deserialize;
 
 use crate::app_err;
 use crate::error::AppError;
-use crate::files::{from_value, parse_json, read};
+use crate::files::{from_value, load_referenced, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -160,8 +160,8 @@ impl Scenario {
         let (parameters, parameters_origin) = match &file.parameters {
             serde_json::Value::String(p) => {
                 let pp = base.join(p);
-                let origin = pp.display().to_string();
-                (parse_json(&read(&pp)?, &origin)?, origin)
+                let parameters = load_referenced(&pp, &origin, "parameters")?;
+                (parameters, pp.display().to_string())
             }
             serde_json::Value::Object(_) => {
                 (file.parameters.clone(), format!("{origin} (parameters)"))

@@ -14,7 +14,7 @@ use serde_json::Value;
 
 use crate::app_err;
 use crate::error::AppError;
-use crate::files::{from_value, load as load_json, parse_json, read};
+use crate::files::{from_value, load_referenced, parse_json, read};
 use crate::report::{CaseRow, Layout, SimOutput, SweepResults};
 use crate::runner;
 use crate::scenario::{Scenario, ScenarioFile};
@@ -271,7 +271,7 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
     let sweep: SweepFile = from_value(&raw, &origin)?;
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base_path = base_dir.join(&sweep.base);
-    let mut base: Value = load_json(&base_path)?;
+    let mut base = load_referenced(&base_path, &origin, "base")?;
     // Inline the parameter file so that `parameters.…` paths reach it.
     if let Some(Value::String(p)) = base.get("parameters").cloned() {
         let pp = base_path
@@ -279,7 +279,7 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
             .map(Path::to_path_buf)
             .unwrap_or_default()
             .join(p);
-        base["parameters"] = load_json(&pp)?;
+        base["parameters"] = load_referenced(&pp, &base_path.display().to_string(), "parameters")?;
     }
     if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
         // The sweep's integrator (as written, already checked as typed
