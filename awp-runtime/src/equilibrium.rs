@@ -138,43 +138,107 @@ pub fn static_equilibrium<M: Model<N>, const N: usize>(
     check_stable(sys, t, eq)
 }
 
-/// Newton on level ground first, then the ground moved to the road under
-/// each wheel in steps of at most [`MAX_ROAD_STEP`].
+/// Newton on level ground first; then, when every wheel's road is above
+/// (or every one below) the design height, the ground moved evenly to the
+/// nearest wheel's road, raised in steps that double while they succeed
+/// (every tyre only presses harder), lowered in steps of at most
+/// [`MAX_ROAD_STEP`]; then the ground under each wheel moved to its own
+/// road in steps of at most [`MAX_ROAD_STEP`]. So a plateau 1000 m up
+/// costs a few dozen solves (one 1000 m down still 200 000).
 fn settle<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     t: f64,
     q0: SVector<f64, N>,
 ) -> Result<Equilibrium<N>, EquilibriumError> {
     let heights: Vec<f64> = sys.road.wheels.iter().map(|w| w.eval(t).0).collect();
-    let highest = heights.iter().fold(0.0_f64, |a, h| a.max(h.abs()));
-    if highest == 0.0 {
+    let common = common_height(&heights);
+    let uneven: Vec<f64> = heights.iter().map(|h| h - common).collect();
+    let largest = uneven.iter().fold(0.0_f64, |a, h| a.max(h.abs()));
+    if common == 0.0 && largest == 0.0 {
         return newton(sys, t, q0);
     }
-    let level = |fraction: f64| {
-        let wheels = heights
-            .iter()
-            .map(|h| WheelInput::Level {
-                height: fraction * h,
-            })
+    let ground = |f: &dyn Fn(usize) -> f64| {
+        let wheels = (0..heights.len())
+            .map(|i| WheelInput::Level { height: f(i) })
             .collect();
         sys.clone()
             .with_road(Road { wheels })
             .map_err(|e| DynamicsError::Setup(e.to_string()))
     };
-    let mut eq = newton(&level(0.0)?, t, q0)?;
-    let largest_step = (MAX_ROAD_STEP / highest).min(1.0);
-    let (mut done, mut step) = (0.0, largest_step);
+    let mut eq = newton(&ground(&|_| 0.0)?, t, q0)?;
+    if common != 0.0 {
+        // Raising the ground presses every tyre harder: any step is safe.
+        // Lowering it by more than a tyre's deflection would start Newton
+        // with the wheels in the air: steps stay within MAX_ROAD_STEP.
+        let even = |s: f64| ground(&|_| s * common);
+        let first = (MAX_ROAD_STEP / common.abs()).min(1.0);
+        let growth = match common > 0.0 {
+            true => Growth::Doubling,
+            false => Growth::UpTo(first),
+        };
+        eq = continuation(|s, q| newton(&even(s)?, t, q), eq, first, growth)?;
+    }
+    // The last step is onto the road itself, with its rates.
+    let onto = |s: f64, q| match s == 1.0 {
+        true => newton(sys, t, q),
+        false => newton(&ground(&|i| common + s * uneven[i])?, t, q),
+    };
+    let largest_step = if largest == 0.0 {
+        1.0
+    } else {
+        (MAX_ROAD_STEP / largest).min(1.0)
+    };
+    continuation(onto, eq, largest_step, Growth::UpTo(largest_step))
+}
+
+/// The height (m) every wheel's road shares beyond the design height: the
+/// nearest to 0 when all are on one side of it, else 0.
+fn common_height(heights: &[f64]) -> f64 {
+    let (lo, hi) = heights
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &h| {
+            (lo.min(h), hi.max(h))
+        });
+    if heights.is_empty() {
+        0.0
+    } else if lo > 0.0 {
+        lo
+    } else if hi < 0.0 {
+        hi
+    } else {
+        0.0
+    }
+}
+
+/// How a continuation's step grows after a success.
+#[derive(Clone, Copy, Debug)]
+enum Growth {
+    /// Doubles without bound.
+    Doubling,
+    /// Doubles back up to this, after a halving.
+    UpTo(f64),
+}
+
+/// Follows the solutions `solve(s, q)` from `start` (at s = 0) to s = 1,
+/// each from the one before (`q`); a failed step is halved down to
+/// [`MIN_CONTINUATION_STEP`].
+fn continuation<const N: usize>(
+    mut solve: impl FnMut(f64, SVector<f64, N>) -> Result<Equilibrium<N>, EquilibriumError>,
+    start: Equilibrium<N>,
+    first: f64,
+    growth: Growth,
+) -> Result<Equilibrium<N>, EquilibriumError> {
+    let (mut eq, mut done, mut step) = (start, 0.0, first);
     while done < 1.0 {
         let next = (done + step).min(1.0);
-        // The last step is onto the road itself, with its rates.
-        let attempt = if next == 1.0 {
-            newton(sys, t, eq.q)
-        } else {
-            newton(&level(next)?, t, eq.q)
-        };
-        match attempt {
-            // After a halving, the step grows back towards the largest.
-            Ok(e) => (eq, done, step) = (e, next, (step * 2.0).min(largest_step)),
+        match solve(next, eq.q) {
+            Ok(e) => {
+                (eq, done) = (e, next);
+                step = match growth {
+                    Growth::Doubling => step * 2.0,
+                    Growth::UpTo(largest) => (step * 2.0).min(largest),
+                };
+            }
             Err(_) if step > MIN_CONTINUATION_STEP => step /= 2.0,
             Err(e) => return Err(e),
         }

@@ -68,6 +68,37 @@ fn on_ground_1_mm_lower_the_machine_rests_1_mm_lower() {
 }
 
 #[test]
+fn on_a_plateau_far_up_or_a_road_lower_on_one_side_the_rest_is_the_level_one_moved() {
+    // Raised evenly, the machine rises by as much (a 1000 m plateau used
+    // to take 200 000 continuation steps of 5 mm; now a few dozen).
+    let level = rest(&on_road(flat(), flat()));
+    let up = |h: f64| serde_json::json!({"type": "step", "H": h, "xi_0": -5.0});
+    let plateau = rest(&on_road(up(1000.0), up(1000.0)));
+    let shift = SVector::<f64, 5>::new(1000.0, 0.0, 0.0, 0.0, 0.0);
+    assert!(
+        (plateau.q - level.q - shift).abs().max() < 1e-7,
+        "{:?}",
+        plateau.q
+    );
+    // Both sides up, one more: as both 0.3 m down, one more, plus 0.6 m.
+    let high = rest(&on_road(up(0.3), up(0.35)));
+    let low = rest(&on_road(up(-0.3), up(-0.25)));
+    let lift = SVector::<f64, 5>::new(0.6, 0.0, 0.0, 0.0, 0.0);
+    assert!(
+        (high.q - low.q - lift).abs().max() < 1e-7,
+        "{:?} vs {:?}",
+        high.q,
+        low.q
+    );
+    assert!(high.off_ground.is_empty() && low.off_ground.is_empty());
+    assert!(
+        high.q[1].abs() < 0.05 && high.q[2].abs() < 0.05,
+        "{:?}",
+        high.q
+    );
+}
+
+#[test]
 fn on_iso_8608_roads_the_machine_rests_on_every_wheel() {
     let level = rest(&on_road(flat(), flat()));
     for class in ["A", "B", "C"] {
