@@ -72,13 +72,13 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 
 /// The most output rows a run may have, refused before any work: rows
 /// stream to their sink as they are computed, so memory does not limit
-/// them, but 1e8 rows are an 8-hour run at 3.5 kHz and about 70 GB of CSV
-/// for the reference machine (a row of its 39 channels is about 0.7 kB).
+/// them, but 1e8 rows are an 8-hour run at 3.5 kHz and about 50 GB of CSV
+/// for the reference machine (a row of its 27 channels is about 0.54 kB).
 pub const MAX_OUTPUT_ROWS: f64 = 1e8;
 
 /// The bytes of a CSV row per channel, about, for the estimate in the
 /// message that refuses too many rows.
-const CSV_BYTES_PER_VALUE: f64 = 18.0;
+const CSV_BYTES_PER_VALUE: f64 = 20.0;
 
 /// The output times of a run: k / rate for k = 0 … t_end·rate, and
 /// t_end itself when it is not one of them (both ends are always
