@@ -220,7 +220,7 @@ fn unknown_model_lists_the_known_ones() {
         &awp(&["simulate", "s.json"], &d),
         &[
             "unknown model `big_awp`",
-            "medium_awp, medium_awp_cylinders, compact_awp",
+            "compact_awp, medium_awp, medium_awp_cylinders",
         ],
     );
     assert_clean_error(

@@ -1,24 +1,25 @@
-//! The machine variants of awp, one model file each.
+//! The machine variants of awp, one folder each: `models/NAME/` holds the
+//! model file `NAME.rs` (the `model!` and its `impl Machine`), its
+//! parameter files and scenarios. The build script finds them; nothing is
+//! registered by hand. Shipped:
 //!
-//! * [`medium_awp`] — the reference machine of the project's SPEC: a medium
+//! * `medium_awp` — the reference machine of the project's SPEC: a medium
 //!   rough-terrain boom lift as three rigid bodies (suspended mass, front
 //!   and rear oscillating axles), 5 coordinates.
-//! * [`medium_awp_cylinders`] — the same with the front lock cylinders as
+//! * `medium_awp_cylinders` — the same with the front lock cylinders as
 //!   two individual tension/compression cylinders.
-//! * [`compact_awp`] — a compact machine: front axle on free-play stops,
+//! * `compact_awp` — a compact machine: front axle on free-play stops,
 //!   rigid rear axle, 4 coordinates.
-//! * [`registry`] — every machine by type, for a [`registry::MachineVisitor`].
 //!
-//! The command line that runs them is the `awp-cli` crate.
+//! [`registry`] visits every machine by type. The command line that runs
+//! them is the `awp-cli` crate.
 
-pub mod compact_awp;
-pub mod medium_awp;
-pub mod medium_awp_cylinders;
+// The machines' modules (`pub mod medium_awp;` …) and `visit_all`.
+include!(concat!(env!("OUT_DIR"), "/machines.rs"));
+
 pub mod registry;
 
-pub use compact_awp::{CompactAwp, CompactAwpParams};
 pub use medium_awp::{MediumAwp, MediumAwpParams};
-pub use medium_awp_cylinders::{MediumAwpCylinders, MediumAwpCylindersParams};
 
 /// The reference machine's parameter file, as shipped in
 /// `models/medium_awp/medium_awp.json`.

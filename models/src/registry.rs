@@ -2,6 +2,10 @@
 //! users: a user implements [`MachineVisitor`] and [`visit`] calls it once
 //! per machine, with the machine's type (e.g. the command line builds one
 //! runner per machine this way).
+//!
+//! The machines are found by the build script: every folder
+//! `models/NAME/` with a model file `NAME.rs` is one (see the README's
+//! tutorial). Nothing is registered by hand.
 
 use awp_runtime::Machine;
 
@@ -12,10 +16,11 @@ pub trait MachineVisitor {
 }
 
 /// Calls `visitor` for every machine compiled into this build, in the
-/// order `awp models` lists them. To add a machine variant, add its line
-/// here.
+/// order of their names (as `awp models` lists them).
 pub fn visit(visitor: &mut impl MachineVisitor) {
-    visitor.visit::<crate::MediumAwp, 5>();
-    visitor.visit::<crate::MediumAwpCylinders, 5>();
-    visitor.visit::<crate::CompactAwp, 4>();
+    crate::visit_all(visitor);
 }
+
+/// The folders of the machines found by the build script (under
+/// `models/`), in the order [`visit`] calls them.
+pub use crate::MACHINE_FOLDERS as FOLDERS;

@@ -43,7 +43,7 @@ fn main() {
         evals = s.statistics.rhs_evaluations;
     }
 
-    let (_, tokens) = tests::model_invocations(include_str!("../../models/src/medium_awp.rs"))
+    let (_, tokens) = tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
         .pop()
         .unwrap();
     let mut derive = f64::INFINITY;

@@ -8,7 +8,7 @@ use awp_derive_internals::compile;
 #[test]
 fn every_model_file_compiles() {
     for src in [
-        include_str!("../../models/src/medium_awp.rs"),
+        include_str!("../../models/medium_awp/medium_awp.rs"),
         include_str!("../src/test_models.rs"),
     ] {
         for (name, tokens) in tests::model_invocations(src) {
@@ -20,7 +20,7 @@ fn every_model_file_compiles() {
 
 #[test]
 fn reference_model_op_counts() {
-    let (_, tokens) = tests::model_invocations(include_str!("../../models/src/medium_awp.rs"))
+    let (_, tokens) = tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
         .pop()
         .unwrap();
     let (_, r) = compile(tokens).unwrap();

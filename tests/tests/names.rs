@@ -3,7 +3,9 @@
 //! equal to its index as found by name at run time.
 
 use awp_runtime::Model;
-use models::{CompactAwp, MediumAwp, MediumAwpCylinders};
+use models::compact_awp::CompactAwp;
+use models::medium_awp_cylinders::MediumAwpCylinders;
+use models::MediumAwp;
 use tests::test_models::{CartPendulum, DoublePendulum, Pendulum};
 
 /// Checks that the listed constants of `$m` are the indices of the items

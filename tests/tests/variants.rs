@@ -29,14 +29,68 @@ fn run(scenario: &str) -> Run {
 }
 
 #[test]
-fn every_variant_is_registered() {
+fn every_machine_folder_is_a_registered_variant_named_as_its_folder() {
+    // The list comes from the folders (the build script's discovery), the
+    // names from the compiled models: no hand-written list to keep.
     let names: Vec<&str> = runner::all().iter().map(|m| m.name).collect();
-    assert_eq!(names, ["medium_awp", "medium_awp_cylinders", "compact_awp"]);
-    assert!(runner::find("nope")
-        .err()
+    assert_eq!(names, models::registry::FOLDERS);
+    let on_disk: Vec<String> = std::fs::read_dir(models_dir())
         .unwrap()
-        .0
-        .contains("the known models are: medium_awp, medium_awp_cylinders, compact_awp"));
+        .flatten()
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().to_string();
+            e.path().join(format!("{name}.rs")).is_file()
+        })
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect();
+    let mut on_disk = on_disk;
+    on_disk.sort();
+    assert_eq!(on_disk, names);
+    let e = runner::find("nope").err().unwrap().0;
+    assert!(
+        e.contains(&format!("the known models are: {}", names.join(", "))),
+        "{e}"
+    );
+}
+
+/// Every scenario (a JSON file with `t_end`) in a machine's folder.
+fn scenarios_of(folder: &str) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(models_dir().join(folder))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .filter(|p| {
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+            v.get("t_end").is_some()
+        })
+        .map(|p| format!("{folder}/{}", p.file_name().unwrap().to_string_lossy()))
+        .collect();
+    found.sort();
+    found
+}
+
+#[test]
+fn every_variant_stands_and_runs_every_scenario_of_its_folder() {
+    for folder in models::registry::FOLDERS {
+        let scenarios = scenarios_of(folder);
+        assert!(!scenarios.is_empty(), "{folder} has no scenario");
+        for scenario in &scenarios {
+            let out = run(scenario);
+            assert_eq!(out.summary.model, *folder, "{scenario}");
+            assert!(out.series.rows() > 1, "{scenario}");
+            let first = out.series.row(0).to_vec();
+            assert!(first.iter().all(|v| v.is_finite()), "{scenario}");
+            // It starts at rest on its tyres (every start shipped is the
+            // static equilibrium): the tyres carry the weight.
+            let r = runner::find(folder).unwrap();
+            let input = load_input(&models_dir().join(scenario)).unwrap();
+            let eq = r.equilibrium(&input).unwrap();
+            assert!(eq.residual < 1e-6, "{scenario}: {}", eq.residual);
+            assert!(r.modes(&input).is_ok(), "{scenario}");
+        }
+    }
 }
 
 #[test]
