@@ -116,13 +116,15 @@ enum Format {
     Latex,
 }
 
-/// `results/<file stem>`, or `results/<fallback>`.
-fn default_out(path: &Path, fallback: &str) -> PathBuf {
+/// `results/<model>/<file stem>` (`<fallback>` for a file without a
+/// stem): two machines' scenarios of the same name do not overwrite each
+/// other's results.
+fn default_out(model: &str, path: &Path, fallback: &str) -> PathBuf {
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().to_string())
         .unwrap_or(fallback.into());
-    PathBuf::from("results").join(stem)
+    PathBuf::from("results").join(model).join(stem)
 }
 
 /// The most worker threads a sweep may ask for (each has its own stack;
@@ -185,7 +187,7 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
     let s = load_scenario(scenario)?;
     let runner = runner::find(&s.file.model)
         .map_err(|e| app_err!("{}: at `model`: {e}", scenario.display()))?;
-    let out = out.unwrap_or_else(|| default_out(scenario, "run"));
+    let out = out.unwrap_or_else(|| default_out(&s.file.model, scenario, "run"));
     let mut targets = vec!["timeseries.csv".to_string(), "summary.json".to_string()];
     if !no_plots {
         targets.extend(FIGURE_FILES.iter().map(|f| f.to_string()));
@@ -359,7 +361,10 @@ fn run_sweep(
         ));
     }
     let sweep = sweep::load(path)?;
-    let out = out.unwrap_or_else(|| default_out(path, "sweep"));
+    let model = sweep.base.get("model").and_then(|m| m.as_str());
+    // A known model's name only: the folder name is then a plain one.
+    let model = model.filter(|m| runner::find(m).is_ok());
+    let out = out.unwrap_or_else(|| default_out(model.unwrap_or("sweeps"), path, "sweep"));
     let progress = SweepProgress::new(sweep.shard(shard).len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))

@@ -202,3 +202,19 @@ fn plot_compare_says_what_matched() {
     );
     assert!(!d.join("q").exists());
 }
+
+#[test]
+fn the_default_folder_is_results_model_scenario() {
+    // Two machines' scenarios of the same name used to overwrite each
+    // other's results/curb.
+    let d = scratch("default");
+    curb_over(&d, "0.1");
+    let o = awp(&["simulate", "run.json", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("results/medium_awp/run/timeseries.csv").is_file());
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains("wrote results/medium_awp/run/summary.json"),
+        "{said}"
+    );
+}

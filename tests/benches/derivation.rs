@@ -5,9 +5,10 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 
 fn derivation(c: &mut Criterion) {
-    let (_, reference) = tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
-        .pop()
-        .expect("the reference model file");
+    let (_, reference) =
+        tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
+            .pop()
+            .expect("the reference model file");
     let (_, report) = awp_derive_internals::compile(reference.clone()).unwrap();
     println!("medium_awp: {} graph nodes", report.graph_nodes);
     for f in &report.functions {

@@ -43,9 +43,10 @@ fn main() {
         evals = s.statistics.rhs_evaluations;
     }
 
-    let (_, tokens) = tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
-        .pop()
-        .unwrap();
+    let (_, tokens) =
+        tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
+            .pop()
+            .unwrap();
     let mut derive = f64::INFINITY;
     for _ in 0..20 {
         let t0 = Instant::now();

@@ -20,9 +20,10 @@ fn every_model_file_compiles() {
 
 #[test]
 fn reference_model_op_counts() {
-    let (_, tokens) = tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
-        .pop()
-        .unwrap();
+    let (_, tokens) =
+        tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
+            .pop()
+            .unwrap();
     let (_, r) = compile(tokens).unwrap();
     let m = r.ops("mass_matrix").unwrap();
     let h = r.ops("bias").unwrap();
