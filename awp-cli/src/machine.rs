@@ -60,6 +60,41 @@ pub fn element_units<M: Machine<N>, const N: usize>(sys: &System<M, N>) -> Vec<(
         .collect()
 }
 
+/// What each element other than the tyres acts on, by channel, from the
+/// model: a joint's coordinate (`pin_f: sm–fa`), or the bodies of its
+/// markers (`on sm, fa`).
+pub fn element_bodies<M: Machine<N>, const N: usize>(sys: &System<M, N>) -> Vec<(String, String)> {
+    sys.other_elements()
+        .iter()
+        .map(|e| {
+            (
+                e.channel().to_string(),
+                acts_on::<M, N>(e.coordinate(), &e.markers()),
+            )
+        })
+        .collect()
+}
+
+/// A joint (by its angle `coordinate`) or the bodies of `markers`, for a
+/// figure's legend.
+fn acts_on<M: Machine<N>, const N: usize>(coordinate: Option<usize>, markers: &[usize]) -> String {
+    if let Some(j) = coordinate.and_then(|c| M::JOINTS.iter().find(|j| j.coordinate == c)) {
+        return format!("{}: {}–{}", j.name, M::BODIES[j.parent], M::BODIES[j.child]);
+    }
+    if let Some(c) = coordinate {
+        return format!("on {}", M::COORDINATES[c]);
+    }
+    let mut bodies: Vec<&str> = markers
+        .iter()
+        .map(|&m| M::BODIES[M::MARKER_BODIES[m]])
+        .collect();
+    bodies.dedup();
+    match bodies.is_empty() {
+        true => String::new(),
+        false => format!("on {}", bodies.join(", ")),
+    }
+}
+
 /// Every element's last evaluated value (N or N·m) by channel.
 pub fn element_values<M: Machine<N>, const N: usize>(
     sys: &System<M, N>,

@@ -36,6 +36,8 @@ pub struct Panel {
     pub channels: Vec<String>,
     /// Intervals to shade per channel (lift-off).
     pub shaded: Vec<(String, Vec<[f64; 2]>)>,
+    /// A note per channel for its legend (what an element acts on).
+    pub notes: Vec<(String, String)>,
 }
 
 /// What to plot: a file name and its panels.
@@ -45,7 +47,7 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-const PALETTE: [RGBColor; 8] = [
+const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -54,6 +56,8 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+    RGBColor(127, 127, 127),
 ];
 
 /// Named lines of (t, value) points.
@@ -147,6 +151,17 @@ fn extent(lines: &Lines, others: &Lines) -> Option<(f64, f64, f64, f64)> {
     Some((t0, t1, y0 - pad, y1 + pad))
 }
 
+/// Width (px) of the strip right of each panel that holds its legend, so
+/// that the legend never covers the data.
+const LEGEND_WIDTH: u32 = 300;
+/// Height (px) of one legend entry.
+const LEGEND_ROW: i32 = 19;
+/// The longest label a legend shows (characters).
+const LEGEND_CHARS: usize = 34;
+
+/// One legend entry: its label, colour and whether it is dashed.
+type Entry = (String, RGBColor, bool);
+
 fn draw_panel(
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
     panel: &Panel,
@@ -162,7 +177,9 @@ fn draw_panel(
     let Some((t0, t1, y0, y1)) = extent(&lines, &others) else {
         return Ok(());
     };
-    let mut chart = ChartBuilder::on(area)
+    let width = area.dim_in_pixel().0;
+    let (plot_area, legend_area) = area.split_horizontally(width.saturating_sub(LEGEND_WIDTH));
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(&panel.title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(45)
@@ -178,26 +195,84 @@ fn draw_panel(
         .draw()
         .map_err(|e| err(&e))?;
     draw_shaded(&mut chart, panel, &lines, (y0, y1), err)?;
-    draw_lines(&mut chart, panel, &lines, series.is_reduced(), err)?;
+    let mut legend = draw_lines(&mut chart, panel, &lines, series.is_reduced(), err)?;
     if let Some((_, other_label)) = compare {
-        draw_compared(&mut chart, &lines, &others, other_label, err)?;
+        legend.extend(draw_compared(
+            &mut chart,
+            &lines,
+            &others,
+            other_label,
+            err,
+        )?);
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| err(&e))
+    draw_legend(&legend_area, &legend, err)
+}
+
+/// The legend in its strip: a line sample and the label per entry, in as
+/// many entries as fit (the rest counted).
+fn draw_legend(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    entries: &[Entry],
+    err: DrawError,
+) -> Result<(), AppError> {
+    let top = 40;
+    let fit = ((area.dim_in_pixel().1 as i32 - top) / LEGEND_ROW).max(1) as usize;
+    let shown = if entries.len() > fit {
+        fit - 1
+    } else {
+        entries.len()
+    };
+    let font = ("sans-serif", 14).into_font();
+    for (k, (label, colour, dashed)) in entries.iter().take(shown).enumerate() {
+        let y = top + k as i32 * LEGEND_ROW;
+        let style = colour.stroke_width(2);
+        let segments: &[(i32, i32)] = if *dashed {
+            &[(4, 12), (18, 26)]
+        } else {
+            &[(4, 26)]
+        };
+        for &(a, b) in segments {
+            area.draw(&PathElement::new(vec![(a, y), (b, y)], style))
+                .map_err(|e| err(&e))?;
+        }
+        let text = shortened(label, LEGEND_CHARS);
+        area.draw(&Text::new(text, (32, y - 8), font.clone().color(&BLACK)))
+            .map_err(|e| err(&e))?;
+    }
+    if shown < entries.len() {
+        let y = top + shown as i32 * LEGEND_ROW;
+        let more = format!("… and {} more", entries.len() - shown);
+        area.draw(&Text::new(more, (32, y - 8), font.color(&BLACK)))
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}
+
+/// A label cut to `n` characters.
+fn shortened(label: &str, n: usize) -> String {
+    match label.char_indices().nth(n) {
+        Some((k, _)) => format!("{}…", &label[..k]),
+        None => label.to_string(),
+    }
+}
+
+/// The colour of the `i`-th line of a panel: the ten of the common
+/// palette, then hues a golden angle apart at alternating lightness, so
+/// that any number of lines have distinct colours.
+pub fn line_colour(i: usize) -> RGBColor {
+    if let Some(c) = PALETTE.get(i) {
+        return *c;
+    }
+    const GOLDEN_TURN: f64 = 0.381_966_011_250_105;
+    let hue = ((i - PALETTE.len()) as f64 * GOLDEN_TURN + 0.05).fract();
+    let lightness = if i.is_multiple_of(2) { 0.38 } else { 0.55 };
+    let RGBAColor(r, g, b, _) = HSLColor(hue, 0.75, lightness).to_rgba();
+    RGBColor(r, g, b)
 }
 
 /// Each line's colour: by its place in the panel.
 fn colour_of(lines: &Lines, name: &str) -> Option<RGBColor> {
-    lines
-        .iter()
-        .position(|(c, _)| c == name)
-        .map(|i| PALETTE[i % PALETTE.len()])
+    lines.iter().position(|(c, _)| c == name).map(line_colour)
 }
 
 fn draw_shaded(
@@ -208,7 +283,7 @@ fn draw_shaded(
     err: DrawError,
 ) -> Result<(), AppError> {
     for (k, (name, intervals)) in panel.shaded.iter().enumerate() {
-        let colour = colour_of(lines, name).unwrap_or(PALETTE[k % PALETTE.len()]);
+        let colour = colour_of(lines, name).unwrap_or(line_colour(k));
         chart
             .draw_series(
                 intervals
@@ -220,49 +295,51 @@ fn draw_shaded(
     Ok(())
 }
 
+/// The panel's lines; returns their legend entries.
 fn draw_lines(
     chart: &mut Chart,
     panel: &Panel,
     lines: &Lines,
     reduced: bool,
     err: DrawError,
-) -> Result<(), AppError> {
+) -> Result<Vec<Entry>, AppError> {
+    let mut legend = Vec::new();
     for (i, (name, pts)) in lines.iter().enumerate() {
-        let colour = PALETTE[i % PALETTE.len()];
-        let label = if panel.shaded.iter().any(|(c, v)| c == name && !v.is_empty()) {
-            format!("{name} (shaded: off the ground)")
-        } else {
-            name.clone()
-        };
+        let colour = line_colour(i);
+        let mut label = name.clone();
+        if let Some((_, note)) = panel.notes.iter().find(|(c, _)| c == name) {
+            label = format!("{name} ({note})");
+        }
+        if panel.shaded.iter().any(|(c, v)| c == name && !v.is_empty()) {
+            label.push_str(", shaded: off the ground");
+        }
         let style = colour.stroke_width(2);
         // A reduced line zigzags between interval extremes: drawn as one
         // path its sharp joins would be mitred into spikes, so it is
         // drawn segment by segment.
-        let drawn = if reduced {
+        if reduced {
             chart.draw_series(pts.windows(2).map(|w| PathElement::new(w.to_vec(), style)))
         } else {
             chart.draw_series(LineSeries::new(pts.iter().copied(), style))
-        };
-        drawn
-            .map_err(|e| err(&e))?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2))
-            });
+        }
+        .map_err(|e| err(&e))?;
+        legend.push((label, colour, false));
     }
-    Ok(())
+    Ok(legend)
 }
 
-/// The compared run's lines, dashed, in the colours of the same channels.
+/// The compared run's lines, dashed, in the colours of the same channels;
+/// returns their legend entries.
 fn draw_compared(
     chart: &mut Chart,
     lines: &Lines,
     others: &Lines,
     other_label: &str,
     err: DrawError,
-) -> Result<(), AppError> {
+) -> Result<Vec<Entry>, AppError> {
+    let mut legend = Vec::new();
     for (name, pts) in others {
-        let colour = colour_of(lines, name).unwrap_or(PALETTE[0]);
+        let colour = colour_of(lines, name).unwrap_or(line_colour(0));
         chart
             .draw_series(DashedLineSeries::new(
                 pts.iter().copied(),
@@ -270,13 +347,10 @@ fn draw_compared(
                 5,
                 colour.stroke_width(2),
             ))
-            .map_err(|e| err(&e))?
-            .label(format!("{name} ({other_label})"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 10, y)], colour.stroke_width(2))
-            });
+            .map_err(|e| err(&e))?;
+        legend.push((format!("{name} ({other_label})"), colour, true));
     }
-    Ok(())
+    Ok(legend)
 }
 
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
@@ -316,6 +390,7 @@ fn panel(title: &str, y_label: &str, channels: Vec<String>) -> Panel {
         y_label: y_label.into(),
         channels,
         shaded: vec![],
+        notes: vec![],
     }
 }
 
@@ -357,7 +432,7 @@ fn tyre_figure(layout: &Layout) -> Option<Figure> {
         panels: vec![Panel {
             shaded: layout.lift_off.clone(),
             ..panel(
-                "Vertical tyre forces (shaded: wheel off the ground)",
+                "Vertical tyre forces (shaded: off the ground)",
                 "force (N)",
                 layout.tyres.clone(),
             )
@@ -390,7 +465,7 @@ fn pin_figure(layout: &Layout) -> Option<Figure> {
 fn element_figure(layout: &Layout) -> Option<Figure> {
     let mut panels = Vec::new();
     for (unit, title, label) in [
-        ("N·m", "Element moments on the axles", "moment (N·m)"),
+        ("N·m", "Element moments", "moment (N·m)"),
         ("N", "Element forces", "force (N)"),
     ] {
         let ch: Vec<String> = layout
@@ -400,7 +475,10 @@ fn element_figure(layout: &Layout) -> Option<Figure> {
             .map(|(c, _)| c.clone())
             .collect();
         if !ch.is_empty() {
-            panels.push(panel(title, label, ch));
+            panels.push(Panel {
+                notes: layout.element_bodies.clone(),
+                ..panel(title, label, ch)
+            });
         }
     }
     if panels.is_empty() {
@@ -473,4 +551,37 @@ pub fn render_sweep(results: &SweepResults, x: &str, y: &str) -> Result<Vec<u8>,
         root.present().map_err(|e| err(&e))?;
     }
     encode_png(&buf, w, h).map_err(|e| app_err!("cannot encode the sweep plot: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn any_number_of_lines_have_distinct_colours() {
+        // The palette used to repeat after 8: pin_b_Fz drawn as pin_f_Fx.
+        let colours: Vec<RGBColor> = (0..200).map(line_colour).collect();
+        for (i, a) in colours.iter().enumerate() {
+            for (j, b) in colours.iter().enumerate().skip(i + 1) {
+                assert_ne!((a.0, a.1, a.2), (b.0, b.1, b.2), "lines {i} and {j}");
+            }
+        }
+        assert_eq!(line_colour(0), PALETTE[0]);
+    }
+
+    #[test]
+    fn element_panels_say_what_each_element_acts_on() {
+        let layout = Layout {
+            elements: vec![("M_b".into(), "N·m".into()), ("F_c".into(), "N".into())],
+            element_bodies: vec![
+                ("M_b".into(), "pin_b: sm–boom".into()),
+                ("F_c".into(), "on sm, boom".into()),
+            ],
+            ..Layout::default()
+        };
+        let f = element_figure(&layout).unwrap();
+        let titles: Vec<&str> = f.panels.iter().map(|p| p.title.as_str()).collect();
+        assert_eq!(titles, ["Element moments", "Element forces"]);
+        assert_eq!(f.panels[0].notes[0].1, "pin_b: sm–boom");
+    }
 }

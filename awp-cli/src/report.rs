@@ -25,6 +25,10 @@ pub struct Layout {
     pub tyres: Vec<String>,
     /// Other elements with their units (`N` or `N·m`).
     pub elements: Vec<(String, String)>,
+    /// What each of `elements` acts on (`pin_f: sm–fa`, `on sm, fa`),
+    /// for the figures' legends. Absent in earlier results.
+    #[serde(default)]
+    pub element_bodies: Vec<(String, String)>,
     /// The pin reaction channels (N, N·m in the parent body's axes).
     pub pins: Vec<String>,
     /// Per tyre, the intervals [t_off, t_on] (s) it was off the ground.

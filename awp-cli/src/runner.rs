@@ -16,7 +16,9 @@ use nalgebra::SVector;
 
 use crate::app_err;
 use crate::error::{abbreviated, AppError};
-use crate::machine::{element_units, element_values, scenario_system, system_for, tyre_channels};
+use crate::machine::{
+    element_bodies, element_units, element_values, scenario_system, system_for, tyre_channels,
+};
 use crate::report::{
     DampedReport, EquilibriumReport, InspectReport, Layout, ModesReport, Named, SimOutput,
     SimSummary, StartEquilibrium, UndampedReport,
@@ -213,6 +215,7 @@ fn layout_with<M: Machine<N>, const N: usize>(
         coordinate_units: M::COORDINATE_UNITS.iter().map(|s| s.to_string()).collect(),
         tyres: tyre_channels(&sys.wheels),
         elements: element_units(sys),
+        element_bodies: element_bodies(sys),
         pins: pin_channels::<M, N>(),
         lift_off,
     }

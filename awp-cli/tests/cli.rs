@@ -33,6 +33,11 @@ fn simulate_writes_results_and_plots() {
     assert!(s["statistics"]["steps"].as_u64().unwrap() > 100);
     assert!(s["lift_off"]["F_fl"].as_array().unwrap().len() >= 2);
     assert!(s["channels"]["F_fl"]["max"].as_f64().unwrap() > 60000.0);
+    // What each element acts on, from the model, for the legends.
+    assert_eq!(
+        s["layout"]["element_bodies"],
+        serde_json::json!([["M_f", "pin_f: sm–fa"], ["M_r", "pin_r: sm–ra"]])
+    );
     // PNGs are PNGs.
     let png = std::fs::read(d.join("out/tyre_forces.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
