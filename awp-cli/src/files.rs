@@ -21,15 +21,22 @@ pub fn read(path: &Path) -> Result<String, AppError> {
     use std::io::Read;
     let name = path.display();
     let file = std::fs::File::open(path).map_err(|e| app_err!("cannot read {name}: {e}"))?;
+    let too_large = || {
+        app_err!(
+            "{name}: larger than {} MB, not an input file of awp",
+            MAX_INPUT_BYTES >> 20
+        )
+    };
+    // A regular file's size is known without reading it.
+    if file.metadata().map(|m| m.len()).unwrap_or(0) > MAX_INPUT_BYTES {
+        return Err(too_large());
+    }
     let mut bytes = Vec::new();
     file.take(MAX_INPUT_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| app_err!("cannot read {name}: {e}"))?;
     if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(app_err!(
-            "{name}: larger than {} MB, not an input file of awp",
-            MAX_INPUT_BYTES >> 20
-        ));
+        return Err(too_large());
     }
     let text = String::from_utf8(bytes).map_err(|e| app_err!("{name}: not UTF-8 text: {e}"))?;
     Ok(text

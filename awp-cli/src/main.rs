@@ -120,10 +120,9 @@ enum Format {
 /// stem): two machines' scenarios of the same name do not overwrite each
 /// other's results.
 fn default_out(model: &str, path: &Path, fallback: &str) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or(fallback.into());
+    // The stem as it is (not made UTF-8): names that differ only in bytes
+    // that are not UTF-8 stay apart.
+    let stem = path.file_stem().unwrap_or(fallback.as_ref());
     PathBuf::from("results").join(model).join(stem)
 }
 
@@ -218,13 +217,19 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         }
         staging.remove(&compare_name(f));
     }
-    let (written, removed) = staging.commit()?;
+    let done = staging.commit()?;
     for w in &sim.summary.run.warnings {
         eprintln!("warning: {w}");
     }
+    for (p, e) in &done.not_removed {
+        eprintln!(
+            "warning: {} (from an earlier run) could not be removed: {e}; it is not of this run",
+            p.display()
+        );
+    }
     say(&tables::run(&sim))?;
-    print_written(&written)?;
-    print_removed(&removed)
+    print_written(&done.written)?;
+    print_removed(&done.removed)
 }
 
 /// Reads a results folder's timeseries.csv into plot traces, checked
@@ -246,20 +251,51 @@ fn saved_run(dir: &Path) -> Result<(Traces, SavedSummary), AppError> {
             csv.display()
         ));
     }
+    let layout = &saved.layout;
+    let listed = layout
+        .coordinates
+        .iter()
+        .chain(&layout.tyres)
+        .chain(&layout.pins);
+    let missing: Vec<&str> = listed
+        .filter(|c| !traces.channels().contains(c))
+        .map(|c| c.as_str())
+        .collect();
+    if !missing.is_empty() {
+        return Err(app_err!(
+            "{}: no column for {} that its summary.json lists: the file is not this run's",
+            csv.display(),
+            abbreviated_list(&missing)
+        ));
+    }
+    time_goes_forward(&traces, &csv)?;
     Ok((traces, saved))
+}
+
+/// A series whose time goes back somewhere is refused, naming the row.
+fn time_goes_forward(traces: &Traces, csv: &Path) -> Result<(), AppError> {
+    match traces.time_goes_back() {
+        Some(row) => Err(app_err!(
+            "{}: the time of data row {row} is earlier than the row before it: the rows are not in time order",
+            csv.display()
+        )),
+        None => Ok(()),
+    }
 }
 
 /// Reads the run or measurement to compare with (a results folder or a
 /// CSV file), and says which of the plotted channels it has: none is an
 /// error.
 fn compared(path: &Path, layout_figures: &[Figure]) -> Result<Traces, AppError> {
-    let csv = if path.is_dir() {
-        path.join("timeseries.csv")
+    // A results folder is checked as the run plotted is.
+    let (csv, other) = if path.is_dir() {
+        (path.join("timeseries.csv"), saved_run(path)?.0)
     } else {
-        path.to_path_buf()
+        let mut other = Traces::default();
+        read_rows(path, &mut other)?;
+        time_goes_forward(&other, path)?;
+        (path.to_path_buf(), other)
     };
-    let mut other = Traces::default();
-    read_rows(&csv, &mut other)?;
     let plotted: Vec<&String> = layout_figures
         .iter()
         .flat_map(|f| f.panels.iter().flat_map(|p| p.channels.iter()))

@@ -7,12 +7,18 @@
 //! and put back if any move fails. A failure, a dropped staging, or
 //! SIGINT/SIGTERM/SIGHUP (see [`remove_on_signals`]) removes the
 //! temporaries; those of an earlier run that was killed outright
-//! (SIGKILL, a power cut) are removed by the next write into the folder.
+//! (SIGKILL, a power cut) are removed by the next commit of the same
+//! files into the folder.
+//!
+//! Every change to the folder is made holding one lock, which the signal
+//! handler takes before it undoes anything: a signal during a commit
+//! waits for the commit to end (all moved), one before it undoes it all,
+//! and nothing is created after the handler has cleaned up.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard};
 
 use crate::app_err;
 use crate::error::AppError;
@@ -31,37 +37,39 @@ enum Leftover {
     CreatedDir(PathBuf),
 }
 
-/// Every leftover of the writes in progress in this process.
+/// Every leftover of the writes in progress in this process. Held while
+/// the folder is changed (see the module's doc).
 static LEFTOVERS: Mutex<Vec<Leftover>> = Mutex::new(Vec::new());
 
-fn register(l: Leftover) {
-    LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner()).push(l);
-}
-
-fn unregister(l: &Leftover) {
-    LEFTOVERS
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .retain(|x| x != l);
+fn leftovers() -> MutexGuard<'static, Vec<Leftover>> {
+    LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 /// Undoes every write in progress: temporaries removed, set-aside targets
-/// put back, new files without an old one removed.
-fn undo_all() {
-    undo_where(|_| true);
+/// put back, new files without an old one removed; returns whether there
+/// was any. The lock stays held, so nothing is written after.
+fn undo_all() -> (MutexGuard<'static, Vec<Leftover>>, bool) {
+    let mut all = leftovers();
+    let any = !all.is_empty();
+    for l in std::mem::take(&mut *all).iter().rev() {
+        let _ = undo(l);
+    }
+    (all, any)
 }
 
 /// Undoes the writes in progress whose files `within` accepts.
+#[cfg(test)]
 fn undo_where(within: impl Fn(&Path) -> bool) {
-    let mut all = LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner());
+    let mut all = leftovers();
     let (mine, others): (Vec<Leftover>, Vec<Leftover>) =
         all.drain(..).partition(|l| within(l.path()));
     *all = others;
     for l in mine.iter().rev() {
-        undo(l);
+        let _ = undo(l);
     }
 }
 
+#[cfg(test)]
 impl Leftover {
     fn path(&self) -> &Path {
         match self {
@@ -71,18 +79,27 @@ impl Leftover {
     }
 }
 
-fn undo(l: &Leftover) {
+/// Undoes one leftover; a set-aside file that cannot be put back is an
+/// error naming where it is.
+fn undo(l: &Leftover) -> Result<(), String> {
     match l {
         Leftover::Temporary(p) | Leftover::Placed(p) => {
             let _ = std::fs::remove_file(p);
         }
         Leftover::SetAside { aside, target } => {
-            let _ = std::fs::rename(aside, target);
+            if let Err(e) = std::fs::rename(aside, target) {
+                return Err(format!(
+                    "the earlier {} could not be put back ({e}) and is kept as {}",
+                    target.display(),
+                    aside.display()
+                ));
+            }
         }
         Leftover::CreatedDir(d) => {
             let _ = std::fs::remove_dir(d);
         }
     }
+    Ok(())
 }
 
 /// The exit status after SIGINT (128 + 2), as shells report it.
@@ -92,8 +109,12 @@ const INTERRUPTED_STATUS: i32 = 130;
 /// with status 130. Call once, at the start of the program.
 pub fn remove_on_signals() -> Result<(), AppError> {
     ctrlc::set_handler(|| {
-        undo_all();
-        eprintln!("awp: interrupted; no result file was written");
+        let (_held, any) = undo_all();
+        if any {
+            eprintln!("awp: interrupted; the files being written were removed, earlier results are as they were");
+        } else {
+            eprintln!("awp: interrupted");
+        }
         std::process::exit(INTERRUPTED_STATUS);
     })
     .map_err(|e| app_err!("cannot install the signal handler: {e}"))
@@ -125,7 +146,7 @@ fn parse_leftover(file: &str) -> Option<(&str, u32, bool)> {
 const STALE_AGE_S: u64 = 24 * 3600;
 
 /// Whether the process that wrote `path` is gone: by /proc where there is
-/// one, else by the file's age.
+/// one, else by the file's age. (A pid in use again keeps its leftover.)
 fn writer_is_gone(path: &Path, pid: u32) -> bool {
     if pid == std::process::id() {
         return false;
@@ -140,12 +161,13 @@ fn writer_is_gone(path: &Path, pid: u32) -> bool {
         .is_some_and(|age| age.as_secs() > STALE_AGE_S)
 }
 
-/// Removes the temporaries of dead earlier runs in `dir` (a set-aside old
-/// file goes back where its target is missing); returns what it removed.
-fn remove_stale(dir: &Path) -> Vec<PathBuf> {
-    let mut removed = Vec::new();
+/// Removes the leftovers of dead earlier runs in `dir` of the files
+/// `names` only (a user's own `.notes.tmp-12` is not awp's): a temporary
+/// is removed, a set-aside old file goes back where its target is
+/// missing (and is removed where a newer one is in place).
+fn remove_stale(dir: &Path, names: &[String]) {
     let Ok(entries) = std::fs::read_dir(dir) else {
-        return removed;
+        return;
     };
     for entry in entries.flatten() {
         let file = entry.file_name();
@@ -153,17 +175,17 @@ fn remove_stale(dir: &Path) -> Vec<PathBuf> {
             continue;
         };
         let path = entry.path();
-        if !writer_is_gone(&path, pid) {
+        let ours = names.iter().any(|n| n == stem) && path.is_file();
+        if !ours || !writer_is_gone(&path, pid) {
             continue;
         }
         let target = dir.join(stem);
         if aside && !target.exists() {
             let _ = std::fs::rename(&path, &target);
-        } else if std::fs::remove_file(&path).is_ok() {
-            removed.push(path);
+        } else {
+            let _ = std::fs::remove_file(&path);
         }
     }
-    removed
 }
 
 /// A set of result files being written into one folder.
@@ -172,8 +194,8 @@ pub struct Staging {
     dir: PathBuf,
     /// (temporary, target) of each file staged.
     staged: Vec<(PathBuf, PathBuf)>,
-    /// Old files to remove at the commit (stale figures).
-    obsolete: Vec<PathBuf>,
+    /// Old files to remove at the commit if they are there (stale figures).
+    obsolete: Vec<String>,
     /// The folders it created, outermost first: removed again (if empty)
     /// when nothing is committed.
     created: Vec<PathBuf>,
@@ -195,11 +217,26 @@ impl Write for StagedFile {
     }
 }
 
+/// What a commit did: the files written, the earlier ones removed, and
+/// the earlier ones that could not be removed (with why).
+#[derive(Debug, Default)]
+pub struct Committed {
+    pub written: Vec<PathBuf>,
+    pub removed: Vec<PathBuf>,
+    pub not_removed: Vec<(PathBuf, String)>,
+}
+
 impl Staging {
-    /// Prepares writing the files `names` into `dir`: creates it, refuses
-    /// a target that is a folder (before anything is written), removes
-    /// the temporaries of earlier runs that were killed.
+    /// Prepares writing the files `names` into `dir`: refuses a `dir` that
+    /// is a file, creates it, and refuses a target that is a folder —
+    /// before anything is written.
     pub fn new(dir: &Path, names: &[String]) -> Result<Staging, AppError> {
+        if dir.symlink_metadata().is_ok() && !dir.is_dir() {
+            return Err(app_err!(
+                "cannot write into {}: it is not a folder (a file, or a link to nothing); nothing was written",
+                dir.display()
+            ));
+        }
         let created = create_dirs(dir)
             .map_err(|e| app_err!("cannot create the output directory {}: {e}", dir.display()))?;
         let staging = Staging {
@@ -217,17 +254,18 @@ impl Staging {
                 ));
             }
         }
-        remove_stale(dir);
         Ok(staging)
     }
 
-    /// A new temporary for `name`, registered for removal.
+    /// A new temporary for `name`, registered and created under the lock.
     fn temporary(&mut self, name: &str) -> Result<(PathBuf, File), AppError> {
         let target = self.dir.join(name);
         let tmp = self.dir.join(temporary_name(name, std::process::id()));
-        register(Leftover::Temporary(tmp.clone()));
+        let mut held = leftovers();
+        held.push(Leftover::Temporary(tmp.clone()));
         self.staged.push((tmp.clone(), target.clone()));
         let file = File::create(&tmp).map_err(|e| write_error(&target, &e))?;
+        drop(held);
         Ok((tmp, file))
     }
 
@@ -263,10 +301,7 @@ impl Staging {
     /// Removes the file `name`, if there is one, at the commit (a result
     /// of an earlier run that this one does not replace).
     pub fn remove(&mut self, name: &str) {
-        let path = self.dir.join(name);
-        if path.is_file() {
-            self.obsolete.push(path);
-        }
+        self.obsolete.push(name.to_string());
     }
 
     fn target_of(&self, tmp: &Path) -> PathBuf {
@@ -277,41 +312,81 @@ impl Staging {
             .unwrap_or_else(|| tmp.to_path_buf())
     }
 
+    /// The names this staging writes or removes.
+    fn names(&self) -> Vec<String> {
+        let written = self.staged.iter().filter_map(|(_, t)| t.file_name());
+        let mut names: Vec<String> = written.map(|n| n.to_string_lossy().to_string()).collect();
+        names.extend(self.obsolete.iter().cloned());
+        names
+    }
+
     /// Moves every staged file into place, or none: a target that exists
-    /// is set aside first and put back if a move fails. Returns the paths
-    /// written, then those removed as obsolete.
-    pub fn commit(mut self) -> Result<(Vec<PathBuf>, Vec<PathBuf>), AppError> {
+    /// is set aside first and put back if a move fails. Then removes the
+    /// obsolete files and the leftovers of killed earlier runs of these
+    /// files. All under the lock: a signal waits until it is done.
+    pub fn commit(mut self) -> Result<Committed, AppError> {
+        let mut held = leftovers();
+        remove_stale(&self.dir, &self.names());
         let staged = std::mem::take(&mut self.staged);
         let mut done: Vec<Leftover> = Vec::new();
         let pid = std::process::id();
         for (tmp, target) in &staged {
-            if let Err(e) = place(tmp, target, pid, &mut done) {
-                for l in done.iter().rev() {
-                    undo(l);
-                    unregister(l);
-                }
+            if let Err(e) = place(tmp, target, pid, &mut done, &mut held) {
+                let failures: Vec<String> =
+                    done.iter().rev().filter_map(|l| undo(l).err()).collect();
+                held.retain(|x| !done.contains(x));
                 self.staged = staged.clone();
-                return Err(write_error(target, &e));
+                drop(held);
+                return Err(commit_error(target, &e, &failures));
             }
         }
+        held.retain(|x| !done.contains(x));
         for l in &done {
             if let Leftover::SetAside { aside, .. } = l {
                 let _ = std::fs::remove_file(aside);
             }
-            unregister(l);
         }
-        for (tmp, _) in &staged {
-            unregister(&Leftover::Temporary(tmp.clone()));
+        held.retain(|x| {
+            !staged
+                .iter()
+                .any(|(tmp, _)| *x == Leftover::Temporary(tmp.clone()))
+        });
+        held.retain(|x| {
+            !self
+                .created
+                .iter()
+                .any(|d| *x == Leftover::CreatedDir(d.clone()))
+        });
+        self.created.clear();
+        let mut committed = Committed {
+            written: staged.into_iter().map(|(_, t)| t).collect(),
+            ..Committed::default()
+        };
+        for name in std::mem::take(&mut self.obsolete) {
+            let path = self.dir.join(name);
+            if !path.is_file() {
+                continue;
+            }
+            match std::fs::remove_file(&path) {
+                Ok(()) => committed.removed.push(path),
+                Err(e) => committed.not_removed.push((path, e.to_string())),
+            }
         }
-        for d in std::mem::take(&mut self.created) {
-            unregister(&Leftover::CreatedDir(d));
-        }
-        let removed = std::mem::take(&mut self.obsolete)
-            .into_iter()
-            .filter(|p| std::fs::remove_file(p).is_ok())
-            .collect();
-        Ok((staged.into_iter().map(|(_, t)| t).collect(), removed))
+        Ok(committed)
     }
+}
+
+/// A failed commit's message: the move that failed and, if putting the
+/// earlier files back failed too, where they are.
+fn commit_error(target: &Path, e: &std::io::Error, failures: &[String]) -> AppError {
+    if failures.is_empty() {
+        return write_error(target, e);
+    }
+    app_err!(
+        "cannot write {}: {e}; putting the earlier files back failed too: {}",
+        target.display(),
+        failures.join("; ")
+    )
 }
 
 /// Creates `dir` and its missing parents; returns those it created,
@@ -323,14 +398,13 @@ fn create_dirs(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
         .map(Path::to_path_buf)
         .collect();
     missing.reverse();
-    for d in &missing {
-        register(Leftover::CreatedDir(d.clone()));
-    }
+    let mut held = leftovers();
+    held.extend(missing.iter().cloned().map(Leftover::CreatedDir));
     if let Err(e) = std::fs::create_dir_all(dir) {
         for d in missing.iter().rev() {
             let l = Leftover::CreatedDir(d.clone());
-            undo(&l);
-            unregister(&l);
+            let _ = undo(&l);
+            held.retain(|x| *x != l);
         }
         return Err(e);
     }
@@ -338,41 +412,46 @@ fn create_dirs(dir: &Path) -> std::io::Result<Vec<PathBuf>> {
 }
 
 /// Moves `tmp` onto `target`, setting an existing target aside first;
-/// records (and registers) what it did in `done`.
-fn place(tmp: &Path, target: &Path, pid: u32, done: &mut Vec<Leftover>) -> std::io::Result<()> {
+/// records (and registers, in `held`) what it did in `done`.
+fn place(
+    tmp: &Path,
+    target: &Path,
+    pid: u32,
+    done: &mut Vec<Leftover>,
+    held: &mut Vec<Leftover>,
+) -> std::io::Result<()> {
     if target.exists() {
         let name = target.file_name().unwrap_or_default().to_string_lossy();
         let aside = target.with_file_name(aside_name(&name, pid));
+        std::fs::rename(target, &aside)?;
         let l = Leftover::SetAside {
-            aside: aside.clone(),
+            aside,
             target: target.to_path_buf(),
         };
-        register(l.clone());
-        if let Err(e) = std::fs::rename(target, &aside) {
-            unregister(&l);
-            return Err(e);
-        }
+        held.push(l.clone());
         done.push(l);
     } else {
         let l = Leftover::Placed(target.to_path_buf());
-        register(l.clone());
+        held.push(l.clone());
         done.push(l);
     }
     std::fs::rename(tmp, target)
 }
 
 impl Drop for Staging {
-    /// An uncommitted staging removes its temporaries.
+    /// An uncommitted staging removes its temporaries and the folders it
+    /// created (if empty).
     fn drop(&mut self) {
+        let mut held = leftovers();
         for (tmp, _) in &self.staged {
             let l = Leftover::Temporary(tmp.clone());
-            undo(&l);
-            unregister(&l);
+            let _ = undo(&l);
+            held.retain(|x| *x != l);
         }
         for d in self.created.iter().rev() {
             let l = Leftover::CreatedDir(d.clone());
-            undo(&l);
-            unregister(&l);
+            let _ = undo(&l);
+            held.retain(|x| *x != l);
         }
     }
 }
@@ -392,7 +471,7 @@ pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>
     for (name, contents) in files {
         staging.write(name, contents)?;
     }
-    Ok(staging.commit()?.0)
+    Ok(staging.commit()?.written)
 }
 
 #[cfg(test)]
@@ -496,24 +575,31 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         // No process has pid u32::MAX - 1 (Linux pids stay below 2^22).
         let dead = u32::MAX - 1;
-        std::fs::write(dir.join(temporary_name("timeseries.csv", dead)), "t\n").unwrap();
-        std::fs::write(dir.join(aside_name("summary.json", dead)), "{}").unwrap();
+        std::fs::write(dir.join(temporary_name("out.csv", dead)), "t\n").unwrap();
+        // A commit killed after setting the old out.json aside.
+        std::fs::write(dir.join(aside_name("out.json", dead)), "{}").unwrap();
+        // Not awp's: a user's files that only look like leftovers, and a
+        // live process's temporary.
+        std::fs::write(dir.join(temporary_name("notes", dead)), "mine").unwrap();
+        std::fs::create_dir(dir.join(aside_name("out.csv", dead))).unwrap();
         let mine = temporary_name("x.csv", std::process::id());
         std::fs::write(dir.join(&mine), "").unwrap();
         std::fs::write(dir.join(".hidden.tmp-notapid"), "").unwrap();
         write_all(&dir, &files()).unwrap();
-        // The dead run's temporary is gone, its set-aside old summary back
-        // in place; this process's own and unrelated files are kept.
-        assert_eq!(
-            names_in(&dir),
-            [
-                ".hidden.tmp-notapid",
-                mine.as_str(),
-                "out.csv",
-                "out.json",
-                "summary.json"
-            ]
-        );
+        // The dead run's leftovers of out.csv and out.json are gone (the
+        // set-aside out.json removed, a newer one being in place); the
+        // rest is kept.
+        let mut kept = vec![
+            ".hidden.tmp-notapid".to_string(),
+            aside_name("out.csv", dead),
+            temporary_name("notes", dead),
+            mine.clone(),
+            "out.csv".into(),
+            "out.json".into(),
+        ];
+        kept.sort();
+        assert_eq!(names_in(&dir), kept);
+        assert_eq!(std::fs::read(dir.join("out.json")).unwrap(), b"{}");
         assert_eq!(parse_leftover(".a.b.tmp-12"), Some(("a.b", 12, false)));
         assert_eq!(parse_leftover(".a.old-7"), Some(("a", 7, true)));
         assert_eq!(parse_leftover("a.tmp-7"), None);
@@ -528,9 +614,10 @@ mod tests {
         s.write("out.csv", b"t\n").unwrap();
         s.remove("old.png");
         s.remove("never-there.png");
-        let (written, removed) = s.commit().unwrap();
-        assert_eq!(written, [dir.join("out.csv")]);
-        assert_eq!(removed, [dir.join("old.png")]);
+        let done = s.commit().unwrap();
+        assert_eq!(done.written, [dir.join("out.csv")]);
+        assert_eq!(done.removed, [dir.join("old.png")]);
+        assert!(done.not_removed.is_empty());
         assert_eq!(names_in(&dir), ["out.csv"]);
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -90,7 +90,8 @@ fn grid_size(lengths: &[usize], origin: &str) -> Result<usize, AppError> {
     product.ok_or_else(|| {
         let estimate: f64 = lengths.iter().map(|&n| n as f64).product();
         app_err!(
-            "{origin}: at `vary`: the grid has {estimate:.3e} cases, more than the {MAX_CASES:.0e} a sweep may have; use fewer steps, or a Latin hypercube"
+            "{origin}: at `vary`: the grid has {} cases, more than the {MAX_CASES:.0e} a sweep may have; use fewer steps, or a Latin hypercube",
+            awp_runtime::checks::count_text(estimate)
         )
     })
 }

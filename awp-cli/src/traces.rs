@@ -170,6 +170,9 @@ pub struct Traces {
     t_last: f64,
     /// The row being taken in, reordered.
     scratch: Vec<f64>,
+    /// The first row (counting from 1) whose time is before the one
+    /// before it, if any.
+    backwards: Option<usize>,
 }
 
 impl Traces {
@@ -187,6 +190,11 @@ impl Traces {
     fn value_index(&self, name: &str) -> Option<usize> {
         let k = self.channels.iter().position(|c| c == name)?;
         (k != self.time).then(|| if k < self.time { k } else { k - 1 })
+    }
+
+    /// The first row (counting from 1) whose time goes back, if any.
+    pub fn time_goes_back(&self) -> Option<usize> {
+        self.backwards
     }
 
     /// Whether the lines are reduced to interval extremes (many rows).
@@ -268,6 +276,9 @@ impl RowSink for Traces {
         let mut r = std::mem::take(&mut self.scratch);
         self.reorder(row, &mut r);
         self.rows += 1;
+        if self.rows > 1 && r[0] < self.t_last && self.backwards.is_none() {
+            self.backwards = Some(self.rows);
+        }
         self.t_last = r[0];
         match &mut self.buckets {
             Some(b) => b.add(&r),
@@ -307,6 +318,9 @@ mod tests {
         let tr = traces(rows.into_iter());
         assert_eq!(tr.rows(), 3);
         assert!(!tr.is_reduced());
+        assert_eq!(tr.time_goes_back(), None);
+        let back = traces([[0.0, 1.0, 0.0], [0.0, 2.0, 0.0], [0.0, 1.5, 0.0]].into_iter());
+        assert_eq!(back.time_goes_back(), Some(3));
         assert_eq!(tr.line("x").unwrap(), (vec![(0.0, 1.0), (0.2, 3.0)], 2));
         assert_eq!(tr.line("y").unwrap(), (vec![(0.0, 5.0), (0.1, 6.0)], 2));
         assert!(tr.line("t").is_none() && tr.line("z").is_none());

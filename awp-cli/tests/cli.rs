@@ -456,7 +456,23 @@ fn a_run_too_long_to_keep_is_refused_before_any_work() {
     // aborted with "memory allocation failed".
     let d = scratch("rows");
     let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
-    for (t_end, rate) in [("1e300", "1e300"), ("1e9", "1e12"), ("200000", "1000")] {
+    for (t_end, rate, asks) in [
+        (
+            "1e300",
+            "1e300",
+            "asks for more than 1e308 output rows, more than the 1e8",
+        ),
+        (
+            "1e9",
+            "1e12",
+            "asks for 1.000e21 output rows (about 5.400e14 GB of CSV), more than the 1e8",
+        ),
+        (
+            "100000",
+            "1000.00001",
+            "asks for 100000002 output rows (about 5.400e1 GB of CSV), more than the 1e8",
+        ),
+    ] {
         let s = curb
             .replace("\"t_end\": 5.0", &format!("\"t_end\": {t_end}"))
             .replace(
@@ -467,11 +483,7 @@ fn a_run_too_long_to_keep_is_refused_before_any_work() {
         let o = awp(&["simulate", "long.json", "--out", "out"], &d);
         assert_clean_error(
             &o,
-            &[
-                "long.json: invalid settings",
-                "output rows (about ",
-                " GB of CSV), more than the 1e8 a run may write",
-            ],
+            &["long.json: invalid settings", asks, "a run may write"],
         );
         assert!(!d.join("out").exists());
     }

@@ -177,6 +177,29 @@ fn plot_refuses_a_truncated_or_empty_series() {
         &["timeseries.csv: a header but no rows of values"],
     );
     assert!(!d.join("r/coordinates.png").exists());
+    // A series with its columns renamed, or its rows out of time order.
+    let renamed = csv.replacen("t,y,phi", "t,Xy,Xphi", 1);
+    std::fs::write(d.join("r/timeseries.csv"), &renamed).unwrap();
+    assert_clean_error(
+        &awp(&["plot", "r"], &d),
+        &["timeseries.csv: no column for `y`, `phi` that its summary.json lists"],
+    );
+    let mut swapped: Vec<&str> = csv.lines().collect();
+    swapped.swap(10, 11);
+    std::fs::write(d.join("r/timeseries.csv"), swapped.join("\n") + "\n").unwrap();
+    assert_clean_error(
+        &awp(&["plot", "r"], &d),
+        &["timeseries.csv: the time of data row 11 is earlier than the row before it"],
+    );
+    // A compared results folder is checked as the plotted one is.
+    std::fs::write(d.join("r/timeseries.csv"), &csv).unwrap();
+    let o = awp(&["simulate", "run.json", "--out", "q", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(d.join("q/timeseries.csv"), lines[..300].join("\n") + "\n").unwrap();
+    assert_clean_error(
+        &awp(&["plot", "r", "--compare", "q", "--out", "p"], &d),
+        &["q/timeseries.csv: 299 rows, but its summary.json says the run wrote 501"],
+    );
 }
 
 #[test]

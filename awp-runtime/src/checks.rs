@@ -1,4 +1,5 @@
-//! Checks of parameter values that generated `validate` functions call.
+//! Checks of parameter values that generated `validate` functions call,
+//! and the form of a count in the messages that refuse a limit.
 
 use nalgebra::{Matrix3, SymmetricEigen};
 
@@ -162,5 +163,33 @@ mod tests {
             e.to_string().lines().next().unwrap(),
             "parameter `m`: must be > 0, got 0"
         );
+    }
+}
+
+/// Counts from here up are written with an exponent in messages.
+const EXACT_COUNT_BELOW: f64 = 1e15;
+
+/// A count for a message that refuses a limit: every digit below 1e15
+/// (`100000001`, so that it never reads as equal to the limit), four
+/// significant digits with an exponent above, and "more than 1e308"
+/// when it overflowed.
+pub fn count_text(x: f64) -> String {
+    if !x.is_finite() {
+        "more than 1e308".to_string()
+    } else if x < EXACT_COUNT_BELOW {
+        format!("{x:.0}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+#[cfg(test)]
+mod count_tests {
+    #[test]
+    fn counts_are_exact_where_they_can_be() {
+        use super::count_text;
+        assert_eq!(count_text(100_000_001.0), "100000001");
+        assert_eq!(count_text(1.8446744073709552e19), "1.845e19");
+        assert_eq!(count_text(f64::INFINITY), "more than 1e308");
     }
 }

@@ -151,12 +151,6 @@ fn settle<M: Model<N>, const N: usize>(
     q0: SVector<f64, N>,
 ) -> Result<Equilibrium<N>, EquilibriumError> {
     let heights: Vec<f64> = sys.road.wheels.iter().map(|w| w.eval(t).0).collect();
-    let common = common_height(&heights);
-    let uneven: Vec<f64> = heights.iter().map(|h| h - common).collect();
-    let largest = uneven.iter().fold(0.0_f64, |a, h| a.max(h.abs()));
-    if common == 0.0 && largest == 0.0 {
-        return newton(sys, t, q0);
-    }
     let ground = |f: &dyn Fn(usize) -> f64| {
         let wheels = (0..heights.len())
             .map(|i| WheelInput::Level { height: f(i) })
@@ -165,14 +159,25 @@ fn settle<M: Model<N>, const N: usize>(
             .with_road(Road { wheels })
             .map_err(|e| DynamicsError::Setup(e.to_string()))
     };
-    let mut eq = newton(&ground(&|_| 0.0)?, t, q0)?;
-    if common != 0.0 {
+    // Lowered until a wheel touches: the level at which the lowest wheel
+    // meets the ground in the start pose (0 when one does already).
+    let base = touching_level(&ground(&|_| 0.0)?, t, &q0);
+    let relative: Vec<f64> = heights.iter().map(|h| h - base).collect();
+    let common = base + common_height(&relative);
+    let uneven: Vec<f64> = heights.iter().map(|h| h - common).collect();
+    let largest = uneven.iter().fold(0.0_f64, |a, h| a.max(h.abs()));
+    if base == 0.0 && common == 0.0 && largest == 0.0 {
+        return newton(sys, t, q0);
+    }
+    let mut eq = newton(&ground(&|_| base)?, t, q0)?;
+    let rise = common - base;
+    if rise != 0.0 {
         // Raising the ground presses every tyre harder: any step is safe.
         // Lowering it by more than a tyre's deflection would start Newton
         // with the wheels in the air: steps stay within MAX_ROAD_STEP.
-        let even = |s: f64| ground(&|_| s * common);
-        let first = (MAX_ROAD_STEP / common.abs()).min(1.0);
-        let growth = match common > 0.0 {
+        let even = |s: f64| ground(&|_| base + s * rise);
+        let first = (MAX_ROAD_STEP / rise.abs()).min(1.0);
+        let growth = match rise > 0.0 {
             true => Growth::Doubling,
             false => Growth::UpTo(first),
         };
@@ -189,6 +194,30 @@ fn settle<M: Model<N>, const N: usize>(
         (MAX_ROAD_STEP / largest).min(1.0)
     };
     continuation(onto, eq, largest_step, Growth::UpTo(largest_step))
+}
+
+/// The level (m) of even ground at which, in the pose `q0`, the lowest
+/// wheel just touches, when every wheel is above ground level 0 of `sys`
+/// (a tyre radius smaller than the design pose assumes); else 0.
+fn touching_level<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    q0: &SVector<f64, N>,
+) -> f64 {
+    let mut ws = sys.workspace();
+    let x = State {
+        q: *q0,
+        qd: SVector::zeros(),
+    };
+    sys.indicators(&mut ws, t, &x);
+    let mut deflections = Vec::new();
+    sys.tyre_deflections(&ws, t, &x, &mut deflections);
+    let deepest = deflections.iter().fold(f64::NEG_INFINITY, |a, &d| a.max(d));
+    if deepest < 0.0 {
+        -deepest
+    } else {
+        0.0
+    }
 }
 
 /// The height (m) every wheel's road shares beyond the design height: the

@@ -6,6 +6,7 @@ use std::time::Instant;
 use indexmap::IndexMap;
 use nalgebra::SVector;
 
+use crate::checks::count_text;
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::extremes::{state_at, Extremes};
@@ -252,14 +253,13 @@ fn check_settings<M: Model<N>, const N: usize>(
     let rows = settings.t_end * settings.output_rate_hz + 1.0;
     if rows > MAX_OUTPUT_ROWS {
         let gigabytes = rows * channels(sys).len() as f64 * CSV_BYTES_PER_VALUE / 1e9;
-        let beyond = |x: f64| match x.is_finite() {
-            true => format!("{x:.4e}"),
-            false => "more than 1e308".to_string(),
+        let size = match gigabytes.is_finite() {
+            true => format!(" (about {gigabytes:.3e} GB of CSV)"),
+            false => String::new(),
         };
         return Err(SimulationError::Settings(format!(
-            "`t_end` · `output_rate_hz` asks for {} output rows (about {} GB of CSV), more than the {MAX_OUTPUT_ROWS:.0e} a run may write; lower the output rate or split the run",
-            beyond(rows),
-            beyond(gigabytes)
+            "`t_end` · `output_rate_hz` asks for {} output rows{size}, more than the {MAX_OUTPUT_ROWS:.0e} a run may write; lower the output rate or split the run",
+            count_text(rows),
         )));
     }
     settings

@@ -99,6 +99,23 @@ fn on_a_plateau_far_up_or_a_road_lower_on_one_side_the_rest_is_the_level_one_mov
 }
 
 #[test]
+fn with_smaller_tyres_than_the_design_pose_assumes_the_machine_is_lowered_onto_them() {
+    // R_0 = 0.1 m instead of 0.5: at q = 0 every wheel is 0.4 m up, and
+    // Newton there had no contact to stand on ("no static equilibrium").
+    let level = rest(&on_road(flat(), flat()));
+    let mut p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+    p.tyre.R_0 = 0.1;
+    let small = rest(&System::for_machine(p).unwrap());
+    let drop = SVector::<f64, 5>::new(0.4, 0.0, 0.0, 0.0, 0.0);
+    assert!(
+        (small.q - (level.q - drop)).abs().max() < 1e-7,
+        "{:?}",
+        small.q
+    );
+    assert!(small.off_ground.is_empty());
+}
+
+#[test]
 fn on_iso_8608_roads_the_machine_rests_on_every_wheel() {
     let level = rest(&on_road(flat(), flat()));
     for class in ["A", "B", "C"] {

@@ -16,15 +16,22 @@ pub const MAX_ROAD_FILE_BYTES: u64 = 256 << 20;
 /// A text file of at most [`MAX_ROAD_FILE_BYTES`].
 fn read_capped(path: &Path) -> std::io::Result<String> {
     use std::io::Read;
+    let too_large = || {
+        std::io::Error::other(format!(
+            "larger than {} MB, not a road or time-history file",
+            MAX_ROAD_FILE_BYTES >> 20
+        ))
+    };
+    let file = std::fs::File::open(path)?;
+    // A regular file's size is known without reading it.
+    if file.metadata()?.len() > MAX_ROAD_FILE_BYTES {
+        return Err(too_large());
+    }
     let mut text = String::new();
-    std::fs::File::open(path)?
-        .take(MAX_ROAD_FILE_BYTES + 1)
+    file.take(MAX_ROAD_FILE_BYTES + 1)
         .read_to_string(&mut text)?;
     if text.len() as u64 > MAX_ROAD_FILE_BYTES {
-        return Err(std::io::Error::other(format!(
-            "larger than {} MB, not a road file",
-            MAX_ROAD_FILE_BYTES >> 20
-        )));
+        return Err(too_large());
     }
     Ok(text)
 }

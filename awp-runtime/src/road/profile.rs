@@ -320,7 +320,8 @@ fn iso8608_samples(length: f64, dx: f64) -> Result<usize, String> {
     let samples = (length / dx).round();
     if samples > MAX_ROAD_SAMPLES {
         return Err(format!(
-            "at `length` / `dx`: {length:e} m at {dx:e} m asks for {samples:.3e} samples, more than the {MAX_ROAD_SAMPLES:.0e} a road may have; use a larger `dx` or a shorter road"
+            "at `length` / `dx`: {length:e} m at {dx:e} m asks for {} samples, more than the {MAX_ROAD_SAMPLES:.0e} a road may have; use a larger `dx` or a shorter road",
+            crate::checks::count_text(samples)
         ));
     }
     Ok(samples as usize)

@@ -356,6 +356,18 @@ fn a_road_file_too_large_or_too_long_is_refused() {
     #[cfg(unix)]
     {
         let e = csv_columns(Path::new("/dev/zero"), 2, 2).unwrap_err();
-        assert!(e.contains("larger than 256 MB, not a road file"), "{e}");
+        assert!(
+            e.contains("larger than 256 MB, not a road or time-history file"),
+            "{e}"
+        );
+        // A sparse file of 300 MB is refused by its size, unread.
+        let sparse = std::env::temp_dir().join(format!("awp-sparse-{}.csv", std::process::id()));
+        std::fs::File::create(&sparse)
+            .unwrap()
+            .set_len(300 << 20)
+            .unwrap();
+        let e = csv_columns(&sparse, 2, 2).unwrap_err();
+        assert!(e.contains("larger than 256 MB"), "{e}");
+        let _ = std::fs::remove_file(&sparse);
     }
 }
