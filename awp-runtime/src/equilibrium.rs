@@ -31,7 +31,7 @@ use crate::{Model, State};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equilibrium<const N: usize> {
     pub q: SVector<f64, N>,
-    /// Newton iterations taken (the last solve's).
+    /// Newton iterations taken, over every step of the continuation.
     pub iterations: usize,
     /// max |Q − h| at q* (N or N·m).
     pub residual: f64,
@@ -262,7 +262,9 @@ fn continuation<const N: usize>(
         let next = (done + step).min(1.0);
         match solve(next, eq.q) {
             Ok(e) => {
+                let iterations = eq.iterations + e.iterations;
                 (eq, done) = (e, next);
+                eq.iterations = iterations;
                 step = match growth {
                     Growth::Doubling => step * 2.0,
                     Growth::UpTo(largest) => (step * 2.0).min(largest),

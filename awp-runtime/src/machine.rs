@@ -3,6 +3,8 @@
 
 use crate::elements::{Element, TyreLaw};
 use crate::road::Side;
+use nalgebra::SVector;
+
 use crate::{InvalidParameters, Model};
 
 /// A wheel of a machine: where its centre is, where it meets the road and
@@ -39,6 +41,27 @@ impl Wheel {
             wheel(Side::Left, "l", markers[0]),
             wheel(Side::Right, "r", markers[1]),
         ]
+    }
+}
+
+impl Wheel {
+    /// The wheels of several axles (each as [`Wheel::axle`]: name and
+    /// `[left, right]` wheel-centre markers), all with the tyre law
+    /// `tyre`. Each axle meets the road at the mean x of its two markers in
+    /// the design pose q = 0, from the model itself: the road station is
+    /// not restated by hand (for the shipped machines it is the x of the
+    /// pivot the axle hangs on, SPEC §4).
+    pub fn axles<M: Model<N>, const N: usize>(
+        p: &M::Params,
+        axles: &[(&str, [usize; 2])],
+        tyre: TyreLaw,
+    ) -> Vec<Wheel> {
+        let design = SVector::<f64, N>::zeros();
+        let x = |m: usize| M::marker(p, m, &design, &design).position[0];
+        axles
+            .iter()
+            .flat_map(|(name, [l, r])| Wheel::axle(name, [*l, *r], 0.5 * (x(*l) + x(*r)), tyre))
+            .collect()
     }
 }
 

@@ -50,19 +50,15 @@ awp_derive::model! {
 }
 
 impl Machine<4> for CompactAwp {
-    /// The front wheels run at the front pivot's x, the rear ones at the
-    /// rear axle's.
+    /// Each axle meets the road at its wheel centres' x in the design pose.
     fn wheels(p: &CompactAwpParams) -> Vec<Wheel> {
         let tyre = TyreLaw {
             k: p.tyre.k_t,
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        [
-            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
-            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.chassis.rear_axle_x, tyre),
-        ]
-        .concat()
+        let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
+        Wheel::axles::<Self, 4>(p, &axles, tyre)
     }
 
     fn elements(p: &CompactAwpParams) -> Result<Vec<Element<4>>, InvalidParameters> {

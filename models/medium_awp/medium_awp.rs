@@ -72,18 +72,16 @@ use awp_runtime::{InvalidParameters, Machine, Wheel};
 /// cylinders as a torsional spring on `alpha_f` (§3.2), free play and
 /// stops on `alpha_r` (§3.3). Output channels as SPEC §6 names them.
 impl Machine<5> for MediumAwp {
-    /// Each wheel runs at the x of the pivot it hangs on (SPEC §4).
+    /// Each axle meets the road at its wheel centres' x in the design pose,
+    /// the x of the pivot it hangs on (SPEC §4).
     fn wheels(p: &MediumAwpParams) -> Vec<Wheel> {
         let tyre = TyreLaw {
             k: p.tyre.k_t,
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        [
-            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
-            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.ra.pivot[0], tyre),
-        ]
-        .concat()
+        let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
+        Wheel::axles::<Self, 5>(p, &axles, tyre)
     }
 
     fn elements(p: &MediumAwpParams) -> Result<Vec<Element<5>>, InvalidParameters> {

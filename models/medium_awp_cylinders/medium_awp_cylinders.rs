@@ -67,18 +67,16 @@ awp_derive::model! {
 }
 
 impl Machine<5> for MediumAwpCylinders {
-    /// Each wheel runs at the x of the pivot it hangs on (SPEC §4).
+    /// Each axle meets the road at its wheel centres' x in the design pose,
+    /// the x of the pivot it hangs on (SPEC §4).
     fn wheels(p: &MediumAwpCylindersParams) -> Vec<Wheel> {
         let tyre = TyreLaw {
             k: p.tyre.k_t,
             c: p.tyre.c_t,
             r0: p.tyre.R_0,
         };
-        [
-            Wheel::axle("f", [Self::W_FL, Self::W_FR], p.fa.pivot[0], tyre),
-            Wheel::axle("r", [Self::W_RL, Self::W_RR], p.ra.pivot[0], tyre),
-        ]
-        .concat()
+        let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
+        Wheel::axles::<Self, 5>(p, &axles, tyre)
     }
 
     fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element<5>>, InvalidParameters> {

@@ -176,6 +176,28 @@ fn wheel_centres_in_the_design_pose() {
 }
 
 #[test]
+fn the_road_stations_from_the_model_are_the_pivots_x() {
+    // SPEC §4: x_i is the x of the pivot each axle hangs on; the machine
+    // file no longer restates it, the wheels take it from the model.
+    use awp_runtime::Machine;
+    let p = params();
+    let x: Vec<(String, f64)> = MediumAwp::wheels(&p)
+        .into_iter()
+        .map(|w| (w.channel, w.x))
+        .collect();
+    let (front, rear) = (p.fa.pivot[0], p.ra.pivot[0]);
+    assert_eq!(
+        x,
+        [
+            ("F_fl".to_string(), front),
+            ("F_fr".to_string(), front),
+            ("F_rl".to_string(), rear),
+            ("F_rr".to_string(), rear),
+        ]
+    );
+}
+
+#[test]
 fn non_physical_values_are_refused_by_name() {
     let mut p = params();
     p.sm.mass = -8000.0;

@@ -153,6 +153,7 @@ impl<const N: usize> ForceElement<N> for CylinderPair {
 pub struct Cylinder {
     /// Output channel (N, positive pushes the eyes apart).
     pub channel: String,
+    /// The markers at its two eyes (indices in `Model::MARKERS`).
     pub marker_a: usize,
     pub marker_b: usize,
     /// Length at which it carries no load (m).

@@ -14,8 +14,11 @@ use super::law::{
 /// F = −k·(L − L₀) − c·L̇ along the line a–b (positive pushes apart).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spring {
-    /// Output channel (N).
+    /// Output channel: the axial force F (N), positive pushing a and b
+    /// apart.
     pub channel: String,
+    /// The markers at its ends (indices in `Model::MARKERS`, e.g.
+    /// `MyMachine::BOOM_TIP`).
     pub marker_a: usize,
     pub marker_b: usize,
     /// Free length L₀ (m).
@@ -45,12 +48,18 @@ impl<const N: usize> ForceElement<N> for Spring {
 /// A torsional spring–damper on one coordinate: M = −k·(q − q₀) − c·q̇.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TorsionalSpring {
-    /// Output channel (N·m, or N on a translational coordinate).
+    /// Output channel: the generalised force M on the coordinate (N·m on an
+    /// angle, positive turning it positive; N on a displacement).
     pub channel: String,
+    /// The coordinate it acts on (index in `Model::COORDINATES`, e.g.
+    /// `MyMachine::ALPHA_B`); on a joint angle, M acts on the child body
+    /// about the joint axis and the opposite on the parent.
     pub coordinate: usize,
-    /// q₀.
+    /// The unloaded value q₀ (rad, or m).
     pub free_angle: f64,
+    /// k (N·m/rad, or N/m).
     pub stiffness: f64,
+    /// c (N·m·s/rad, or N·s/m).
     pub damping: f64,
 }
 
@@ -74,8 +83,11 @@ impl<const N: usize> ForceElement<N> for TorsionalSpring {
 /// is its magnitude.
 #[derive(Clone)]
 pub struct ExternalForce {
+    /// Output channel: |F(t)| (N).
     pub channel: String,
+    /// The marker it acts at (index in `Model::MARKERS`).
     pub marker: usize,
+    /// F(t) (N, ground axes: x forward, y up, z right) at time t (s).
     pub force: Arc<dyn Fn(f64) -> Vector3<f64> + Send + Sync>,
 }
 
