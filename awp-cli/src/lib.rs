@@ -5,6 +5,7 @@
 //! * [`error`] — [`AppError`], one message for the user;
 //! * [`files`] — reading JSON (errors naming file, line and column or JSON
 //!   path) and CSV files (line by line);
+//! * [`extends`] — parameter files that start from another;
 //! * [`output`] — writing a set of result files all or nothing, undone on
 //!   a signal;
 //! * [`report`] — the typed results (`summary.json`, the equilibrium,
@@ -22,6 +23,7 @@
 //! The commands themselves are in `main.rs`.
 
 pub mod error;
+pub mod extends;
 pub mod files;
 pub mod machine;
 pub mod output;

@@ -185,8 +185,8 @@ pub fn system_for<M: Machine<N>, const N: usize>(input: &Input) -> Result<System
     match input {
         Input::Scenario(s) => scenario_system(s),
         Input::Parameters {
-            path, parameters, ..
-        } => machine_system(parameters, &path.display().to_string()),
+            origin, parameters, ..
+        } => machine_system(parameters, origin),
     }
 }
 

@@ -11,6 +11,7 @@ use serde::Deserialize;
 
 use crate::app_err;
 use crate::error::AppError;
+use crate::extends;
 use crate::files::{from_value, load_referenced, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
@@ -102,6 +103,8 @@ pub enum Input {
     Parameters {
         path: PathBuf,
         model: String,
+        /// Names them in messages: the file, and those it extends.
+        origin: String,
         parameters: serde_json::Value,
     },
 }
@@ -160,11 +163,15 @@ impl Scenario {
         let (parameters, parameters_origin) = match &file.parameters {
             serde_json::Value::String(p) => {
                 let pp = base.join(p);
-                let parameters = load_referenced(&pp, &origin, "parameters")?;
-                (parameters, pp.display().to_string())
+                let raw = load_referenced(&pp, &origin, "parameters")?;
+                let dir = pp.parent().map(Path::to_path_buf).unwrap_or_default();
+                let e = extends::resolve(raw, &pp.display().to_string(), &dir)?;
+                (e.value, e.origin)
             }
             serde_json::Value::Object(_) => {
-                (file.parameters.clone(), format!("{origin} (parameters)"))
+                let inline = format!("{origin} (parameters)");
+                let e = extends::resolve(file.parameters.clone(), &inline, &base)?;
+                (e.value, e.origin)
             }
             _ => {
                 return Err(app_err!(
@@ -203,11 +210,14 @@ pub fn load_input(path: &Path) -> Result<Input, AppError> {
         let file: ScenarioFile = from_value(&value, &origin)?;
         return Ok(Input::Scenario(Box::new(Scenario::new(path, file)?)));
     }
-    match value.get("model") {
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let e = extends::resolve(value, &origin, &dir)?;
+    match e.value.get("model") {
         Some(serde_json::Value::String(m)) => Ok(Input::Parameters {
             path: path.to_path_buf(),
             model: m.clone(),
-            parameters: value,
+            origin: e.origin,
+            parameters: e.value,
         }),
         _ => Err(app_err!(
             "{origin}: neither a scenario (no `parameters` key) nor a parameter file naming its model (no top-level `\"model\": \"…\"`)"

@@ -280,7 +280,9 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
             .map(Path::to_path_buf)
             .unwrap_or_default()
             .join(p);
-        base["parameters"] = load_referenced(&pp, &base_path.display().to_string(), "parameters")?;
+        let raw = load_referenced(&pp, &base_path.display().to_string(), "parameters")?;
+        let dir = pp.parent().map(Path::to_path_buf).unwrap_or_default();
+        base["parameters"] = crate::extends::resolve(raw, &pp.display().to_string(), &dir)?.value;
     }
     if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
         // The sweep's integrator (as written, already checked as typed

@@ -631,3 +631,55 @@ fn a_tyre_deflected_beyond_its_radius_is_warned_of() {
             .unwrap();
     assert_eq!(high["warnings"].as_array().unwrap().len(), 1);
 }
+
+#[test]
+fn a_parameter_file_may_extend_another() {
+    let d = scratch("extends");
+    std::fs::create_dir_all(d.join("stiff")).unwrap();
+    // Only what differs: a stiffer tyre, one value of its group.
+    std::fs::write(
+        d.join("stiff/stiff.json"),
+        r#"{"extends": "../medium_awp.json", "tyre": {"k_t": 1.2e6}}"#,
+    )
+    .unwrap();
+    let q_y = |file: &str| -> f64 {
+        let o = awp(&["equilibrium", file], &d);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["q"]["y"].as_f64().unwrap()
+    };
+    // Twice the tyre stiffness: the static sink of the tyres halves.
+    let (soft, stiff) = (q_y("medium_awp.json"), q_y("stiff/stiff.json"));
+    assert!(
+        (stiff - soft / 2.0).abs() < 0.05 * soft.abs(),
+        "{soft} vs {stiff}"
+    );
+    // A scenario using it.
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let s = curb
+        .replace("\"medium_awp.json\"", "\"stiff/stiff.json\"")
+        .replace("\"t_end\": 5.0", "\"t_end\": 0.1");
+    std::fs::write(d.join("s.json"), s).unwrap();
+    let o = awp(&["simulate", "s.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A mistake in the extending file names both files and the JSON path.
+    std::fs::write(
+        d.join("stiff/stiff.json"),
+        r#"{"extends": "../medium_awp.json", "tyre": {"k_t": "stiff"}}"#,
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["equilibrium", "stiff/stiff.json"], &d),
+        &[
+            "stiff/stiff.json (extending stiff/../medium_awp.json)",
+            "tyre.k_t",
+        ],
+    );
+    // Files extending each other.
+    std::fs::write(d.join("a.json"), r#"{"extends": "b.json"}"#).unwrap();
+    std::fs::write(d.join("b.json"), r#"{"extends": "a.json"}"#).unwrap();
+    assert_clean_error(
+        &awp(&["equilibrium", "a.json"], &d),
+        &["at `extends`", "a cycle"],
+    );
+}
