@@ -111,6 +111,14 @@ pub struct UndampedReport {
     /// ω² (rad²/s²).
     pub omega_squared: f64,
     pub shape: Named,
+    /// The coordinate and the body that carry most of its kinetic energy.
+    pub dominant_coordinate: String,
+    pub dominant_body: String,
+    /// Shares of its kinetic and potential energy by coordinate, and of
+    /// its kinetic energy by body (each summing to 1).
+    pub kinetic_energy_share: Named,
+    pub potential_energy_share: Named,
+    pub kinetic_energy_share_by_body: Named,
 }
 
 /// One damped mode.

@@ -5,7 +5,7 @@
 use std::marker::PhantomData;
 
 use awp_runtime::equilibrium::static_equilibrium;
-use awp_runtime::linear::{linearize, modes};
+use awp_runtime::linear::{linearize, mode_energy, modes};
 use awp_runtime::pins::{pin_channels, pin_reactions};
 use awp_runtime::results::{RowSink, Summary};
 use awp_runtime::simulate::{simulate_into, Settings, Start};
@@ -130,7 +130,7 @@ pub fn find(name: &str) -> Result<Box<dyn Runner>, AppError> {
         })
 }
 
-fn named<const N: usize>(names: &[&str; N], v: &[f64]) -> Named {
+fn named(names: &[&str], v: &[f64]) -> Named {
     names
         .iter()
         .zip(v)
@@ -296,12 +296,20 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
         let undamped = m
             .undamped
             .iter()
-            .map(|u| UndampedReport {
-                frequency_hz: (!u.unstable).then_some(u.frequency_hz),
-                zero_stiffness: u.zero_stiffness,
-                unstable: u.unstable,
-                omega_squared: u.omega_squared,
-                shape: named(&M::COORDINATES, &u.shape),
+            .map(|u| {
+                let e = mode_energy(&sys, &lin, &eq.q, &u.shape);
+                UndampedReport {
+                    frequency_hz: (!u.unstable).then_some(u.frequency_hz),
+                    zero_stiffness: u.zero_stiffness,
+                    unstable: u.unstable,
+                    omega_squared: u.omega_squared,
+                    shape: named(&M::COORDINATES, &u.shape),
+                    dominant_coordinate: M::COORDINATES[e.dominant_coordinate].to_string(),
+                    dominant_body: M::BODIES[e.dominant_body].to_string(),
+                    kinetic_energy_share: named(&M::COORDINATES, &e.kinetic_by_coordinate),
+                    potential_energy_share: named(&M::COORDINATES, &e.potential_by_coordinate),
+                    kinetic_energy_share_by_body: named(M::BODIES, &e.kinetic_by_body),
+                }
             })
             .collect();
         let damped = m

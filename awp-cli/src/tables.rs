@@ -4,7 +4,7 @@
 
 use std::fmt::Write;
 
-use crate::report::{EquilibriumReport, ModesReport, SimOutput};
+use crate::report::{EquilibriumReport, ModesReport, Named, SimOutput};
 use crate::runner::ModelInfo;
 
 /// `x` to one decimal; a value that rounds to zero shows as 0.0 (a tyre
@@ -146,7 +146,10 @@ pub fn modes(r: &ModesReport) -> String {
         "Linear modes of `{}` about its static equilibrium",
         r.model
     );
-    let _ = writeln!(s, "\n  undamped   f (Hz)     shape");
+    let _ = writeln!(
+        s,
+        "\n  undamped   f (Hz)     mostly (share of kinetic energy)   shape"
+    );
     for (i, m) in r.undamped.iter().enumerate() {
         let shape: Vec<String> = m
             .shape
@@ -158,7 +161,20 @@ pub fn modes(r: &ModesReport) -> String {
             Some(f) => format!("{:>10.4}", shown(f, 0.0)),
             None => format!("  unstable (ω² = {:.3e} 1/s²)", m.omega_squared),
         };
-        let _ = writeln!(s, "  {:>4}  {f}   {}", i + 1, shape.join(", "));
+        let share = |n: &Named, k: &str| n.get(k).copied().unwrap_or(f64::NAN) * 100.0;
+        let mostly = format!(
+            "{} {:.0} %, {} {:.0} %",
+            m.dominant_coordinate,
+            share(&m.kinetic_energy_share, &m.dominant_coordinate),
+            m.dominant_body,
+            share(&m.kinetic_energy_share_by_body, &m.dominant_body)
+        );
+        let _ = writeln!(
+            s,
+            "  {:>4}  {f}   {mostly:<33}  {}",
+            i + 1,
+            shape.join(", ")
+        );
     }
     let _ = writeln!(s, "\n  damped    f_n (Hz)   f_d (Hz)   zeta");
     for (i, m) in r.damped.iter().enumerate() {

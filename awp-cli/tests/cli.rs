@@ -683,3 +683,50 @@ fn a_parameter_file_may_extend_another() {
         &["at `extends`", "a cycle"],
     );
 }
+
+#[test]
+fn each_mode_names_the_coordinate_and_body_that_carry_it() {
+    let d = scratch("mode_energy");
+    let o = awp(&["modes", "medium_awp.json"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let modes = v["undamped"].as_array().unwrap();
+    let dominant: Vec<(&str, &str)> = modes
+        .iter()
+        .map(|m| {
+            (
+                m["dominant_coordinate"].as_str().unwrap(),
+                m["dominant_body"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    // Roll, pitch and bounce of the suspended mass, then each axle.
+    assert_eq!(
+        dominant,
+        [
+            ("phi", "sm"),
+            ("theta", "sm"),
+            ("y", "sm"),
+            ("alpha_r", "ra"),
+            ("alpha_f", "fa")
+        ]
+    );
+    for m in modes {
+        for key in [
+            "kinetic_energy_share",
+            "potential_energy_share",
+            "kinetic_energy_share_by_body",
+        ] {
+            let sum: f64 = m[key]
+                .as_object()
+                .unwrap()
+                .values()
+                .map(|x| x.as_f64().unwrap())
+                .sum();
+            assert!((sum - 1.0).abs() < 1e-9, "{key}: {sum}");
+        }
+    }
+    let o = awp(&["modes", "medium_awp.json", "--table"], &d);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("alpha_f 100 %, fa 95 %"), "{table}");
+}

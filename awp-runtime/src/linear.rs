@@ -187,6 +187,68 @@ fn undamped_modes(
     Ok(undamped)
 }
 
+/// Where a mode's energy is: shares (summing to 1) of its kinetic energy
+/// ½·φᵀMφ and potential energy ½·φᵀKφ over the coordinates (φ_i·(Mφ)_i /
+/// φᵀMφ, the modal energy distribution; a share can be slightly negative
+/// where coordinates are coupled) and of its kinetic energy over the
+/// bodies (½·m·|v|² + ½·ωᵀIω of each body moving with q̇ = φ; ≥ 0).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModeEnergy {
+    pub kinetic_by_coordinate: Vec<f64>,
+    /// All 0 where the mode has no stiffness.
+    pub potential_by_coordinate: Vec<f64>,
+    pub kinetic_by_body: Vec<f64>,
+    /// The coordinate and the body with the largest kinetic share.
+    pub dominant_coordinate: usize,
+    pub dominant_body: usize,
+}
+
+/// The energy distribution of the mode `shape` of `lin`, linearised at
+/// `q` (rest).
+pub fn mode_energy<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    lin: &Linearization,
+    q: &SVector<f64, N>,
+    shape: &[f64],
+) -> ModeEnergy {
+    let phi = DVector::from_column_slice(shape);
+    let shares = |a: &DMatrix<f64>| -> Vec<f64> {
+        let a_sym = (a + a.transpose()) * 0.5;
+        let a_phi = &a_sym * &phi;
+        let total = phi.dot(&a_phi);
+        let scale = a_sym.abs().max().max(TINY) * phi.norm_squared();
+        if total.abs() <= ZERO_STIFFNESS * scale {
+            return vec![0.0; shape.len()];
+        }
+        phi.iter()
+            .zip(a_phi.iter())
+            .map(|(p, ap)| p * ap / total)
+            .collect()
+    };
+    let qd = SVector::<f64, N>::from_column_slice(shape);
+    let body_energy: Vec<f64> = (0..M::BODIES.len())
+        .map(|b| {
+            let k = M::body(&sys.params, b, q, &qd);
+            0.5 * k.mass * k.velocity.norm_squared() + 0.5 * k.omega.dot(&(k.inertia * k.omega))
+        })
+        .collect();
+    let total: f64 = body_energy.iter().sum::<f64>().max(TINY);
+    let kinetic_by_body: Vec<f64> = body_energy.iter().map(|e| e / total).collect();
+    let kinetic_by_coordinate = shares(&lin.mass);
+    let largest = |v: &[f64]| {
+        (0..v.len())
+            .max_by(|&i, &j| v[i].total_cmp(&v[j]))
+            .unwrap_or(0)
+    };
+    ModeEnergy {
+        dominant_coordinate: largest(&kinetic_by_coordinate),
+        dominant_body: largest(&kinetic_by_body),
+        potential_by_coordinate: shares(&lin.stiffness),
+        kinetic_by_coordinate,
+        kinetic_by_body,
+    }
+}
+
 /// The first-order system matrix [[0, I], [−M⁻¹K, −M⁻¹C]].
 fn state_matrix(lin: &Linearization, m_inv: &DMatrix<f64>) -> DMatrix<f64> {
     let n = lin.mass.nrows();

@@ -7,7 +7,7 @@ use nalgebra::{Matrix2, SVector};
 
 use awp_runtime::elements::TyreLaw;
 use awp_runtime::equilibrium::static_equilibrium;
-use awp_runtime::linear::{linearize, modes};
+use awp_runtime::linear::{linearize, mode_energy, modes};
 use awp_runtime::road::{Road, Side};
 use awp_runtime::{System, Wheel};
 use tests::test_models::{
@@ -102,6 +102,28 @@ fn two_dof_bounce_pitch_closed_form() {
         let phi = nalgebra::Vector2::new(mode.shape[0], mode.shape[1]);
         let r = (kk - Matrix2::new(m, 0.0, 0.0, j) * w2) * phi;
         assert!(r.norm() < 1e-6 * kk.norm());
+        // Its kinetic energy by hand: ½·m·φ_z² in bounce, ½·J·φ_θ² in
+        // pitch; its potential energy ½·φᵀKφ split as φ_i·(Kφ)_i.
+        let e = mode_energy(&sys, &lin, &eq.q, &mode.shape);
+        let (tz, tt) = (m * phi[0] * phi[0], j * phi[1] * phi[1]);
+        let kinetic = [tz / (tz + tt), tt / (tz + tt)];
+        let kphi = kk * phi;
+        let v = phi.dot(&kphi);
+        let potential = [phi[0] * kphi[0] / v, phi[1] * kphi[1] / v];
+        for i in 0..2 {
+            assert!(
+                (e.kinetic_by_coordinate[i] - kinetic[i]).abs() < 1e-6,
+                "{e:?}"
+            );
+            assert!(
+                (e.potential_by_coordinate[i] - potential[i]).abs() < 1e-6,
+                "{e:?}"
+            );
+        }
+        // One body: all of the kinetic energy is the bar's.
+        assert_eq!(e.kinetic_by_body, [1.0]);
+        let dominant = if kinetic[0] > kinetic[1] { 0 } else { 1 };
+        assert_eq!(e.dominant_coordinate, dominant);
     }
     // Damped eigenvalues satisfy det(λ²M + λC + K) = 0.
     let cc = Matrix2::new(
