@@ -1,6 +1,6 @@
 //! The derived equations in human-readable form, plain text or LaTeX.
 
-use awp_sym::{Id, Printer, Style};
+use awp_sym::{Graph, Id, Printer, Style};
 
 use crate::mechanics::Equations;
 use crate::resolved::{Model, Step};
@@ -106,9 +106,31 @@ fn axis_name(a: usize) -> &'static str {
     ["x", "y", "z"][a]
 }
 
+/// A body's rotations relative to its parent, in order, successive ones
+/// about the same axis merged into one about their angle sum
+/// (Rz(β)·Rz(ε) = Rz(β + ε)); the sums are added to `g`.
+fn merged_rotations(g: &mut Graph, steps: &[Step]) -> Vec<(usize, Id)> {
+    let mut rotations: Vec<(usize, Id)> = Vec::new();
+    for s in steps {
+        if let Step::Rotate(axis, angle) = s {
+            match rotations.last_mut() {
+                Some((a, sum)) if a == axis => *sum = g.add(*sum, *angle),
+                _ => rotations.push((*axis, *angle)),
+            }
+        }
+    }
+    rotations
+}
+
 /// How each body is placed, in words and symbols.
 fn kinematics(model: &Model, style: Style) -> String {
-    let g = &model.graph;
+    let mut graph = model.graph.clone();
+    let rotations: Vec<Vec<(usize, Id)>> = model
+        .bodies
+        .iter()
+        .map(|b| merged_rotations(&mut graph, &b.steps))
+        .collect();
+    let g = &graph;
     let printer = Printer::new(g, style, symbol_names(model, style));
     let vec = |v: &[Id; 3]| {
         let parts: Vec<String> = v.iter().map(|&x| printer.expr(x)).collect();
@@ -125,22 +147,26 @@ fn kinematics(model: &Model, style: Style) -> String {
             .parent
             .map(|p| model.bodies[p].ident.to_string())
             .unwrap_or_else(|| "ground".into());
-        let mut rot = Vec::new();
-        let mut pos = Vec::new();
-        for s in &body.steps {
-            match s {
-                Step::Translate(v) => pos.push(match style {
+        let rot: Vec<String> = rotations[b]
+            .iter()
+            .map(|(a, angle)| match style {
+                Style::Text => format!("R{}({})", axis_name(*a), printer.expr(*angle)),
+                Style::Latex => {
+                    format!("R_{}\\left({}\\right)", axis_name(*a), printer.expr(*angle))
+                }
+            })
+            .collect();
+        let pos: Vec<String> = body
+            .steps
+            .iter()
+            .filter_map(|s| match s {
+                Step::Translate(v) => Some(match style {
                     Style::Text => format!("R·{}", vec(v)),
                     Style::Latex => format!("R\\,{}", vec(v)),
                 }),
-                Step::Rotate(a, angle) => rot.push(match style {
-                    Style::Text => format!("R{}({})", axis_name(*a), printer.expr(*angle)),
-                    Style::Latex => {
-                        format!("R_{}\\left({}\\right)", axis_name(*a), printer.expr(*angle))
-                    }
-                }),
-            }
-        }
+                Step::Rotate(..) => None,
+            })
+            .collect();
         match style {
             Style::Text => {
                 out.push_str(&format!(

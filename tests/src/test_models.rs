@@ -106,3 +106,13 @@ awp_derive::model! {
     gravity [0, 0, 0];
     body slider { mass: m, place: ground.translate([l * sin(q), 0, 0]) }
 }
+
+awp_derive::model! {
+    /// A boom that slews and then luffs about the same axis z: its
+    /// rotation is Rz(slew)·Rz(lift) = Rz(slew + lift), printed as one.
+    pub struct SlewBoom;
+    coordinates { slew, lift }
+    parameters { m > 0, J > 0, l > 0, g }
+    gravity [0, -g, 0];
+    body boom { mass: m, inertia: diag(J, J, J), cog: [l / 2, 0, 0], place: ground.rotate_z(slew).rotate_z(lift) }
+}

@@ -260,6 +260,14 @@ fn equations_are_available_as_text_and_latex() {
         &t[..2000]
     );
     assert!(t.contains("h[4] = "));
+    // Successive rotations about one axis print as one about the sum.
+    let boom = tests::test_models::SlewBoom::EQUATIONS_TEXT;
+    assert!(
+        boom.contains("R_boom = R_ground·Rz(slew + lift)")
+            || boom.contains("R_boom = R_ground·Rz(lift + slew)"),
+        "{boom}"
+    );
+    assert!(!boom.contains("Rz(slew)·Rz(lift)"), "{boom}");
     let l = MediumAwp::EQUATIONS_LATEX;
     assert!(l.contains("\\begin{align*}") && l.contains("M_{1,1} &= "));
     // Every generated function reports its operation count.
