@@ -68,8 +68,9 @@ impl Wheel {
 /// A model together with its wheels and the force elements that act on it.
 pub trait Machine<const N: usize>: Model<N> {
     /// The wheels for a parameter set (each parameter already checked by
-    /// `Model::validate`).
-    fn wheels(p: &Self::Params) -> Vec<Wheel>;
+    /// `Model::validate`; a tyre law read from its group by
+    /// `TyreLaw::from_group` may still be refused).
+    fn wheels(p: &Self::Params) -> Result<Vec<Wheel>, InvalidParameters>;
 
     /// The force elements other than the tyres for a parameter set, in
     /// output-channel order. Each parameter is already checked by

@@ -129,7 +129,7 @@ impl<M: Machine<N>, const N: usize> System<M, N> {
     /// parameters validated (once, here), then its wheels and elements.
     pub fn for_machine(params: M::Params) -> Result<Self, SetupError> {
         M::validate(&params)?;
-        let wheels = M::wheels(&params);
+        let wheels = M::wheels(&params)?;
         let elements = M::elements(&params)?;
         let road = Road::flat(wheels.len());
         Self::assemble(params, wheels, elements, road)

@@ -73,9 +73,7 @@ awp_derive::model! {
 
 use std::sync::Arc;
 
-use awp_runtime::elements::{
-    CylinderPair, Element, FreePlayStops, HydraulicCylinder, TorsionalSpring, TyreLaw,
-};
+use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, TorsionalSpring, TyreLaw};
 use awp_runtime::{InvalidParameters, Machine, Wheel};
 
 /// The reference machine's elements, and the boom's torsional spring
@@ -83,44 +81,17 @@ use awp_runtime::{InvalidParameters, Machine, Wheel};
 impl Machine<6> for BoomAwp {
     /// Each axle meets the road at its wheel centres' x in the design pose,
     /// the x of the pivot it hangs on (SPEC §4).
-    fn wheels(p: &BoomAwpParams) -> Vec<Wheel> {
-        let tyre = TyreLaw {
-            k: p.tyre.k_t,
-            c: p.tyre.c_t,
-            r0: p.tyre.R_0,
-        };
+    fn wheels(p: &BoomAwpParams) -> Result<Vec<Wheel>, InvalidParameters> {
+        let tyre = TyreLaw::from_group(&p.tyre, "tyre")?;
         let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
-        Wheel::axles::<Self, 6>(p, &axles, tyre)
+        Ok(Wheel::axles::<Self, 6>(p, &axles, tyre))
     }
 
     fn elements(p: &BoomAwpParams) -> Result<Vec<Element<6>>, InvalidParameters> {
-        let c = &p.front_cylinders;
-        let cylinder = HydraulicCylinder {
-            beta: c.beta,
-            bore: c.D,
-            rod: c.d,
-            stroke: c.S,
-            x0: c.x_0,
-            v_hose: c.V_hose,
-        }
-        .checked("front_cylinders")?;
+        let front = &p.front_cylinders;
         Ok(vec![
-            Arc::new(CylinderPair::from_cylinders(
-                "M_f",
-                Self::ALPHA_F,
-                &cylinder,
-                c.b_AB,
-                c.b_CD,
-                c.C_txx,
-            )),
-            Arc::new(FreePlayStops {
-                channel: "M_r".into(),
-                coordinate: Self::ALPHA_R,
-                clearance: p.rear_stops.A_S,
-                stiffness: p.rear_stops.k_c,
-                damping: p.rear_stops.c_c,
-                pivot_damping: p.rear_stops.c_p,
-            }),
+            Arc::new(CylinderPair::from_group("M_f", Self::ALPHA_F, front, "front_cylinders")?),
+            Arc::new(FreePlayStops::from_group("M_r", Self::ALPHA_R, &p.rear_stops, "rear_stops")?),
             Arc::new(TorsionalSpring {
                 channel: "M_b".into(),
                 coordinate: Self::BETA,

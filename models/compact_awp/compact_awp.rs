@@ -51,24 +51,14 @@ awp_derive::model! {
 
 impl Machine<4> for CompactAwp {
     /// Each axle meets the road at its wheel centres' x in the design pose.
-    fn wheels(p: &CompactAwpParams) -> Vec<Wheel> {
-        let tyre = TyreLaw {
-            k: p.tyre.k_t,
-            c: p.tyre.c_t,
-            r0: p.tyre.R_0,
-        };
+    fn wheels(p: &CompactAwpParams) -> Result<Vec<Wheel>, InvalidParameters> {
+        let tyre = TyreLaw::from_group(&p.tyre, "tyre")?;
         let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
-        Wheel::axles::<Self, 4>(p, &axles, tyre)
+        Ok(Wheel::axles::<Self, 4>(p, &axles, tyre))
     }
 
     fn elements(p: &CompactAwpParams) -> Result<Vec<Element<4>>, InvalidParameters> {
-        Ok(vec![Arc::new(FreePlayStops {
-            channel: "M_f".into(),
-            coordinate: Self::ALPHA_F,
-            clearance: p.front_stops.A_S,
-            stiffness: p.front_stops.k_c,
-            damping: p.front_stops.c_c,
-            pivot_damping: p.front_stops.c_p,
-        })])
+        let stops = FreePlayStops::from_group("M_f", Self::ALPHA_F, &p.front_stops, "front_stops")?;
+        Ok(vec![Arc::new(stops)])
     }
 }

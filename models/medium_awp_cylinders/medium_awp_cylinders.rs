@@ -69,27 +69,15 @@ awp_derive::model! {
 impl Machine<5> for MediumAwpCylinders {
     /// Each axle meets the road at its wheel centres' x in the design pose,
     /// the x of the pivot it hangs on (SPEC §4).
-    fn wheels(p: &MediumAwpCylindersParams) -> Vec<Wheel> {
-        let tyre = TyreLaw {
-            k: p.tyre.k_t,
-            c: p.tyre.c_t,
-            r0: p.tyre.R_0,
-        };
+    fn wheels(p: &MediumAwpCylindersParams) -> Result<Vec<Wheel>, InvalidParameters> {
+        let tyre = TyreLaw::from_group(&p.tyre, "tyre")?;
         let axles = [("f", [Self::W_FL, Self::W_FR]), ("r", [Self::W_RL, Self::W_RR])];
-        Wheel::axles::<Self, 5>(p, &axles, tyre)
+        Ok(Wheel::axles::<Self, 5>(p, &axles, tyre))
     }
 
     fn elements(p: &MediumAwpCylindersParams) -> Result<Vec<Element<5>>, InvalidParameters> {
         let c = &p.front_cylinders;
-        let cylinder = HydraulicCylinder {
-            beta: c.beta,
-            bore: c.D,
-            rod: c.d,
-            stroke: c.S,
-            x0: c.x_0,
-            v_hose: c.V_hose,
-        }
-        .checked("front_cylinders")?;
+        let cylinder = HydraulicCylinder::from_group(c, "front_cylinders")?;
         // The pair's torsional damping C_txx shared so that the two
         // cylinders together give the same: c·(b_AB² + b_CD²) = C_txx.
         let damping = c.C_txx / (c.b_AB * c.b_AB + c.b_CD * c.b_CD);
@@ -107,14 +95,7 @@ impl Machine<5> for MediumAwpCylinders {
         Ok(vec![
             cyl("F_cyl_AB", Self::AB_CHASSIS, Self::AB_AXLE),
             cyl("F_cyl_CD", Self::CD_CHASSIS, Self::CD_AXLE),
-            Arc::new(FreePlayStops {
-                channel: "M_r".into(),
-                coordinate: Self::ALPHA_R,
-                clearance: p.rear_stops.A_S,
-                stiffness: p.rear_stops.k_c,
-                damping: p.rear_stops.c_c,
-                pivot_damping: p.rear_stops.c_p,
-            }),
+            Arc::new(FreePlayStops::from_group("M_r", Self::ALPHA_R, &p.rear_stops, "rear_stops")?),
         ])
     }
 }

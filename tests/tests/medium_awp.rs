@@ -182,6 +182,7 @@ fn the_road_stations_from_the_model_are_the_pivots_x() {
     use awp_runtime::Machine;
     let p = params();
     let x: Vec<(String, f64)> = MediumAwp::wheels(&p)
+        .unwrap()
         .into_iter()
         .map(|w| (w.channel, w.x))
         .collect();

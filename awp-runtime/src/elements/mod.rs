@@ -14,9 +14,13 @@
 //! switches there, so no step straddles a kink.
 //!
 //! Each law lives in its own file and implements [`ForceElement`]; adding
-//! an element is its file and its `mod`/`pub use` lines here.
+//! an element is its file and its `mod`/`pub use` lines here. The common
+//! ones are also built from a model's parameter group in one line
+//! (`TyreLaw::from_group`, `CylinderPair::from_group`,
+//! `FreePlayStops::from_group`: see `groups.rs`).
 
 mod cylinder;
+mod groups;
 mod law;
 mod springs;
 mod stops;
