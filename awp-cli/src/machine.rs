@@ -84,11 +84,13 @@ fn acts_on<M: Machine<N>, const N: usize>(coordinate: Option<usize>, markers: &[
     if let Some(c) = coordinate {
         return format!("on {}", M::COORDINATES[c]);
     }
-    let mut bodies: Vec<&str> = markers
-        .iter()
-        .map(|&m| M::BODIES[M::MARKER_BODIES[m]])
-        .collect();
-    bodies.dedup();
+    let mut bodies: Vec<&str> = Vec::new();
+    for &m in markers {
+        let body = M::BODIES[M::MARKER_BODIES[m]];
+        if !bodies.contains(&body) {
+            bodies.push(body);
+        }
+    }
     match bodies.is_empty() {
         true => String::new(),
         false => format!("on {}", bodies.join(", ")),

@@ -33,7 +33,7 @@ enum Command {
     Simulate {
         /// The scenario file (JSON).
         scenario: PathBuf,
-        /// Output directory [default: results/<scenario name>].
+        /// Output directory [default: results/<model>/<scenario name>].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not draw the plots.
@@ -77,7 +77,7 @@ enum Command {
     Sweep {
         /// The sweep file (JSON).
         sweep: PathBuf,
-        /// Output directory [default: results/<sweep name>].
+        /// Output directory [default: results/<base's model>/<sweep name>].
         #[arg(long)]
         out: Option<PathBuf>,
         /// Run only every N-th case starting at K (0-based): `K/N`.

@@ -257,17 +257,58 @@ fn shortened(label: &str, n: usize) -> String {
 }
 
 /// The colour of the `i`-th line of a panel: the ten of the common
-/// palette, then hues a golden angle apart at alternating lightness, so
-/// that any number of lines have distinct colours.
+/// palette, then colours picked from hues a golden angle apart at three
+/// lightness levels, each kept only if it is well apart (in RGB) from all
+/// before it, so that any number of lines have distinct colours.
 pub fn line_colour(i: usize) -> RGBColor {
-    if let Some(c) = PALETTE.get(i) {
-        return *c;
-    }
+    static COLOURS: OnceLock<Vec<RGBColor>> = OnceLock::new();
+    let colours = COLOURS.get_or_init(|| distinct_colours(PICKED_COLOURS));
+    colours
+        .get(i)
+        .copied()
+        .unwrap_or_else(|| candidate_colour(i))
+}
+
+/// How many line colours are picked apart from each other (beyond, the
+/// candidates are used as they come).
+const PICKED_COLOURS: usize = 256;
+/// The RGB distance the picked colours keep at first; it shrinks when no
+/// candidate is that far from all picked so far.
+const FIRST_COLOUR_DISTANCE: f64 = 70.0;
+
+/// The `k`-th candidate colour.
+fn candidate_colour(k: usize) -> RGBColor {
     const GOLDEN_TURN: f64 = 0.381_966_011_250_105;
-    let hue = ((i - PALETTE.len()) as f64 * GOLDEN_TURN + 0.05).fract();
-    let lightness = if i.is_multiple_of(2) { 0.38 } else { 0.55 };
-    let RGBAColor(r, g, b, _) = HSLColor(hue, 0.75, lightness).to_rgba();
+    const LIGHTNESS: [f64; 3] = [0.35, 0.5, 0.65];
+    let hue = (k as f64 * GOLDEN_TURN + 0.05).fract();
+    let RGBAColor(r, g, b, _) = HSLColor(hue, 0.75, LIGHTNESS[k % LIGHTNESS.len()]).to_rgba();
     RGBColor(r, g, b)
+}
+
+fn colour_distance(a: &RGBColor, b: &RGBColor) -> f64 {
+    let d = |x: u8, y: u8| (x as f64 - y as f64).powi(2);
+    (d(a.0, b.0) + d(a.1, b.1) + d(a.2, b.2)).sqrt()
+}
+
+/// The palette, then candidates at least a distance from all picked
+/// before, the distance shrinking as candidates run out: `n` colours.
+fn distinct_colours(n: usize) -> Vec<RGBColor> {
+    const TRIES_PER_DISTANCE: usize = 500;
+    let mut picked = PALETTE.to_vec();
+    let (mut k, mut distance, mut tries) = (0, FIRST_COLOUR_DISTANCE, 0);
+    while picked.len() < n {
+        let c = candidate_colour(k);
+        k += 1;
+        tries += 1;
+        if picked.iter().all(|p| colour_distance(p, &c) >= distance) {
+            picked.push(c);
+            tries = 0;
+        } else if tries >= TRIES_PER_DISTANCE {
+            distance *= 0.8;
+            tries = 0;
+        }
+    }
+    picked
 }
 
 /// Each line's colour: by its place in the panel.
@@ -307,7 +348,7 @@ fn draw_lines(
     for (i, (name, pts)) in lines.iter().enumerate() {
         let colour = line_colour(i);
         let mut label = name.clone();
-        if let Some((_, note)) = panel.notes.iter().find(|(c, _)| c == name) {
+        if let Some((_, note)) = panel.notes.iter().find(|(c, n)| c == name && !n.is_empty()) {
             label = format!("{name} ({note})");
         }
         if panel.shaded.iter().any(|(c, v)| c == name && !v.is_empty()) {
@@ -560,10 +601,16 @@ mod tests {
     #[test]
     fn any_number_of_lines_have_distinct_colours() {
         // The palette used to repeat after 8: pin_b_Fz drawn as pin_f_Fx.
+        // Every two of the first 40 lines (more than any shipped panel
+        // has) are well apart in RGB; all of 200 at least differ.
         let colours: Vec<RGBColor> = (0..200).map(line_colour).collect();
         for (i, a) in colours.iter().enumerate() {
             for (j, b) in colours.iter().enumerate().skip(i + 1) {
                 assert_ne!((a.0, a.1, a.2), (b.0, b.1, b.2), "lines {i} and {j}");
+                if j < 40 {
+                    let d = colour_distance(a, b);
+                    assert!(d > 25.0, "lines {i} and {j}: {a:?} {b:?} ({d:.1} apart)");
+                }
             }
         }
         assert_eq!(line_colour(0), PALETTE[0]);

@@ -274,6 +274,15 @@ pub fn load(path: &Path) -> Result<Sweep, AppError> {
     let base_path = base_dir.join(&sweep.base);
     let mut base = load_referenced(&base_path, &origin, "base")?;
     // Inline the parameter file so that `parameters.…` paths reach it.
+    // Inline parameters may extend a file too (relative to the base).
+    if let Some(inline @ Value::Object(_)) = base.get("parameters").cloned() {
+        let dir = base_path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let origin = format!("{} (parameters)", base_path.display());
+        base["parameters"] = crate::extends::resolve(inline, &origin, &dir)?.value;
+    }
     if let Some(Value::String(p)) = base.get("parameters").cloned() {
         let pp = base_path
             .parent()

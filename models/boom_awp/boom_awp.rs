@@ -1,5 +1,5 @@
-//! `boom_awp`: the reference machine with a boom on a luffing pin at the
-//! front of the suspended mass, held by a torsional spring (the README's
+//! `boom_awp`: the reference machine with a boom on a luffing pin on the
+//! suspended mass (0.8 m behind its CoG), held by a torsional spring (the README's
 //! tutorial variant). Ground frame as SPEC: x forward, y up, z right.
 
 awp_derive::model! {

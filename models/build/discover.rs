@@ -15,26 +15,53 @@ pub struct Variant {
     pub model: Result<String, String>,
 }
 
+/// The crate's own folders, never machines.
+const CRATE_FOLDERS: &[&str] = &["src", "build", "tests", "benches", "examples", "target"];
+
+/// Names a machine's folder cannot have: Rust's keywords and the crate's
+/// own modules.
+const RESERVED: &[&str] = &[
+    "as", "async", "await", "box", "break", "const", "continue", "crate", "do", "dyn", "else",
+    "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl", "in", "let", "loop",
+    "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref", "return", "self",
+    "static", "struct", "super", "trait", "true", "try", "type", "typeof", "union", "unsafe",
+    "unsized", "use", "virtual", "where", "while", "yield", "registry", "_",
+];
+
 /// The variants under `root`, sorted by name.
 pub fn variants(root: &Path) -> std::io::Result<Vec<Variant>> {
     let mut found = Vec::new();
     for entry in std::fs::read_dir(root)? {
         let dir = entry?.path();
+        if !dir.is_dir() {
+            continue;
+        }
         let Some(module) = dir.file_name().and_then(|n| n.to_str()).map(String::from) else {
+            found.push(Variant {
+                module: dir.display().to_string(),
+                file: dir.clone(),
+                model: Err(format!(
+                    "{}: a machine's folder name is its module's: lower case letters, digits and `_`",
+                    dir.display()
+                )),
+            });
             continue;
         };
         let file = dir.join(format!("{module}.rs"));
-        if !dir.is_dir() || !file.is_file() {
+        if CRATE_FOLDERS.contains(&module.as_str()) || !file.is_file() {
             continue;
         }
-        let text = std::fs::read_to_string(&file)?;
-        found.push(Variant {
-            model: model_struct(&text).ok_or_else(|| {
+        let model = match std::fs::read_to_string(&file) {
+            Ok(text) => model_struct(&text).ok_or_else(|| {
                 format!(
                     "{}: no `model! {{ … struct Name; … }}` found: a machine's folder holds its model file, named as the folder",
                     file.display()
                 )
             }),
+            Err(e) => Err(format!("{}: cannot read it: {e}", file.display())),
+        };
+        found.push(Variant {
+            model,
             module,
             file,
         });
@@ -43,23 +70,43 @@ pub fn variants(root: &Path) -> std::io::Result<Vec<Variant>> {
     Ok(found)
 }
 
-/// The struct a model file's `model!` declares: the first `struct Name`
-/// after `model!`.
-fn model_struct(text: &str) -> Option<String> {
-    let after = &text[text.find("model!")?..];
-    let rest = &after[after.find("struct ")? + "struct ".len()..];
-    let name: String = rest
-        .chars()
-        .take_while(|c| c.is_alphanumeric() || *c == '_')
-        .collect();
-    (!name.is_empty()).then_some(name)
+/// The text without its comments (`//` to the end of the line, `/* … */`),
+/// strings kept as they are.
+fn without_comments(text: &str) -> String {
+    let (mut out, mut rest) = (String::new(), text);
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix("//") {
+            rest = r.find('\n').map_or("", |k| &r[k..]);
+        } else if let Some(r) = rest.strip_prefix("/*") {
+            rest = r.find("*/").map_or("", |k| &r[k + 2..]);
+            out.push(' ');
+        } else {
+            let c = rest.chars().next().expect("not empty");
+            out.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    out
 }
 
-/// Whether a name can be a Rust module.
+/// The struct a model file's `model!` declares: the first `struct Name;`
+/// after `model!`, comments left out.
+fn model_struct(text: &str) -> Option<String> {
+    let text = without_comments(text);
+    let after = &text[text.find("model!")?..];
+    let mut words = after.split(|c: char| !(c.is_alphanumeric() || c == '_'));
+    words.find(|w| *w == "struct")?;
+    let name = words.find(|w| !w.is_empty())?;
+    Some(name.to_string())
+}
+
+/// Whether a name can be a machine's module: a Rust identifier in lower
+/// case, no keyword and none of the crate's own modules.
 fn is_module_name(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_')
         && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
+        && !RESERVED.contains(&name)
 }
 
 /// The Rust source of the modules and of the registry's `visit_all`.
@@ -71,7 +118,7 @@ pub fn generate(variants: &[Variant]) -> String {
             modules.push_str(&format!(
                 "compile_error!({:?});\n",
                 format!(
-                    "models/{}: a machine's folder name is its module's: lower case letters, digits and `_`",
+                    "models/{}: a machine's folder name is its module's: lower case letters, digits and `_`, not a Rust keyword nor `registry`",
                     v.module
                 )
             ));
@@ -79,14 +126,20 @@ pub fn generate(variants: &[Variant]) -> String {
         }
         match &v.model {
             Ok(model) => {
+                let Some(file) = v.file.to_str() else {
+                    let e = format!("{}: the path is not UTF-8", v.file.display());
+                    modules.push_str(&format!("compile_error!({e:?});\n"));
+                    continue;
+                };
+                let m = &v.module;
+                let mismatch = format!(
+                    "models/{m}: the model's name (its struct `{model}` in snake case, or its `name \"…\";`) must be the folder's name, `{m}`"
+                );
                 modules.push_str(&format!(
-                    "#[path = {:?}]\npub mod {};\n",
-                    v.file.display().to_string(),
-                    v.module
+                    "#[path = {file:?}]\npub mod {m};\nconst _: () = assert!(crate::registry::same_name(<crate::{m}::{model} as ::awp_runtime::Model<{{ crate::{m}::{model}::N }}>>::NAME, {m:?}), {mismatch:?});\n"
                 ));
                 visits.push_str(&format!(
-                    "    visitor.visit::<crate::{m}::{model}, {{ crate::{m}::{model}::N }}>();\n",
-                    m = v.module
+                    "    visitor.visit::<crate::{m}::{model}, {{ crate::{m}::{model}::N }}>();\n"
                 ));
             }
             Err(e) => modules.push_str(&format!("compile_error!({e:?});\n")),

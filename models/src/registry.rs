@@ -24,3 +24,20 @@ pub fn visit(visitor: &mut impl MachineVisitor) {
 /// The folders of the machines found by the build script (under
 /// `models/`), in the order [`visit`] calls them.
 pub use crate::MACHINE_FOLDERS as FOLDERS;
+
+/// Whether two names are the same, in a constant (the build script checks
+/// each machine's `NAME` against its folder's name at compile time).
+pub const fn same_name(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}

@@ -67,6 +67,43 @@ fn a_folder_whose_file_declares_no_model_is_a_compile_error() {
         "{code}"
     );
     assert!(!code.contains("pub mod empty_awp"), "{code}");
+    // A keyword or the crate's own module as a folder name; a struct named
+    // in a comment before the real one; the crate's own folders skipped.
+    write(
+        &d.join("type/type.rs"),
+        "awp_derive::model! { pub struct T; }",
+    );
+    write(
+        &d.join("registry/registry.rs"),
+        "awp_derive::model! { pub struct R; }",
+    );
+    write(&d.join("tests/tests.rs"), "// not a machine");
+    write(
+        &d.join("boom/boom.rs"),
+        "awp_derive::model! {\n    /// The struct of the boom.\n    /* struct Nope; */\n    pub struct Boom;\n}\n",
+    );
+    let found = discover::variants(&d).unwrap();
+    assert!(!found.iter().any(|v| v.module == "tests"), "{found:?}");
+    let boom = found.iter().find(|v| v.module == "boom").unwrap();
+    assert_eq!(boom.model, Ok("Boom".to_string()));
+    let code = discover::generate(&found);
+    assert!(
+        code.contains("models/type: a machine's folder name")
+            && code.contains("models/registry: a machine's folder name"),
+        "{code}"
+    );
+    // Each variant's name is checked against its folder's at compile time.
+    assert!(
+        code.contains("crate::registry::same_name(<crate::boom::Boom as ::awp_runtime::Model<{ crate::boom::Boom::N }>>::NAME, \"boom\")"),
+        "{code}"
+    );
+}
+
+#[test]
+fn same_name_compares_whole_names() {
+    assert!(models::registry::same_name("boom_awp", "boom_awp"));
+    assert!(!models::registry::same_name("boom2", "boom_2"));
+    assert!(!models::registry::same_name("boom", "boom_awp"));
 }
 
 #[test]
