@@ -80,6 +80,13 @@ fn on_a_plateau_far_up_or_a_road_lower_on_one_side_the_rest_is_the_level_one_mov
         "{:?}",
         plateau.q
     );
+    // The iterations count every solve of the continuation (the last one
+    // alone, already converged, took none).
+    assert!(
+        plateau.iterations > level.iterations,
+        "{}",
+        plateau.iterations
+    );
     // Both sides up, one more: as both 0.3 m down, one more, plus 0.6 m.
     let high = rest(&on_road(up(0.3), up(0.35)));
     let low = rest(&on_road(up(-0.3), up(-0.25)));

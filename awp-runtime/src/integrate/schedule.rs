@@ -89,16 +89,6 @@ pub trait OutputTimes {
     fn at(&self, k: usize) -> f64;
 }
 
-impl OutputTimes for [f64] {
-    fn count(&self) -> usize {
-        self.len()
-    }
-
-    fn at(&self, k: usize) -> f64 {
-        self[k]
-    }
-}
-
 impl OutputTimes for Vec<f64> {
     fn count(&self) -> usize {
         self.len()
