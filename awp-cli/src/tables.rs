@@ -78,14 +78,16 @@ pub fn run(sim: &SimOutput) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{}: {} rows, {} steps ({} rejected), {} right-hand-side evaluations, {} events, {:.3} s wall",
+        "{}: {} rows, {} steps ({} rejected), {} right-hand-side evaluations, {} events, {:.4} s wall ({:.4} s computing, {:.4} s writing rows)",
         summary.model,
         summary.output_rows,
         stats.steps,
         stats.rejected_steps,
         stats.rhs_evaluations,
         stats.events,
-        shown(summary.run.wall_time_s, 0.0)
+        shown(summary.run.wall_time_s, 0.0),
+        shown(summary.run.compute_time_s, 0.0),
+        shown(summary.run.write_time_s, 0.0)
     );
     for tyre in &summary.layout.tyres {
         let c = summary.run.channels.get(tyre);

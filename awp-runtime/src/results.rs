@@ -129,14 +129,14 @@ impl<A: RowSink, B: RowSink> RowSink for (A, B) {
 #[derive(Debug)]
 pub struct CsvRows<W: Write> {
     out: W,
-    line: String,
+    line: Vec<u8>,
 }
 
 impl<W: Write> CsvRows<W> {
     pub fn new(out: W) -> Self {
         CsvRows {
             out,
-            line: String::new(),
+            line: Vec::new(),
         }
     }
 
@@ -149,49 +149,38 @@ impl<W: Write> CsvRows<W> {
 impl<W: Write> RowSink for CsvRows<W> {
     fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
         self.line.clear();
-        self.line.push_str(&channels.join(","));
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())
+        self.line.extend_from_slice(channels.join(",").as_bytes());
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 
     fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        use std::fmt::Write as _;
         self.line.clear();
-        for (k, v) in row.iter().enumerate() {
+        let mut digits = zmij::Buffer::new();
+        for (k, &v) in row.iter().enumerate() {
             if k > 0 {
-                self.line.push(',');
+                self.line.push(b',');
             }
-            write!(self.line, "{}", CsvNumber(*v)).expect("writing to a String cannot fail");
+            self.line
+                .extend_from_slice(shortest(&mut digits, v).as_bytes());
         }
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 }
-/// Magnitudes from here up are written with an exponent.
-const EXPONENT_FROM: f64 = 1e16;
-/// Magnitudes below this (but not 0) are written with an exponent.
-const EXPONENT_BELOW: f64 = 1e-4;
 
 /// A number as it is written to CSV: the shortest digits that read back
-/// as the same f64, plain (`0.125`) or, as Python's `repr` does, with an
-/// exponent for magnitudes ≥ 1e16 or < 1e-4 (`1e308`, not 309 digits).
+/// as the same f64 (Schubfach, by the `zmij` crate), plain (`0.125`,
+/// `5` rather than `5.0`) from 1e-5 to below 1e16 and with an exponent
+/// outside (`1e+308`, not 309 digits; `-1.5e-7`); `NaN`, `inf`, `-inf`.
 pub fn csv_number(v: f64) -> String {
-    CsvNumber(v).to_string()
+    shortest(&mut zmij::Buffer::new(), v).to_string()
 }
 
-/// [`csv_number`]'s form, written without an allocation.
-struct CsvNumber(f64);
-
-impl std::fmt::Display for CsvNumber {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let v = self.0;
-        let a = v.abs();
-        if a.is_finite() && a != 0.0 && !(EXPONENT_BELOW..EXPONENT_FROM).contains(&a) {
-            write!(f, "{v:e}")
-        } else {
-            write!(f, "{v}")
-        }
-    }
+/// [`csv_number`]'s text in `digits`, without an allocation.
+fn shortest(digits: &mut zmij::Buffer, v: f64) -> &str {
+    let text = digits.format(v);
+    text.strip_suffix(".0").unwrap_or(text)
 }
 
 /// Extremes of one channel.
@@ -212,8 +201,18 @@ pub struct Summary {
     pub lift_off: IndexMap<String, Vec<[f64; 2]>>,
     pub events: Vec<Event>,
     pub statistics: Statistics,
-    /// Wall time of the run (s).
+    /// Wall time of the run (s): everything from the settings' check to
+    /// the summary, the rows' writing included.
     pub wall_time_s: f64,
+    /// The part of `wall_time_s` that computed (s): the equilibrium, the
+    /// integration, every output row's channels and the extremes; without
+    /// handing the rows to their sink (`write_time_s`).
+    #[serde(default)]
+    pub compute_time_s: f64,
+    /// The part of `wall_time_s` spent by the rows' sink (s): formatting
+    /// and writing the CSV, keeping the plots' traces.
+    #[serde(default)]
+    pub write_time_s: f64,
     /// What the run did that its models do not cover (a tyre deflected
     /// beyond its radius), one sentence each.
     #[serde(default)]
@@ -249,6 +248,8 @@ impl Summary {
             events: events.to_vec(),
             statistics: statistics.clone(),
             wall_time_s,
+            compute_time_s: wall_time_s,
+            write_time_s: 0.0,
             warnings: Vec::new(),
         }
     }
@@ -360,11 +361,14 @@ mod tests {
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
         // Shortest form, exponent where shorter; every number reads back.
         for (v, text) in [
-            (1e308, "1e308"),
+            (1e308, "1e+308"),
             (-1.5e-7, "-1.5e-7"),
             (0.001, "0.001"),
             (1e-4, "0.0001"),
+            (1e-5, "0.00001"),
+            (-0.0, "-0"),
             (9.5e15, "9500000000000000"),
+            (1e16, "1e+16"),
             (123456.75, "123456.75"),
             (f64::MIN_POSITIVE, "2.2250738585072014e-308"),
         ] {

@@ -1,7 +1,7 @@
 //! A whole simulation: the start state, the integration, and every output
 //! channel at the output times, with a summary.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use indexmap::IndexMap;
 use nalgebra::SVector;
@@ -76,6 +76,10 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 /// them, but 1e8 rows are an 8-hour run at 3.5 kHz and about 50 GB of CSV
 /// for the reference machine (a row of its 27 channels is about 0.54 kB).
 pub const MAX_OUTPUT_ROWS: f64 = 1e8;
+
+/// Rows handed to the sink at a time (about 55 kB for the reference
+/// machine's 27 channels).
+const ROW_BLOCK: usize = 256;
 
 /// The bytes of a CSV row per channel, about, for the estimate in the
 /// message that refuses too many rows.
@@ -203,6 +207,7 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
     let Recorded {
         series,
         rows,
+        sink_time,
         deepest,
         run,
         extremes,
@@ -221,6 +226,8 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
         &statistics,
         wall.elapsed().as_secs_f64(),
     );
+    summary.write_time_s = sink_time.as_secs_f64();
+    summary.compute_time_s = summary.wall_time_s - summary.write_time_s;
     summary.warnings = deflection_warnings(sys, &deepest);
     Ok(Simulation {
         series,
@@ -292,6 +299,11 @@ struct Recorder<'a, M: Model<N>, S, const N: usize> {
     sys: &'a System<M, N>,
     series: S,
     rows: usize,
+    /// Rows computed but not yet handed to `series`, row-major: they go
+    /// in blocks of [`ROW_BLOCK`], so that timing the sink costs little.
+    pending: Vec<f64>,
+    /// Time spent in `series` so far.
+    sink_time: Duration,
     extremes: Extremes<N>,
     pins: PinScratch<N>,
     row: Vec<f64>,
@@ -327,6 +339,24 @@ impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
     }
 }
 
+impl<M: Model<N>, S: RowSink, const N: usize> Recorder<'_, M, S, N> {
+    /// Hands the pending rows to the sink, timed; a write error names the
+    /// time of the row that failed.
+    fn flush(&mut self) -> Result<(), DynamicsError> {
+        let started = Instant::now();
+        let width = self.row.len().max(1);
+        for row in self.pending.chunks(width) {
+            self.series.row(row).map_err(|e| DynamicsError::Output {
+                t: row[0],
+                message: e.to_string(),
+            })?;
+        }
+        self.pending.clear();
+        self.sink_time += started.elapsed();
+        Ok(())
+    }
+}
+
 impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, N> {
     fn output(
         &mut self,
@@ -336,13 +366,11 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
         self.evaluate(ws, t, x, mode)?;
-        self.series
-            .row(&self.row)
-            .map_err(|e| DynamicsError::Output {
-                t,
-                message: e.to_string(),
-            })?;
+        self.pending.extend_from_slice(&self.row);
         self.rows += 1;
+        if self.pending.len() >= ROW_BLOCK * self.row.len() {
+            self.flush()?;
+        }
         (self.progress)(t);
         Ok(())
     }
@@ -388,6 +416,8 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         row: Vec::with_capacity(names.len()),
         series: sink,
         rows: 0,
+        pending: Vec::new(),
+        sink_time: Duration::ZERO,
         pins: PinScratch::default(),
         axial: 0.0,
         progress,
@@ -405,9 +435,11 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         settings.integrator,
         &mut rec,
     )?;
+    rec.flush()?;
     let Recorder {
         series,
         rows,
+        sink_time,
         deepest,
         extremes,
         mut pins,
@@ -430,6 +462,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     Ok(Recorded {
         series,
         rows,
+        sink_time,
         deepest,
         run,
         extremes,
@@ -441,6 +474,8 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
 struct Recorded<S> {
     series: S,
     rows: usize,
+    /// Time spent in the sink.
+    sink_time: Duration,
     /// Per wheel, the largest tyre deflection (m) and its time (s).
     deepest: Vec<(f64, f64)>,
     run: Run,

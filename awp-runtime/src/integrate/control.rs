@@ -96,6 +96,56 @@ pub fn growth(err: f64, order: f64) -> f64 {
     }
 }
 
+/// Weight of the previous step's error in [`PiControl`] (Hairer's
+/// stabilised DOPRI5 controller, Solving ODEs II, §IV.2: β = 0.04).
+pub const PI_BETA: f64 = 0.04;
+/// The previous error counts as at least this in [`PiControl`].
+const PI_ERR_FLOOR: f64 = 1e-4;
+
+/// A proportional–integral step-size controller: the factor is
+/// `SAFETY · err^(−(1/order − 0.75·β)) · err_prev^β`, limited as
+/// [`growth`] is, and not above 1 on the step right after a rejection.
+/// On oscillating solutions it rejects far fewer steps than the
+/// elementary controller, which overshoots and is rejected again.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PiControl {
+    prev_err: f64,
+    after_rejection: bool,
+}
+
+impl Default for PiControl {
+    fn default() -> Self {
+        PiControl {
+            prev_err: PI_ERR_FLOOR,
+            after_rejection: false,
+        }
+    }
+}
+
+impl PiControl {
+    /// The factor on the step size after an accepted step with scaled
+    /// error `err` of a method of order `order`.
+    pub fn accepted(&mut self, err: f64, order: f64) -> f64 {
+        let mut fac = if err == 0.0 {
+            FAC_MAX
+        } else {
+            let exponent = 1.0 / order - 0.75 * PI_BETA;
+            (SAFETY * err.powf(-exponent) * self.prev_err.powf(PI_BETA)).clamp(FAC_MIN, FAC_MAX)
+        };
+        if self.after_rejection {
+            fac = fac.min(1.0);
+        }
+        self.prev_err = err.max(PI_ERR_FLOOR);
+        self.after_rejection = false;
+        fac
+    }
+
+    /// A step was rejected.
+    pub fn rejected(&mut self) {
+        self.after_rejection = true;
+    }
+}
+
 /// The step (s) to retry after a step of size `h` (s) was rejected for its
 /// scaled error `err` (> 1).
 pub fn after_rejection(h: f64, err: f64, order: f64) -> f64 {

@@ -1,7 +1,7 @@
 //! Dormand–Prince 5(4): explicit, adaptive, FSAL, with 4th-order dense
 //! output (Hairer, Nørsett & Wanner, Solving ODEs I, §II.5–6).
 
-use super::control::{self, Tolerances};
+use super::control::{self, PiControl, Tolerances};
 use super::dense::Dense;
 use super::stepper::{Attempt, Point, StepResult, Stepper};
 use crate::system::{DynamicsError, System, Workspace};
@@ -48,16 +48,18 @@ const D7: f64 = 69997945.0 / 29380423.0;
 /// is of order 4).
 pub const ORDER: f64 = 5.0;
 
-/// Dormand–Prince 5(4) with its tolerances.
+/// Dormand–Prince 5(4) with its tolerances and its step-size controller.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct DormandPrince {
     pub tol: Tolerances,
+    control: PiControl,
 }
 
 impl DormandPrince {
     pub fn new(rtol: f64, atol: f64) -> DormandPrince {
         DormandPrince {
             tol: Tolerances { rtol, atol },
+            control: PiControl::default(),
         }
     }
 }
@@ -91,7 +93,11 @@ impl<M: Model<N>, const N: usize> Stepper<M, N> for DormandPrince {
     }
 
     fn next_step(&mut self, h: f64, err: f64) -> f64 {
-        h * control::growth(err, ORDER)
+        h * self.control.accepted(err, ORDER)
+    }
+
+    fn rejected(&mut self) {
+        self.control.rejected();
     }
 }
 

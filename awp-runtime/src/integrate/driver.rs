@@ -164,6 +164,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         }
         if self.stepper.adapts() && step.err > MAX_ERROR {
             self.run.statistics.rejected_steps += 1;
+            self.stepper.rejected();
             self.h = control::after_rejection(h_try, step.err, self.stepper.order());
             return Ok(None);
         }
@@ -252,23 +253,30 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
         self.at.t = if reached_stop { stop } else { t + h_try };
         self.at.x = step.x1;
+        self.h = self.stepper.next_step(h_try, step.err);
         if reached_stop && self.at.t < self.t_end {
             self.run.events.push(Event::road_breakpoint(self.at.t));
             self.restart()?;
         } else {
             self.at.f = step.f1;
         }
-        self.h = self.stepper.next_step(h_try, step.err);
         Ok(())
     }
 
     /// The right-hand side changed at the current point (a switch, a road
-    /// breakpoint): its derivative afresh, and no reuse of earlier steps.
+    /// breakpoint): its derivative afresh, no reuse of earlier steps, and
+    /// the next step at most what the starting-step estimate gives for
+    /// the new branch (the old branch's step, kept as it was, is often
+    /// far too long for the new one: a tyre touching down).
     fn restart(&mut self) -> Result<(), DynamicsError> {
         self.at.f = self
             .sys
             .derivative(self.ws, self.at.t, &self.at.x, &self.at.mode)?;
         self.stepper.refresh();
+        if self.stepper.adapts() {
+            let fresh = self.stepper.first_step(self.sys, self.ws, &self.at)?;
+            self.h = self.h.min(fresh);
+        }
         Ok(())
     }
 }

@@ -66,6 +66,10 @@ pub trait Stepper<M: Model<N>, const N: usize> {
     /// with scaled error `err`.
     fn next_step(&mut self, h: f64, err: f64) -> f64;
 
+    /// A step was rejected for its error estimate (the controller may
+    /// hold the step from growing right after).
+    fn rejected(&mut self) {}
+
     /// Forgets what was kept from earlier steps (SDIRK4's Jacobian): the
     /// right-hand side changed (a switch, a road breakpoint) or a Newton
     /// iteration failed.
