@@ -5,8 +5,10 @@
 //! rows and the end of every accepted step (steps end exactly on every
 //! switch of a force law, where a channel can have a kink). For each
 //! extreme the steps whose closed span holds it are kept (its dense output
-//! and its branches); at the end the extreme is refined inside them by a
-//! golden-section search on the channel evaluated from the dense output.
+//! and its branches); at the end the extreme is refined inside them: each
+//! kept step sampled at 9 points (for all channels at once), then
+//! successive parabolic interpolation on the channel evaluated from the
+//! dense output.
 //! So the extremes do not depend on the output rate, to the integration
 //! accuracy.
 
@@ -14,13 +16,22 @@ use crate::integrate::Dense;
 use crate::results::ChannelSummary;
 use crate::State;
 
-/// Golden-section iterations per kept step: the bracket shrinks to
-/// 0.618^20 ≈ 7e-5 of the step.
-const GOLDEN_ITERATIONS: usize = 20;
-/// 1/φ, the golden section.
-const INV_PHI: f64 = 0.618_033_988_749_894_9;
+/// Each kept step is sampled at this many equal intervals (every channel
+/// at once), which brackets each extreme within 2/SAMPLES of the step.
+const SAMPLES: usize = 8;
+/// Parabolic-interpolation iterations per extreme and kept step: on a
+/// smooth channel the error in θ falls superlinearly from the bracket's
+/// 1/8 of the step; the value's error goes as its square.
+const PARABOLIC_ITERATIONS: usize = 6;
+/// A parabola's vertex this close to its best point (relative to the
+/// bracket) adds nothing: the search has converged.
+const VERTEX_TOL: f64 = 1e-9;
 /// A point this close (s) to a step's end belongs to that step too.
 const SPAN_TOL: f64 = 1e-12;
+
+/// A kept step by the bits of its start and size: its rows, once sampled,
+/// serve every extreme it holds.
+type StepKey = (u64, u64);
 
 /// One accepted step: from `t` (s) over `h` (s), its dense output and its
 /// branches.
@@ -117,15 +128,38 @@ impl<const N: usize> Extremes<N> {
 
     /// Refines every extreme inside its steps, `row(step, θ)` giving the
     /// row at t + θ·h of a kept step; then the extremes by channel.
+    ///
+    /// Each kept step is sampled once at θ = k/[`SAMPLES`] for every
+    /// channel at once; each extreme then starts from its best sample and
+    /// its two neighbours and is refined by successive parabolic
+    /// interpolation (one row per iteration).
     pub fn finish<E>(
         mut self,
         mut row: impl FnMut(&StepCopy<N>, f64) -> Result<Vec<f64>, E>,
     ) -> Result<Vec<ChannelSummary>, E> {
+        let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
         for (c, pair) in self.channels.iter_mut().enumerate() {
             for e in pair.iter_mut() {
                 let steps = std::mem::take(&mut e.steps);
                 for s in &steps {
-                    let (t, v) = golden(e.sign, |theta| {
+                    let key = (s.t.to_bits(), s.h.to_bits());
+                    let k = match sampled.iter().position(|(k, _)| *k == key) {
+                        Some(k) => k,
+                        None => {
+                            let rows = (0..=SAMPLES)
+                                .map(|j| row(s, j as f64 / SAMPLES as f64))
+                                .collect::<Result<Vec<_>, E>>()?;
+                            sampled.push((key, rows));
+                            sampled.len() - 1
+                        }
+                    };
+                    let samples: Vec<(f64, f64, f64)> = sampled[k]
+                        .1
+                        .iter()
+                        .enumerate()
+                        .map(|(j, r)| (j as f64 / SAMPLES as f64, r[0], r[c + 1]))
+                        .collect();
+                    let (t, v) = parabolic(e.sign, &samples, |theta| {
                         let r = row(s, theta)?;
                         Ok((r[0], r[c + 1]))
                     })?;
@@ -146,31 +180,70 @@ impl<const N: usize> Extremes<N> {
     }
 }
 
-/// The largest `sign·f` over θ ∈ [0, 1] that a golden-section search
-/// finds, `f(θ)` giving (t, value): the best (t, value) it evaluated.
-fn golden<E>(sign: f64, mut f: impl FnMut(f64) -> Result<(f64, f64), E>) -> Result<(f64, f64), E> {
-    let (mut a, mut b) = (0.0, 1.0);
-    let mut c = b - INV_PHI * (b - a);
-    let mut d = a + INV_PHI * (b - a);
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    let mut best = if sign * fc.1 >= sign * fd.1 { fc } else { fd };
-    for _ in 0..GOLDEN_ITERATIONS {
-        if sign * fc.1 >= sign * fd.1 {
-            (b, d, fd) = (d, c, fc);
-            c = b - INV_PHI * (b - a);
-            fc = f(c)?;
+/// The largest `sign·f` of a channel inside a step, from its `samples`
+/// (θ, t, value) at evenly spaced θ: the best sample and its neighbours
+/// bracket the extreme, and successive parabolic interpolation refines
+/// it, `f(θ)` giving (t, value). Returns (t, value) of the best point
+/// evaluated, never worse than the best sample.
+fn parabolic<E>(
+    sign: f64,
+    samples: &[(f64, f64, f64)],
+    mut f: impl FnMut(f64) -> Result<(f64, f64), E>,
+) -> Result<(f64, f64), E> {
+    let score = |p: &(f64, f64, f64)| {
+        if p.2.is_nan() {
+            f64::NEG_INFINITY
         } else {
-            (a, c, fc) = (c, d, fd);
-            d = a + INV_PHI * (b - a);
-            fd = f(d)?;
+            sign * p.2
         }
-        for p in [fc, fd] {
-            if sign * p.1 > sign * best.1 || best.1.is_nan() {
-                best = p;
-            }
-        }
+    };
+    let Some(best) =
+        (0..samples.len()).max_by(|&a, &b| score(&samples[a]).total_cmp(&score(&samples[b])))
+    else {
+        return Ok((0.0, f64::NAN));
+    };
+    let mut found = (samples[best].1, samples[best].2);
+    if best == 0 || best + 1 == samples.len() {
+        // At an end of the step: an extreme there is a kink (a switch) or
+        // lies in the neighbouring step, which is refined on its own.
+        return Ok(found);
     }
-    Ok(best)
+    let mut p = [samples[best - 1], samples[best], samples[best + 1]];
+    for _ in 0..PARABOLIC_ITERATIONS {
+        let Some(theta) = vertex(p.map(|(th, _, v)| (th, sign * v))) else {
+            break;
+        };
+        let (t, v) = f(theta)?;
+        if !(sign * v).is_finite() {
+            break;
+        }
+        if sign * v > sign * found.1 {
+            found = (t, v);
+        }
+        let new = (theta, t, v);
+        p = match (sign * v > sign * p[1].2, theta < p[1].0) {
+            (true, true) => [p[0], new, p[1]],
+            (true, false) => [p[1], new, p[2]],
+            (false, true) => [new, p[1], p[2]],
+            (false, false) => [p[0], p[1], new],
+        };
+    }
+    Ok(found)
+}
+
+/// The θ of the vertex of the parabola through three points (θ, score)
+/// whose middle one scores highest, if it lies strictly inside them and
+/// not on one of them.
+fn vertex(p: [(f64, f64); 3]) -> Option<f64> {
+    let [(a, fa), (b, fb), (c, fc)] = p;
+    let num = (b - a).powi(2) * (fb - fc) - (b - c).powi(2) * (fb - fa);
+    let den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+    if den == 0.0 || !den.is_finite() {
+        return None;
+    }
+    let theta = b - 0.5 * num / den;
+    let width = c - a;
+    (theta > a && theta < c && (theta - b).abs() > VERTEX_TOL * width).then_some(theta)
 }
 
 /// The state of a kept step at θ.
@@ -183,13 +256,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn golden_section_finds_an_interior_peak() {
+    fn parabolic_interpolation_finds_an_interior_peak() {
+        let samples = |f: &dyn Fn(f64) -> f64| {
+            (0..=SAMPLES)
+                .map(|j| {
+                    let th = j as f64 / SAMPLES as f64;
+                    (th, 10.0 * th, f(th))
+                })
+                .collect::<Vec<_>>()
+        };
         // f(θ) = −(θ − 0.3)², t = 10θ: the peak 0 at θ = 0.3.
-        let (t, v) = golden(1.0, |th| Ok::<_, ()>((10.0 * th, -(th - 0.3f64).powi(2)))).unwrap();
-        assert!((t - 3.0).abs() < 1e-3 && v > -1e-8, "{t} {v}");
-        // And a minimum.
-        let (t, v) = golden(-1.0, |th| Ok::<_, ()>((th, (th - 0.8f64).powi(2) + 1.0))).unwrap();
-        assert!((t - 0.8).abs() < 1e-4 && (v - 1.0).abs() < 1e-8, "{t} {v}");
+        let f = |th: f64| -(th - 0.3f64).powi(2);
+        let (t, v) = parabolic(1.0, &samples(&f), |th| Ok::<_, ()>((10.0 * th, f(th)))).unwrap();
+        assert!((t - 3.0).abs() < 1e-9 && v > -1e-18, "{t} {v}");
+        // A minimum of a non-parabolic channel: cosh(4(θ − 0.77)).
+        let g = |th: f64| (4.0 * (th - 0.77f64)).cosh();
+        let (t, v) = parabolic(-1.0, &samples(&g), |th| Ok::<_, ()>((10.0 * th, g(th)))).unwrap();
+        assert!((t - 7.7).abs() < 1e-4 && (v - 1.0).abs() < 1e-9, "{t} {v}");
+        // An extreme at the step's end stays the sample there.
+        let h = |th: f64| th;
+        let (t, v) = parabolic(1.0, &samples(&h), |_| -> Result<_, ()> { unreachable!() }).unwrap();
+        assert_eq!((t, v), (10.0, 1.0));
     }
 
     #[test]

@@ -14,6 +14,7 @@
 //!   parameter values, naming the parameter ([`checks`]).
 
 pub mod checks;
+mod cholesky;
 mod differences;
 pub mod elements;
 pub mod equilibrium;

@@ -70,6 +70,12 @@ pub trait RowSink {
     fn begin(&mut self, channels: &[String]) -> std::io::Result<()>;
     /// One row: a value per channel, the time (s) first.
     fn row(&mut self, row: &[f64]) -> std::io::Result<()>;
+    /// Whether the sink keeps rows at all: a run whose sink does not
+    /// skips computing its output rows (its summary comes from the
+    /// solution's steps, which it does not need them for).
+    fn wants_rows(&self) -> bool {
+        true
+    }
 }
 
 impl RowSink for TimeSeries {
@@ -93,10 +99,14 @@ impl<T: RowSink + ?Sized> RowSink for &mut T {
     fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
         (**self).row(row)
     }
+
+    fn wants_rows(&self) -> bool {
+        (**self).wants_rows()
+    }
 }
 
 /// Rows that go nowhere: a run wanted for its summary alone (a sweep's
-/// case).
+/// case), which therefore computes no output rows.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Discard;
 
@@ -107,6 +117,10 @@ impl RowSink for Discard {
 
     fn row(&mut self, _: &[f64]) -> std::io::Result<()> {
         Ok(())
+    }
+
+    fn wants_rows(&self) -> bool {
+        false
     }
 }
 
@@ -119,6 +133,10 @@ impl<A: RowSink, B: RowSink> RowSink for (A, B) {
     fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
         self.0.row(row)?;
         self.1.row(row)
+    }
+
+    fn wants_rows(&self) -> bool {
+        self.0.wants_rows() || self.1.wants_rows()
     }
 }
 

@@ -77,6 +77,12 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 /// for the reference machine (a row of its 27 channels is about 0.54 kB).
 pub const MAX_OUTPUT_ROWS: f64 = 1e8;
 
+/// Where inside each step (as fractions of it) a run without output rows
+/// evaluates a row for its extremes, beside the step's end: without them
+/// a peak between two step ends that both lie lower than another step end
+/// would not be found, the steps being long at loose tolerances.
+const INTERIOR_PROBES: [f64; 1] = [0.5];
+
 /// Rows handed to the sink at a time (about 55 kB for the reference
 /// machine's 27 channels).
 const ROW_BLOCK: usize = 256;
@@ -365,6 +371,10 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
         mode: &[bool],
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
+        if !self.series.wants_rows() {
+            (self.progress)(t);
+            return Ok(());
+        }
         self.evaluate(ws, t, x, mode)?;
         self.pending.extend_from_slice(&self.row);
         self.rows += 1;
@@ -386,6 +396,13 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
         }
         self.last_mode.clear();
         self.last_mode.extend_from_slice(step.mode);
+        if !self.series.wants_rows() {
+            // No output rows to find the extremes' steps by: probe inside.
+            for theta in INTERIOR_PROBES {
+                let t = step.t + theta * step.h;
+                self.evaluate(ws, t, &step.dense.at(theta), step.mode)?;
+            }
+        }
         self.evaluate(ws, step.t + step.h, &step.dense.at(1.0), step.mode)?;
         ws.rhs_evaluations = counted;
         self.extremes.step(step.t, step.h, step.dense, step.mode);

@@ -54,6 +54,8 @@ pub enum DynamicsError {
         count: usize,
         state: Vec<f64>,
     },
+    #[error("at t = {t} s the fixed step of {step:e} s does not resolve the motion: the state ran away to values that are not finite; use a smaller `step` or an adaptive integrator; state {}", state_text(.state))]
+    FixedStepDiverged { t: f64, step: f64, state: Vec<f64> },
     #[error("at t = {t} s the Newton iteration of the implicit integrator failed to converge at every step size down to {h:e} s; state {}", state_text(.state))]
     NewtonFailure { t: f64, h: f64, state: Vec<f64> },
     #[error("{0}")]
@@ -300,7 +302,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         Ok(qf)
     }
 
-    /// q̈ from M(q)·q̈ = Q − h by Cholesky. M, h and the markers come from
+    /// q̈ from M(q)·q̈ = Q − h by Cholesky ([`crate::cholesky`]). M, h and the markers come from
     /// the model's fused `dynamics` function.
     pub fn acceleration(
         &self,
@@ -319,20 +321,14 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             t,
             state: state_vec(x),
         };
-        let chol = m.cholesky().ok_or_else(npd)?;
+        let (a, smallest_pivot) = crate::cholesky::solve(&m, &(qf - h)).ok_or_else(npd)?;
         // Numerically singular: a Cholesky pivot² ≤ SINGULAR_PIVOT of the largest
         // diagonal entry here or in the design pose — a configuration
         // where a coordinate moves (almost) no mass.
         let scale = m.diagonal().max().max(self.mass_scale);
-        if chol
-            .l_dirty()
-            .diagonal()
-            .iter()
-            .any(|&v| v * v <= SINGULAR_PIVOT * scale)
-        {
+        if smallest_pivot <= SINGULAR_PIVOT * scale {
             return Err(npd());
         }
-        let a = chol.solve(&(qf - h));
         if !a.iter().all(|v| v.is_finite()) {
             return Err(DynamicsError::NonFinite {
                 t,

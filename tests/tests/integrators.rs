@@ -340,7 +340,7 @@ fn a_singular_mass_matrix_stops_with_time_and_state() {
 fn settings_keep_their_json_form_and_select_their_stepper() {
     let cases = [
         (
-            r#"{"method":"dormand_prince","rtol":1e-7,"atol":1e-9}"#,
+            r#"{"method":"dormand_prince","rtol":3e-6,"atol":3e-8}"#,
             Integrator::default(),
             5.0,
             true,
@@ -417,7 +417,11 @@ fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
         integrator: Integrator::Rk4 { step: 1.0 },
     };
     match simulate(&sys, &settings) {
-        Err(SimulationError::Dynamics(e @ DynamicsError::FixedStepTooLarge { .. })) => {
+        // Whether a law flips at one instant first or the state overflows
+        // first depends on rounding; either is named as the step's fault.
+        Err(SimulationError::Dynamics(
+            e @ (DynamicsError::FixedStepTooLarge { .. } | DynamicsError::FixedStepDiverged { .. }),
+        )) => {
             let text = e.to_string();
             assert!(
                 text.contains("the fixed step of 1e0 s does not resolve the motion"),

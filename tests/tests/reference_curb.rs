@@ -85,7 +85,15 @@ fn run(integrator: Integrator) -> Simulation<5> {
     simulate(&system(), &settings).unwrap()
 }
 
+/// Every channel within this fraction of its range of the reference at
+/// the default settings (issue 10's accuracy target; 0.1 % for others).
+const DEFAULT_ACCURACY: f64 = 1e-4;
+
 fn check(integrator: Integrator) -> Simulation<5> {
+    check_within(integrator, 1e-3)
+}
+
+fn check_within(integrator: Integrator, limit: f64) -> Simulation<5> {
     let r = reference();
     let sim = run(integrator);
     // The SPEC §6 columns first, in order.
@@ -94,9 +102,10 @@ fn check(integrator: Integrator) -> Simulation<5> {
     for (name, d) in &dev {
         println!("{integrator:?} {name:12} {:.2e} % of range", d * 100.0);
         assert!(
-            *d < 1e-3,
-            "{integrator:?}: {name} deviates {:.4} % of its range",
-            d * 100.0
+            *d < limit,
+            "{integrator:?}: {name} deviates {:.4} % of its range (limit {:.4} %)",
+            d * 100.0,
+            limit * 100.0
         );
     }
     // Every switch of the reference is found, and no other.
@@ -119,8 +128,8 @@ fn check(integrator: Integrator) -> Simulation<5> {
 }
 
 #[test]
-fn curb_manoeuvre_with_dormand_prince() {
-    check(Integrator::default());
+fn curb_manoeuvre_with_dormand_prince_at_the_default_settings() {
+    check_within(Integrator::default(), DEFAULT_ACCURACY);
 }
 
 #[test]

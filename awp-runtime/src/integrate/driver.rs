@@ -133,7 +133,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     /// A step of `h_try` (s) whose result is finite and meets the
     /// tolerances, or `None` (rejected: the next size is set).
     fn attempt(&mut self, h_try: f64) -> Result<Option<StepResult<N>>, DynamicsError> {
-        let step = match self.stepper.step(self.sys, self.ws, &self.at, h_try)? {
+        let attempt = self.stepper.step(self.sys, self.ws, &self.at, h_try);
+        let step = match attempt.map_err(|e| self.diverged(e))? {
             Attempt::Done(step) => step,
             Attempt::NewtonFailed => {
                 // A fresh Jacobian and a smaller step.
@@ -154,9 +155,9 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             self.run.statistics.rejected_steps += 1;
             self.h = h_try * FAC_MIN;
             if !self.stepper.adapts() {
-                return Err(DynamicsError::NonFinite {
-                    t: self.at.t + h_try,
-                    what: "the state".into(),
+                return Err(DynamicsError::FixedStepDiverged {
+                    t: self.at.t,
+                    step: h_try,
                     state: state_vec(&self.at.x),
                 });
             }
@@ -169,6 +170,21 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             return Ok(None);
         }
         Ok(Some(step))
+    }
+
+    /// A fixed step's non-finite right-hand side is the step's fault (the
+    /// state ran away within it), and said so; other errors pass.
+    fn diverged(&self, e: DynamicsError) -> DynamicsError {
+        match e {
+            DynamicsError::NonFinite { .. } if !self.stepper.adapts() => {
+                DynamicsError::FixedStepDiverged {
+                    t: self.at.t,
+                    step: self.h,
+                    state: state_vec(&self.at.x),
+                }
+            }
+            e => e,
+        }
     }
 
     /// Repeats the step of `h_try` (s) so that it ends exactly at the

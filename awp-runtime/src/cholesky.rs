@@ -1,0 +1,86 @@
+//! M·a = b for the symmetric positive definite mass matrix, by a Cholesky
+//! factorisation M = L·Lᵀ written for a fixed size: loops over the const
+//! `N` that the compiler unrolls, no pivoting, no allocation, so about a
+//! third of nalgebra's general decomposition and solve for N = 5.
+
+// The index loops mirror the textbook formulas L_ij = (M_ij − Σ_k L_ik·L_jk)/L_jj.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{SMatrix, SVector};
+
+/// The solution `a` of M·a = b and the smallest squared pivot L_ii²
+/// (to judge how near to singular M is), or `None` when a pivot is not
+/// positive (M is not positive definite, or not finite).
+pub fn solve<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> Option<(SVector<f64, N>, f64)> {
+    let mut l = [[0.0f64; N]; N];
+    let mut smallest = f64::INFINITY;
+    for j in 0..N {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        smallest = smallest.min(d);
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        let inv = 1.0 / ljj;
+        for i in j + 1..N {
+            let mut s = m[(i, j)];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s * inv;
+        }
+    }
+    // L·y = b, then Lᵀ·a = y.
+    let mut y = [0.0f64; N];
+    for i in 0..N {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s / l[i][i];
+    }
+    let mut a = SVector::<f64, N>::zeros();
+    for i in (0..N).rev() {
+        let mut s = y[i];
+        for k in i + 1..N {
+            s -= l[k][i] * a[k];
+        }
+        a[i] = s / l[i][i];
+    }
+    Some((a, smallest))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn solves_as_nalgebra_does_and_refuses_what_is_not_positive_definite() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for _ in 0..200 {
+            let a = SMatrix::<f64, 5, 5>::from_fn(|_, _| rng.gen_range(-1.0..1.0));
+            let m = a * a.transpose() + SMatrix::<f64, 5, 5>::identity() * 0.1;
+            let b = SVector::<f64, 5>::from_fn(|_, _| rng.gen_range(-10.0..10.0));
+            let (x, pivot) = solve(&m, &b).expect("positive definite");
+            let reference = m.cholesky().unwrap();
+            assert!((m * x - b).norm() <= 1e-10 * b.norm(), "residual");
+            assert!((x - reference.solve(&b)).norm() <= 1e-10 * x.norm().max(1.0));
+            let smallest = reference.l().diagonal().map(|v| v * v).min();
+            assert!((pivot - smallest).abs() <= 1e-12 * smallest.max(1.0));
+        }
+        let singular = SMatrix::<f64, 2, 2>::new(1.0, 1.0, 1.0, 1.0);
+        assert_eq!(solve(&singular, &SVector::<f64, 2>::zeros()), None);
+        let indefinite = SMatrix::<f64, 2, 2>::new(1.0, 2.0, 2.0, 1.0);
+        assert_eq!(solve(&indefinite, &SVector::<f64, 2>::zeros()), None);
+        let nan = SMatrix::<f64, 1, 1>::new(f64::NAN);
+        assert_eq!(solve(&nan, &SVector::<f64, 1>::zeros()), None);
+    }
+}
