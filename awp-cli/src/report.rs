@@ -133,11 +133,29 @@ pub struct DampedReport {
     pub shape: IndexMap<String, [f64; 2]>,
 }
 
+/// The linearised equations about the static equilibrium,
+/// [M]{ẍ} + [C]{ẋ} + [K]{x} = {F}, x = q − q*: each matrix by rows, in
+/// the order of `coordinates` (units: kg or kg·m² and their mixed
+/// products for M, N·s/m … for C, N/m … for K, as the coordinates'
+/// units give).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LinearizedReport {
+    pub coordinates: Vec<String>,
+    #[serde(rename = "M")]
+    pub mass: Vec<Vec<f64>>,
+    #[serde(rename = "C")]
+    pub damping: Vec<Vec<f64>>,
+    #[serde(rename = "K")]
+    pub stiffness: Vec<Vec<f64>>,
+}
+
 /// `awp modes`: the linear modes about the static equilibrium.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ModesReport {
     pub model: String,
     pub equilibrium_q: Named,
+    /// M, C and K about the equilibrium (exact derivatives).
+    pub linearized: LinearizedReport,
     pub undamped: Vec<UndampedReport>,
     pub damped: Vec<DampedReport>,
     pub stiffness_asymmetry: f64,

@@ -20,8 +20,8 @@ use crate::machine::{
     element_bodies, element_units, element_values, scenario_system, system_for, tyre_channels,
 };
 use crate::report::{
-    DampedReport, EquilibriumReport, InspectReport, Layout, ModesReport, Named, SimOutput,
-    SimSummary, StartEquilibrium, UndampedReport,
+    DampedReport, EquilibriumReport, InspectReport, Layout, LinearizedReport, ModesReport, Named,
+    SimOutput, SimSummary, StartEquilibrium, UndampedReport,
 };
 use crate::scenario::{Input, Scenario, StartSpec, StateFile};
 
@@ -327,9 +327,18 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
                     .collect(),
             })
             .collect();
+        let rows = |a: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
+            a.row_iter().map(|r| r.iter().copied().collect()).collect()
+        };
         Ok(ModesReport {
             model: M::NAME.to_string(),
             equilibrium_q: named(&M::COORDINATES, eq.q.as_slice()),
+            linearized: LinearizedReport {
+                coordinates: M::COORDINATES.iter().map(|c| c.to_string()).collect(),
+                mass: rows(&lin.mass),
+                damping: rows(&lin.damping),
+                stiffness: rows(&lin.stiffness),
+            },
             undamped,
             damped,
             stiffness_asymmetry: m.stiffness_asymmetry,

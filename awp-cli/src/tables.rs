@@ -189,6 +189,22 @@ pub fn modes(r: &ModesReport) -> String {
             shown(m.damping_ratio, 0.0)
         );
     }
+    let l = &r.linearized;
+    let _ = writeln!(
+        s,
+        "\n  linearised about the equilibrium: [M]{{x''}} + [C]{{x'}} + [K]{{x}} = {{F}}, x = ({})",
+        l.coordinates.join(", ")
+    );
+    for (name, m) in [("M", &l.mass), ("C", &l.damping), ("K", &l.stiffness)] {
+        for (i, row) in m.iter().enumerate() {
+            let cells: Vec<String> = row
+                .iter()
+                .map(|v| format!("{:>12.5e}", shown(*v + 0.0, 0.0)))
+                .collect();
+            let label = if i == 0 { name } else { "" };
+            let _ = writeln!(s, "  {label:>3} [{} ]", cells.join(" "));
+        }
+    }
     s
 }
 

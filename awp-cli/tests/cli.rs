@@ -61,8 +61,23 @@ fn equilibrium_modes_inspect_equations_models() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!((v["undamped"][0]["frequency_hz"].as_f64().unwrap() - 1.93257972).abs() < 1e-6);
     assert_eq!(v["damped"].as_array().unwrap().len(), 5);
+    // The linearised M, C, K: M the total mass first, K symmetric here
+    // (the tyres' and the cylinders' forces derive from a potential),
+    // K_yy the four tyres' stiffness 4·6e5 N/m.
+    let lin = &v["linearized"];
+    assert_eq!(lin["coordinates"][0], "y");
+    assert_eq!(lin["M"][0][0].as_f64().unwrap(), 8870.0);
+    let k = |i: usize, j: usize| lin["K"][i][j].as_f64().unwrap();
+    assert!((k(0, 0) - 2.4e6).abs() < 1e-6, "{}", k(0, 0));
+    assert!((k(1, 3) - k(3, 1)).abs() <= 1e-9 * k(1, 3).abs());
+    assert_eq!(lin["C"].as_array().unwrap().len(), 5);
     let o = awp(&["modes", "medium_awp.json", "--table"], &d);
-    assert!(String::from_utf8_lossy(&o.stdout).contains("35.99"));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("35.99"));
+    assert!(
+        table.contains("[M]{x''} + [C]{x'} + [K]{x} = {F}"),
+        "{table}"
+    );
     // inspect at the design pose: M(0)[0][0] is the total mass.
     std::fs::write(
         d.join("state.json"),

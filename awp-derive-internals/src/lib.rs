@@ -8,7 +8,8 @@
 //!    them into the symbolic graph; every mistake is reported at once, each
 //!    at its token;
 //! 3. [`derive`](mechanics::derive): kinematics, energies and Lagrange's
-//!    equations, symbolically;
+//!    equations, symbolically, then [`jacobians`](jacobians::derive): their
+//!    partial derivatives, for exact Jacobians at run time;
 //! 4. [`generate`](generate::generate): straight-line Rust (quote).
 //!
 //! Every stage records its mistakes in an error context (`ctxt.rs`, like
@@ -20,6 +21,7 @@ mod ctxt;
 mod emit;
 pub mod equations;
 pub mod generate;
+pub mod jacobians;
 pub mod mechanics;
 mod parse;
 pub mod resolved;
@@ -75,8 +77,9 @@ pub fn compile(input: TokenStream) -> syn::Result<(TokenStream, Report)> {
     let mut model = check::check(file)?;
     let t1 = Instant::now();
     let eq = mechanics::derive(&mut model)?;
+    let derivatives = jacobians::derive(&mut model, &eq);
     let t2 = Instant::now();
-    let (tokens, functions) = generate::generate(&model, &eq)?;
+    let (tokens, functions) = generate::generate(&model, &eq, &derivatives)?;
     let t3 = Instant::now();
     Ok((
         tokens,

@@ -8,13 +8,17 @@
 
 use nalgebra::{SMatrix, SVector};
 
-/// The solution `a` of M·a = b and the smallest squared pivot L_ii²
-/// (to judge how near to singular M is), or `None` when a pivot is not
-/// positive (M is not positive definite, or not finite).
-pub fn solve<const N: usize>(
-    m: &SMatrix<f64, N, N>,
-    b: &SVector<f64, N>,
-) -> Option<(SVector<f64, N>, f64)> {
+/// A Cholesky factor L of M = L·Lᵀ (lower triangle, by rows).
+pub struct Factor<const N: usize> {
+    l: [[f64; N]; N],
+    /// The smallest squared pivot L_ii², to judge how near to singular M
+    /// is.
+    pub smallest_pivot: f64,
+}
+
+/// The factor of M, or `None` when a pivot is not positive (M is not
+/// positive definite, or not finite).
+pub fn factor<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
     let mut l = [[0.0f64; N]; N];
     let mut smallest = f64::INFINITY;
     for j in 0..N {
@@ -37,24 +41,54 @@ pub fn solve<const N: usize>(
             l[i][j] = s * inv;
         }
     }
-    // L·y = b, then Lᵀ·a = y.
-    let mut y = [0.0f64; N];
-    for i in 0..N {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i][k] * y[k];
+    Some(Factor {
+        l,
+        smallest_pivot: smallest,
+    })
+}
+
+impl<const N: usize> Factor<N> {
+    /// a with M·a = b: L·y = b, then Lᵀ·a = y.
+    pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
+        let l = &self.l;
+        let mut y = [0.0f64; N];
+        for i in 0..N {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= l[i][k] * y[k];
+            }
+            y[i] = s / l[i][i];
         }
-        y[i] = s / l[i][i];
-    }
-    let mut a = SVector::<f64, N>::zeros();
-    for i in (0..N).rev() {
-        let mut s = y[i];
-        for k in i + 1..N {
-            s -= l[k][i] * a[k];
+        let mut a = SVector::<f64, N>::zeros();
+        for i in (0..N).rev() {
+            let mut s = y[i];
+            for k in i + 1..N {
+                s -= l[k][i] * a[k];
+            }
+            a[i] = s / l[i][i];
         }
-        a[i] = s / l[i][i];
+        a
     }
-    Some((a, smallest))
+
+    /// M⁻¹·B, column by column.
+    pub fn solve_columns(&self, b: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let mut x = SMatrix::<f64, N, N>::zeros();
+        for c in 0..N {
+            x.set_column(c, &self.solve(&b.column(c).into_owned()));
+        }
+        x
+    }
+}
+
+/// The solution `a` of M·a = b and the smallest squared pivot L_ii²
+/// (to judge how near to singular M is), or `None` when a pivot is not
+/// positive (M is not positive definite, or not finite).
+pub fn solve<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> Option<(SVector<f64, N>, f64)> {
+    let f = factor(m)?;
+    Some((f.solve(b), f.smallest_pivot))
 }
 
 #[cfg(test)]

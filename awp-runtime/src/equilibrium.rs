@@ -20,7 +20,6 @@
 
 use nalgebra::{DMatrix, DVector, SVector};
 
-use crate::differences::coordinate_step;
 use crate::elements::Tyre;
 use crate::linear::{linearize, undamped};
 use crate::road::{Road, WheelInput};
@@ -401,9 +400,10 @@ fn not_converged<const N: usize>(
     }
 }
 
-/// The Newton step −J⁻¹·r, J by central differences with the branches
-/// frozen at q; a least-squares step where J is singular. Also max |J|,
-/// the largest stiffness (N/m or N·m/rad).
+/// The Newton step −J⁻¹·r with the exact J = ∂(Q − h)/∂q at q̇ = 0 (the
+/// negative stiffness of [`System::stiffness_and_damping`]) and the
+/// branches frozen at q; a least-squares step where J is singular. Also
+/// max |J|, the largest stiffness (N/m or N·m/rad).
 fn newton_step<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
@@ -416,19 +416,8 @@ fn newton_step<M: Model<N>, const N: usize>(
         qd: SVector::zeros(),
     };
     let mode = sys.mode_at(ws, t, &x, true);
-    let mut jac = DMatrix::zeros(N, N);
-    for j in 0..N {
-        let e = coordinate_step(q[j]);
-        let mut qp = *q;
-        let mut qm = *q;
-        qp[j] += e;
-        qm[j] -= e;
-        let rp = residual(sys, ws, t, &qp, Some(&mode))?;
-        let rm = residual(sys, ws, t, &qm, Some(&mode))?;
-        for i in 0..N {
-            jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * e);
-        }
-    }
+    let (k, _) = sys.stiffness_and_damping(ws, t, &x, &SVector::zeros(), &mode);
+    let jac = DMatrix::from_iterator(N, N, (-k).iter().copied());
     let stiffness = jac.abs().max();
     let rhs = DVector::from_iterator(N, r.iter().map(|v| -v));
     let step = match jac.clone().lu().solve(&rhs) {

@@ -15,7 +15,6 @@
 
 pub mod checks;
 mod cholesky;
-mod differences;
 pub mod elements;
 pub mod equilibrium;
 pub mod extremes;
@@ -35,7 +34,9 @@ pub mod system;
 pub use awp_sym::{FunctionOps, OpCount};
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use machine::{Machine, Wheel};
-pub use model::{Axis, BodyKinematics, JointFrame, JointInfo, MarkerKinematics, Model};
+pub use model::{
+    Axis, BodyKinematics, EquationJacobians, JointFrame, JointInfo, MarkerKinematics, Model,
+};
 pub use state::State;
 pub use system::{DynamicsError, SetupError, System, Workspace};
 

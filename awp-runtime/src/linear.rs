@@ -1,8 +1,9 @@
 //! Linearisation about an equilibrium and the linear modes.
 //!
 //! M·δq̈ + C·δq̇ + K·δq = 0 with K = ∂(h − Q)/∂q and C = ∂(h − Q)/∂q̇ at
-//! (q*, 0), by central differences with the force laws' branches frozen as
-//! at the equilibrium (accurate to ~1e-8 relative).
+//! (q*, 0), exact (the generated derivatives of h and the elements'
+//! analytic ones) with the force laws' branches frozen as at the
+//! equilibrium.
 //!
 //! * Undamped modes: K·φ = ω²·M·φ, solved as the symmetric problem
 //!   L⁻¹·K·L⁻ᵀ·y = ω²·y with M = L·Lᵀ (Cholesky), φ = L⁻ᵀ·y. A direction
@@ -16,7 +17,6 @@
 use nalgebra::{Complex, DMatrix, DVector, SVector};
 use serde::{Deserialize, Serialize};
 
-use crate::differences::{coordinate_step, RATE_STEP};
 use crate::system::{DynamicsError, System};
 use crate::{Model, State};
 
@@ -28,7 +28,9 @@ pub struct Linearization {
     pub stiffness: DMatrix<f64>,
 }
 
-/// Linearises about (q*, q̇ = 0) at time `t`.
+/// Linearises about (q*, q̇ = 0) at time `t`: M(q*), and the exact K and
+/// C of [`System::stiffness_and_damping`] (q̈ = 0) with the branches of the
+/// state of rest.
 pub fn linearize<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     t: f64,
@@ -40,32 +42,12 @@ pub fn linearize<M: Model<N>, const N: usize>(
         qd: SVector::zeros(),
     };
     let mode = sys.mode_at(&mut ws, t, &x0, true);
-    let p = &sys.params;
-    let mut f = |x: &State<N>| -> Result<SVector<f64, N>, DynamicsError> {
-        let qf = sys.generalized_forces(&mut ws, t, x, &mode)?;
-        Ok(M::bias(p, &x.q, &x.qd) - qf)
-    };
-    let mut k = DMatrix::zeros(N, N);
-    let mut c = DMatrix::zeros(N, N);
-    for j in 0..N {
-        let e = coordinate_step(q[j]);
-        let (mut xp, mut xm) = (x0, x0);
-        xp.q[j] += e;
-        xm.q[j] -= e;
-        let d = (f(&xp)? - f(&xm)?) / (2.0 * e);
-        k.set_column(j, &DVector::from_iterator(N, d.iter().copied()));
-        let e = RATE_STEP;
-        let (mut xp, mut xm) = (x0, x0);
-        xp.qd[j] += e;
-        xm.qd[j] -= e;
-        let d = (f(&xp)? - f(&xm)?) / (2.0 * e);
-        c.set_column(j, &DVector::from_iterator(N, d.iter().copied()));
-    }
-    let m = M::mass_matrix(p, q);
+    let (k, c) = sys.stiffness_and_damping(&mut ws, t, &x0, &SVector::zeros(), &mode);
+    let dense = |a: &nalgebra::SMatrix<f64, N, N>| DMatrix::from_iterator(N, N, a.iter().copied());
     Ok(Linearization {
-        mass: DMatrix::from_iterator(N, N, m.iter().copied()),
-        damping: c,
-        stiffness: k,
+        mass: dense(&M::mass_matrix(&sys.params, q)),
+        damping: dense(&c),
+        stiffness: dense(&k),
     })
 }
 

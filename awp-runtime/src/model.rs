@@ -87,6 +87,26 @@ impl<const N: usize> BodyKinematics<N> {
     }
 }
 
+/// The partial derivatives of the equations of motion
+/// M(q)·q̈ + h(q, q̇) = Q at one (q, q̇), differentiated symbolically by the
+/// model compiler.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct EquationJacobians<const N: usize> {
+    /// ∂M/∂q_k, entry k for coordinate k (each symmetric).
+    pub mass_matrix: [SMatrix<f64, N, N>; N],
+    /// ∂h/∂q: entry (i, k) = ∂h_i/∂q_k.
+    pub bias_q: SMatrix<f64, N, N>,
+    /// ∂h/∂q̇: entry (i, k) = ∂h_i/∂q̇_k.
+    pub bias_qd: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> EquationJacobians<N> {
+    /// ∂(M(q)·a)/∂q for a given a: column k is (∂M/∂q_k)·a.
+    pub fn mass_times(&self, a: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        SMatrix::from_fn(|i, k| (self.mass_matrix[k].row(i) * a)[0])
+    }
+}
+
 /// Where a revolute joint is, in ground axes.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct JointFrame {
@@ -165,6 +185,21 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
         qd: &SVector<f64, N>,
         markers: &mut [MarkerKinematics<N>],
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>);
+
+    /// ∂M/∂q_k, ∂h/∂q and ∂h/∂q̇ at (q, q̇).
+    fn equation_jacobians(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> EquationJacobians<N>;
+
+    /// ∂J/∂q_k (k = 0 … N−1) of every marker's Jacobian J = ∂r/∂q, into
+    /// `out`, one slot per marker.
+    fn marker_jacobian_derivatives(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        out: &mut [[SMatrix<f64, 3, N>; N]],
+    );
 
     /// Kinetic energy T (J).
     fn kinetic_energy(p: &Self::Params, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64;

@@ -1,11 +1,11 @@
 //! A machine: a model, its parameters, its force elements and the road
 //! under its tyres; the equations of motion M(q)·q̈ + h(q, q̇) = Q(t, q, q̇).
 
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 
 use std::sync::Arc;
 
-use crate::elements::{tyre_deflection, Element, Evaluation, Kinematics, Tyre};
+use crate::elements::{tyre_deflection, Element, Evaluation, ForceJacobian, Kinematics, Tyre};
 use crate::machine::{Machine, Wheel};
 use crate::road::Road;
 use crate::{InvalidParameters, MarkerKinematics, Model, State};
@@ -88,6 +88,8 @@ pub struct Workspace<const N: usize> {
     /// Each element's last evaluation.
     pub evaluations: Vec<Evaluation>,
     pub indicators: Vec<f64>,
+    /// ∂J/∂q_k of every marker, for the exact Jacobians.
+    pub marker_jacobians: Vec<[nalgebra::SMatrix<f64, 3, N>; N]>,
     /// Right-hand-side evaluations so far.
     pub rhs_evaluations: usize,
 }
@@ -196,6 +198,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             road: vec![(0.0, 0.0); self.road.wheels.len()],
             evaluations: vec![Evaluation::ZERO; self.elements.len()],
             indicators: vec![0.0; self.n_indicators],
+            marker_jacobians: vec![[nalgebra::SMatrix::zeros(); N]; M::MARKERS.len()],
             rhs_evaluations: 0,
         }
     }
@@ -337,6 +340,81 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             });
         }
         Ok(a)
+    }
+
+    /// ∂Q/∂q and ∂Q/∂q̇ at (t, x) with the branches `mode`: every
+    /// element's analytic derivatives (of its branch), through the
+    /// markers' generated ∂J/∂q.
+    pub fn force_jacobians(
+        &self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+        self.update_kinematics(ws, t, x);
+        M::marker_jacobian_derivatives(&self.params, &x.q, &mut ws.marker_jacobians);
+        let mut out = ForceJacobian {
+            dq: SMatrix::zeros(),
+            dqd: SMatrix::zeros(),
+            marker_jacobians: &ws.marker_jacobians,
+        };
+        let k = Kinematics {
+            t,
+            q: &x.q,
+            qd: &x.qd,
+            markers: &ws.markers,
+            road: &ws.road,
+        };
+        for (e, &o) in self.elements.iter().zip(&self.offsets) {
+            e.jacobian(&k, &mode[o..o + e.n_indicators()], &mut out);
+        }
+        (out.dq, out.dqd)
+    }
+
+    /// The exact Jacobians ∂q̈/∂q and ∂q̈/∂q̇ at (t, x) with the branches
+    /// `mode`, from q̈ = M⁻¹·(Q − h):
+    /// ∂q̈/∂q = M⁻¹·(∂Q/∂q − ∂h/∂q − Σ_k ∂M/∂q_k·q̈ ⊗ e_k),
+    /// ∂q̈/∂q̇ = M⁻¹·(∂Q/∂q̇ − ∂h/∂q̇).
+    pub fn acceleration_jacobians(
+        &self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<(SMatrix<f64, N, N>, SMatrix<f64, N, N>), DynamicsError> {
+        let qdd = self.acceleration(ws, t, x, mode)?;
+        let (k, c) = self.stiffness_and_damping(ws, t, x, &qdd, mode);
+        let m = M::mass_matrix(&self.params, &x.q);
+        let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
+            t,
+            state: state_vec(x),
+        };
+        let f = crate::cholesky::factor(&m).ok_or_else(npd)?;
+        let dq = -f.solve_columns(&k);
+        let dqd = -f.solve_columns(&c);
+        Ok((dq, dqd))
+    }
+
+    /// The stiffness and damping of the equations of motion at (t, x) with
+    /// the branches `mode`, for accelerations `qdd`:
+    /// K = ∂(M·q̈ + h − Q)/∂q and C = ∂(h − Q)/∂q̇, exact. At a static
+    /// equilibrium (q̇ = 0, q̈ = 0) these are the linearised [K] and [C] of
+    /// [M]{ẍ} + [C]{ẋ} + [K]{x} = {F}.
+    pub fn stiffness_and_damping(
+        &self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        qdd: &SVector<f64, N>,
+        mode: &[bool],
+    ) -> (SMatrix<f64, N, N>, SMatrix<f64, N, N>) {
+        let (dq_force, dqd_force) = self.force_jacobians(ws, t, x, mode);
+        let d = M::equation_jacobians(&self.params, &x.q, &x.qd);
+        (
+            d.mass_times(qdd) + d.bias_q - dq_force,
+            d.bias_qd - dqd_force,
+        )
     }
 
     /// ẋ = (q̇, q̈).

@@ -7,6 +7,7 @@ use quote::quote;
 
 use super::support::{allow, doc_lines, mirrored, upper, upper_triangle, Gen, Layout, MarkerSlots};
 use crate::equations;
+use crate::jacobians::Derivatives;
 use crate::mechanics::Equations;
 
 /// The inherent functions `mass_matrix`, `bias`, `dynamics`,
@@ -156,5 +157,84 @@ fn gravity(gen: &mut Gen) -> syn::Result<TokenStream> {
         /// Gravity vector in ground axes (m/s²).
         #allow
         pub fn gravity(p: &#params) -> ::awp_runtime::__private::nalgebra::Vector3<f64> { #pre #body #gv }
+    })
+}
+
+/// `equation_jacobians` (∂M/∂q_k, ∂h/∂q, ∂h/∂q̇) and
+/// `marker_jacobian_derivatives` (∂J/∂q_k of every marker).
+pub(super) fn jacobians(gen: &mut Gen, d: &Derivatives) -> syn::Result<TokenStream> {
+    let n_usize = gen.model.n();
+    let mut layout = Layout::default();
+    let dm: Vec<_> = d
+        .mass_matrix
+        .iter()
+        .map(|m| layout.push(upper(m)))
+        .collect();
+    let hq = layout.push(d.bias_q.iter().flatten().copied());
+    let hqd = layout.push(d.bias_qd.iter().flatten().copied());
+    let e = gen.compile("equation_jacobians", layout.roots())?;
+    let (pre, body, o) = (&e.prelude, &e.body, &e.outputs);
+    let (allow, params, n, svec) = (allow(), &gen.params, &gen.n, gen.svec());
+    let na = quote! { ::awp_runtime::__private::nalgebra };
+    let dm_mats = dm.iter().map(|r| {
+        let entries = mirrored(n_usize, &o[r.clone()]);
+        quote! { #na::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#entries),*]) }
+    });
+    let (hq_o, hqd_o) = (&o[hq], &o[hqd]);
+    let doc = format!(
+        " The partial derivatives of the equations of motion at (q, q̇), differentiated symbolically: ∂M/∂q_k for each k, ∂h/∂q and ∂h/∂q̇ (entry (i, k) = ∂h_i/∂q_k, ∂h_i/∂q̇_k). Generated code: {}.",
+        e.program.op_count()
+    );
+    let mut out = quote! {
+        #[doc = #doc]
+        #allow
+        pub fn equation_jacobians(p: &#params, q: &#svec, qd: &#svec) -> ::awp_runtime::EquationJacobians<#n> {
+            #pre #body
+            ::awp_runtime::EquationJacobians {
+                mass_matrix: [#(#dm_mats),*],
+                bias_q: #na::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#hq_o),*]),
+                bias_qd: #na::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#hqd_o),*]),
+            }
+        }
+    };
+    out.extend(marker_jacobian_derivatives(gen, d)?);
+    Ok(out)
+}
+
+/// `marker_jacobian_derivatives`: ∂J/∂q_k of every marker, into one slot
+/// per marker.
+fn marker_jacobian_derivatives(gen: &mut Gen, d: &Derivatives) -> syn::Result<TokenStream> {
+    let mut layout = Layout::default();
+    let slots: Vec<Vec<_>> = d
+        .marker_jacobians
+        .iter()
+        .map(|per_q| per_q.iter().map(|cols| layout.push_cols(cols)).collect())
+        .collect();
+    let e = gen.compile("marker_jacobian_derivatives", layout.roots())?;
+    let (pre, body, o) = (&e.prelude, &e.body, &e.outputs);
+    let mut sets = TokenStream::new();
+    for (m, per_q) in slots.iter().enumerate() {
+        let ml = Literal::usize_unsuffixed(m);
+        let mats = per_q.iter().map(|r| gen.jac(&o[r.clone()]));
+        sets.extend(quote! { out[#ml] = [#(#mats),*]; });
+    }
+    let n_markers = Literal::usize_unsuffixed(d.marker_jacobians.len());
+    let (allow, params, n, svec) = (allow(), &gen.params, &gen.n, gen.svec());
+    let doc = format!(
+        " ∂J/∂q_k (k = 0 … N−1) of every marker's Jacobian J = ∂r/∂q, ground axes, into `out` (one slot per marker). Generated code: {}.",
+        e.program.op_count()
+    );
+    Ok(quote! {
+        #[doc = #doc]
+        #allow
+        pub fn marker_jacobian_derivatives(
+            p: &#params,
+            q: &#svec,
+            out: &mut [[::awp_runtime::__private::nalgebra::SMatrix<f64, 3, #n>; #n]],
+        ) {
+            assert!(out.len() >= #n_markers, "one slot per marker");
+            #pre #body
+            #sets
+        }
     })
 }

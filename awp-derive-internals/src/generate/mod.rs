@@ -1,7 +1,8 @@
 //! Generation: the checked model and its equations → Rust items.
 //!
 //! By concern: [`params`] gives the parameter structs and `validate`,
-//! [`dynamics`] M(q), h(q, q̇), the fused `dynamics` and the energies,
+//! [`dynamics`] M(q), h(q, q̇), the fused `dynamics`, the energies and
+//! the derivatives of M, h and the markers' Jacobians,
 //! [`kinematics`] the markers, bodies and joints, [`model_impl`] the
 //! `impl awp_runtime::Model`, [`names`] the index constants (`W_FL`);
 //! [`support`] is what they share (the
@@ -20,6 +21,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use crate::equations;
+use crate::jacobians::Derivatives;
 use crate::mechanics::Equations;
 use crate::resolved::Model;
 use support::Gen;
@@ -29,9 +31,11 @@ use support::Gen;
 pub fn generate(
     model: &Model,
     eq: &Equations,
+    derivatives: &Derivatives,
 ) -> syn::Result<(TokenStream, Vec<FunctionOps<String>>)> {
     let mut gen = Gen::new(model);
-    let dynamics = dynamics::functions(&mut gen, eq)?;
+    let mut dynamics = dynamics::functions(&mut gen, eq)?;
+    dynamics.extend(dynamics::jacobians(&mut gen, derivatives)?);
     let kin = kinematics::kinematics(&mut gen, eq)?;
     let validate = params::validate(&gen)?;
     let structs = params::structs(model, &model.params, &gen.params, true);

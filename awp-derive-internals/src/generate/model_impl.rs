@@ -54,6 +54,12 @@ pub(super) fn model_impl(gen: &Gen, kin: &Kinematics, parameters: &[String]) -> 
             }
             fn kinetic_energy(p: &Self::Params, q: &#svec, qd: &#svec) -> f64 { Self::kinetic_energy(p, q, qd) }
             fn potential_energy(p: &Self::Params, q: &#svec) -> f64 { Self::potential_energy(p, q) }
+            fn equation_jacobians(p: &Self::Params, q: &#svec, qd: &#svec) -> ::awp_runtime::EquationJacobians<#n> {
+                Self::equation_jacobians(p, q, qd)
+            }
+            fn marker_jacobian_derivatives(p: &Self::Params, q: &#svec, out: &mut [[::awp_runtime::__private::nalgebra::SMatrix<f64, 3, #n>; #n]]) {
+                Self::marker_jacobian_derivatives(p, q, out)
+            }
             #functions
         }
     }

@@ -9,8 +9,8 @@ use nalgebra::{SVector, Vector3};
 use crate::{InvalidParameters, ParameterIssue};
 
 use super::law::{
-    apply_axial, apply_joint_moment, line_between, Evaluation, ForceElement, IndicatorMeaning,
-    Kinematics,
+    apply_axial, apply_joint_moment, line_between, Evaluation, ForceElement, ForceJacobian,
+    IndicatorMeaning, Kinematics,
 };
 
 /// A hydraulic cylinder with both chambers closed.
@@ -144,6 +144,10 @@ impl<const N: usize> ForceElement<N> for CylinderPair {
         let m = -self.stiffness * k.q[i] - self.damping * k.qd[i];
         apply_joint_moment(i, m, q_force)
     }
+
+    fn jacobian(&self, _: &Kinematics<N>, _: &[bool], out: &mut ForceJacobian<N>) {
+        out.joint_moment(self.coordinate, -self.stiffness, -self.damping);
+    }
 }
 
 /// A single cylinder between two markers, stiffer in compression (K_c)
@@ -205,6 +209,18 @@ impl<const N: usize> ForceElement<N> for Cylinder {
         };
         let f = -stiffness * (l - self.free_length) - self.damping * ld;
         apply_axial(k, self.marker_a, self.marker_b, &u, f, q_force)
+    }
+
+    fn jacobian(&self, k: &Kinematics<N>, mode: &[bool], out: &mut ForceJacobian<N>) {
+        let (l, ld, _) = self.geometry(k);
+        let stiffness = if mode[0] {
+            self.tension_stiffness
+        } else {
+            self.compression_stiffness
+        };
+        let f = -stiffness * (l - self.free_length) - self.damping * ld;
+        let (a, b) = (self.marker_a, self.marker_b);
+        out.axial_force(k, a, b, f, -stiffness, -self.damping);
     }
 }
 

@@ -6,7 +6,7 @@
 use std::fmt::Debug;
 use std::sync::Arc;
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::MarkerKinematics;
 
@@ -99,6 +99,12 @@ pub trait ForceElement<const N: usize>: Debug + Send + Sync {
     /// frozen as `mode`.
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation;
 
+    /// Adds the law's exact partial derivatives ∂Q/∂q and ∂Q/∂q̇ with the
+    /// branches `mode` (those of the branch: a switch is not
+    /// differentiated) to `out`, by [`ForceJacobian::marker_force`] and
+    /// [`ForceJacobian::joint_moment`].
+    fn jacobian(&self, k: &Kinematics<N>, mode: &[bool], out: &mut ForceJacobian<N>);
+
     /// How many indicators the law has.
     fn n_indicators(&self) -> usize {
         self.indicator_meanings().len()
@@ -109,6 +115,112 @@ pub trait ForceElement<const N: usize>: Debug + Send + Sync {
     fn indicator_meaning(&self, k: usize) -> (&'static str, &'static str) {
         let m = self.indicator_meanings()[k];
         (m.falling, m.rising)
+    }
+}
+
+/// How a force at a marker depends on one marker's motion: that marker,
+/// ∂f/∂r (N/m) and ∂f/∂v (N·s/m) of its position and velocity, ground
+/// axes.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct MarkerDependence {
+    pub marker: usize,
+    pub position: Matrix3<f64>,
+    pub velocity: Matrix3<f64>,
+}
+
+/// The partial derivatives of the generalised forces Q(t, q, q̇) that the
+/// elements add to, and what they need for it: each marker's ∂J/∂q_k.
+pub struct ForceJacobian<'a, const N: usize> {
+    /// ∂Q/∂q: entry (i, k) = ∂Q_i/∂q_k.
+    pub dq: SMatrix<f64, N, N>,
+    /// ∂Q/∂q̇.
+    pub dqd: SMatrix<f64, N, N>,
+    /// ∂J/∂q_k of each marker's Jacobian, by marker index (computed for
+    /// the markers the elements use).
+    pub marker_jacobians: &'a [[SMatrix<f64, 3, N>; N]],
+}
+
+impl<const N: usize> ForceJacobian<'_, N> {
+    /// A force `f` (ground axes) at marker `at`, Q += J_atᵀ·f, that
+    /// depends on the motion of the markers in `inputs`:
+    ///
+    /// ∂Q/∂q = Σ_k (∂J_at/∂q_k)ᵀ·f ⊗ e_k + J_atᵀ·Σ_i (∂f/∂r_i·J_i + ∂f/∂v_i·∂v_i/∂q),
+    /// ∂Q/∂q̇ = J_atᵀ·Σ_i ∂f/∂v_i·J_i, with ∂v_i/∂q = Σ_j (∂J_i/∂q)·q̇_j.
+    pub fn marker_force(
+        &mut self,
+        k: &Kinematics<N>,
+        at: usize,
+        f: &Vector3<f64>,
+        inputs: &[MarkerDependence],
+    ) {
+        let ja = &k.markers[at].jacobian;
+        let dja = &self.marker_jacobians[at];
+        for (c, djc) in dja.iter().enumerate() {
+            // Column c of ∂Q/∂q from ∂J/∂q_c: (∂J/∂q_c)ᵀ·f.
+            let col = djc.transpose() * f;
+            for i in 0..N {
+                self.dq[(i, c)] += col[i];
+            }
+        }
+        for d in inputs {
+            let ji = &k.markers[d.marker].jacobian;
+            let dji = &self.marker_jacobians[d.marker];
+            // ∂v_i/∂q: column c is (∂J_i/∂q_c)·q̇.
+            let dv = SMatrix::<f64, 3, N>::from_fn(|r, c| (dji[c].row(r) * k.qd)[0]);
+            self.dq += ja.transpose() * (d.position * ji + d.velocity * dv);
+            self.dqd += ja.transpose() * (d.velocity * ji);
+        }
+    }
+
+    /// A moment m(q_c, q̇_c) on coordinate `coordinate` (Q_c += m), with
+    /// ∂m/∂q_c = `dq` and ∂m/∂q̇_c = `dqd`.
+    pub fn joint_moment(&mut self, coordinate: usize, dq: f64, dqd: f64) {
+        self.dq[(coordinate, coordinate)] += dq;
+        self.dqd[(coordinate, coordinate)] += dqd;
+    }
+
+    /// An axial force F(L, L̇) along the line between markers `a` and `b`
+    /// (+F·u on a, −F·u on b, u = (r_a − r_b)/L), with ∂F/∂L = `df_dl` and
+    /// ∂F/∂L̇ = `df_dld`: ∂u/∂d = (I − u·uᵀ)/L, ∂L/∂d = uᵀ,
+    /// ∂L̇/∂d = v_relᵀ·(I − u·uᵀ)/L, ∂L̇/∂v_rel = uᵀ, d = r_a − r_b.
+    pub fn axial_force(
+        &mut self,
+        k: &Kinematics<N>,
+        a: usize,
+        b: usize,
+        f: f64,
+        df_dl: f64,
+        df_dld: f64,
+    ) {
+        let (ma, mb) = (&k.markers[a], &k.markers[b]);
+        let d = ma.position - mb.position;
+        let l = d.norm();
+        let u = d / l;
+        let v_rel = ma.velocity - mb.velocity;
+        let across = (Matrix3::identity() - u * u.transpose()) / l;
+        let df_dd = df_dl * u.transpose() + df_dld * (v_rel.transpose() * across);
+        // f_a = F·u: ∂f_a/∂d = u·∂F/∂d + F·∂u/∂d; ∂f_a/∂v_rel = u·∂F/∂L̇·uᵀ.
+        let dfa_dd = u * df_dd + across * f;
+        let dfa_dv = u * u.transpose() * df_dld;
+        let on_a = [
+            MarkerDependence {
+                marker: a,
+                position: dfa_dd,
+                velocity: dfa_dv,
+            },
+            MarkerDependence {
+                marker: b,
+                position: -dfa_dd,
+                velocity: -dfa_dv,
+            },
+        ];
+        let on_b = on_a.map(|d| MarkerDependence {
+            position: -d.position,
+            velocity: -d.velocity,
+            ..d
+        });
+        self.marker_force(k, a, &(u * f), &on_a);
+        self.marker_force(k, b, &(-u * f), &on_b);
     }
 }
 

@@ -27,7 +27,10 @@ mod stops;
 mod tyre;
 
 pub use cylinder::{Cylinder, CylinderPair, HydraulicCylinder};
-pub use law::{BodyLoad, Element, Evaluation, ForceElement, IndicatorMeaning, Kinematics};
+pub use law::{
+    BodyLoad, Element, Evaluation, ForceElement, ForceJacobian, IndicatorMeaning, Kinematics,
+    MarkerDependence,
+};
 pub use springs::{ExternalForce, Spring, TorsionalSpring};
 pub use stops::FreePlayStops;
 pub use tyre::{deflection as tyre_deflection, Tyre, TyreLaw};

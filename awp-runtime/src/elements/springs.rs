@@ -7,7 +7,7 @@ use nalgebra::{SVector, Vector3};
 
 use super::law::{
     apply_axial, apply_joint_moment, apply_marker_force, line_between, Evaluation, ForceElement,
-    Kinematics,
+    ForceJacobian, Kinematics,
 };
 
 /// A linear translational spring–damper between two markers:
@@ -43,6 +43,13 @@ impl<const N: usize> ForceElement<N> for Spring {
         let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
         apply_axial(k, self.marker_a, self.marker_b, &u, f, q_force)
     }
+
+    fn jacobian(&self, k: &Kinematics<N>, _: &[bool], out: &mut ForceJacobian<N>) {
+        let (l, ld, _) = line_between(&k.markers[self.marker_a], &k.markers[self.marker_b]);
+        let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
+        let (a, b) = (self.marker_a, self.marker_b);
+        out.axial_force(k, a, b, f, -self.stiffness, -self.damping);
+    }
 }
 
 /// A torsional spring–damper on one coordinate: M = −k·(q − q₀) − c·q̇.
@@ -76,6 +83,10 @@ impl<const N: usize> ForceElement<N> for TorsionalSpring {
         let i = self.coordinate;
         let m = -self.stiffness * (k.q[i] - self.free_angle) - self.damping * k.qd[i];
         apply_joint_moment(i, m, q_force)
+    }
+
+    fn jacobian(&self, _: &Kinematics<N>, _: &[bool], out: &mut ForceJacobian<N>) {
+        out.joint_moment(self.coordinate, -self.stiffness, -self.damping);
     }
 }
 
@@ -118,6 +129,11 @@ impl<const N: usize> ForceElement<N> for ExternalForce {
     fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let f = (self.force)(k.t);
         apply_marker_force(k, self.marker, f, f.norm(), q_force)
+    }
+
+    /// F(t) depends on no state, but Q = Jᵀ·F does, through J(q).
+    fn jacobian(&self, k: &Kinematics<N>, _: &[bool], out: &mut ForceJacobian<N>) {
+        out.marker_force(k, self.marker, &(self.force)(k.t), &[]);
     }
 }
 

@@ -2,7 +2,9 @@
 
 use nalgebra::SVector;
 
-use super::law::{apply_joint_moment, Evaluation, ForceElement, IndicatorMeaning, Kinematics};
+use super::law::{
+    apply_joint_moment, Evaluation, ForceElement, ForceJacobian, IndicatorMeaning, Kinematics,
+};
 
 /// A joint that turns freely within ±A_S, then meets stops:
 /// pen = |Δ| − A_S; M_c = −sign(Δ)·max(0, k_c·pen + c_c·sign(Δ)·Δ̇) if
@@ -108,6 +110,18 @@ impl<const N: usize> ForceElement<N> for FreePlayStops {
             _ => 0.0,
         };
         apply_joint_moment(i, mc - self.pivot_damping * r, q_force)
+    }
+
+    /// In contact with a stop (either side, `mode[2]` pressing):
+    /// ∂M/∂α = −k_c, ∂M/∂α̇ = −c_c − c_p; in the free play only −c_p.
+    fn jacobian(&self, _: &Kinematics<N>, mode: &[bool], out: &mut ForceJacobian<N>) {
+        let touching = (mode[0] || mode[1]) && mode[2];
+        let (dq, dqd) = if touching {
+            (-self.stiffness, -self.damping)
+        } else {
+            (0.0, 0.0)
+        };
+        out.joint_moment(self.coordinate, dq, dqd - self.pivot_damping);
     }
 }
 

@@ -1,10 +1,11 @@
 //! Tyre: a vertical spring–damper between a wheel centre and the road,
 //! with lift-off and no adhesion (SPEC §3.1).
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 use super::law::{
-    add_marker_force, BodyLoad, Evaluation, ForceElement, IndicatorMeaning, Kinematics,
+    add_marker_force, BodyLoad, Evaluation, ForceElement, ForceJacobian, IndicatorMeaning,
+    Kinematics, MarkerDependence,
 };
 
 /// The radial law of a tyre: stiffness, damping and unloaded radius.
@@ -132,6 +133,23 @@ impl<const N: usize> ForceElement<N> for Tyre {
                 None,
             ],
         }
+    }
+
+    /// Pressing: F = k·δ + c·δ̇ upwards with δ = h + R_0 − y_w, so
+    /// ∂F/∂y_w = −k, ∂F/∂ẏ_w = −c; otherwise F ≡ 0.
+    fn jacobian(&self, k: &Kinematics<N>, mode: &[bool], out: &mut ForceJacobian<N>) {
+        if !(mode[Tyre::CONTACT] && mode[Tyre::CLAMP]) {
+            return;
+        }
+        let (d, dd) = self.deflection(k);
+        let force = Vector3::new(0.0, self.law.spring_damper(d, dd), 0.0);
+        let vertical = |g: f64| Matrix3::from_fn(|r, c| if r == 1 && c == 1 { g } else { 0.0 });
+        let dependence = MarkerDependence {
+            marker: self.marker,
+            position: vertical(-self.law.k),
+            velocity: vertical(-self.law.c),
+        };
+        out.marker_force(k, self.marker, &force, &[dependence]);
     }
 }
 

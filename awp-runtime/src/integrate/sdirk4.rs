@@ -28,10 +28,6 @@ const NEWTON_ITERATIONS: usize = 10;
 const NEWTON_CONVERGED: f64 = 1e-3;
 /// It diverges when a correction grows by more than this factor.
 const NEWTON_DIVERGING: f64 = 2.0;
-/// Finite-difference increment of the Jacobian, relative to |x_c| …
-const JACOBIAN_INCREMENT: f64 = 1e-7;
-/// … with |x_c| taken as at least this (m or rad, m/s or rad/s).
-const JACOBIAN_SCALE_MIN: f64 = 1e-3;
 
 /// The diagonal coefficient γ of the tableau.
 pub const GAMMA: f64 = 0.25;
@@ -132,21 +128,20 @@ fn from_vec<const N: usize>(v: &DVector<f64>) -> State<N> {
     s
 }
 
-/// ∂f/∂x at `at` by forward differences with the branches frozen.
+/// ∂f/∂x at `at` with the branches frozen, exact: for x = (q, q̇) and
+/// f = (q̇, q̈), J = [[0, I], [∂q̈/∂q, ∂q̈/∂q̇]] ([`System::acceleration_jacobians`]).
 fn jacobian<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     at: &Point<N>,
 ) -> Result<DMatrix<f64>, DynamicsError> {
-    let (t, x, f0) = (at.t, &at.x, &at.f);
+    let (dq, dqd) = sys.acceleration_jacobians(ws, at.t, &at.x, &at.mode)?;
     let mut j = DMatrix::zeros(2 * N, 2 * N);
-    for c in 0..2 * N {
-        let mut xp = *x;
-        let e = JACOBIAN_INCREMENT * x.get(c).abs().max(JACOBIAN_SCALE_MIN);
-        xp.set(c, x.get(c) + e);
-        let fp = sys.derivative(ws, t, &xp, &at.mode)?;
-        for r in 0..2 * N {
-            j[(r, c)] = (fp.get(r) - f0.get(r)) / e;
+    for r in 0..N {
+        j[(r, N + r)] = 1.0;
+        for c in 0..N {
+            j[(N + r, c)] = dq[(r, c)];
+            j[(N + r, N + c)] = dqd[(r, c)];
         }
     }
     Ok(j)
