@@ -252,10 +252,12 @@ impl Cx {
                 let s = self.slot(*sin_dest);
                 let c = self.slot(*cos_dest);
                 let a = self.operand(arg)?;
+                // The runtime's sin_cos: fast on the models' small angles.
+                let sc = quote! { ::awp_runtime::__private::sin_cos };
                 if self.array {
-                    quote! { (#s, #c) = f64::sin_cos(#a); }
+                    quote! { (#s, #c) = #sc(#a); }
                 } else {
-                    quote! { let (#s, #c): (f64, f64) = f64::sin_cos(#a); }
+                    quote! { let (#s, #c): (f64, f64) = #sc(#a); }
                 }
             }
         })

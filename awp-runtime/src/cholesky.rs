@@ -11,6 +11,8 @@ use nalgebra::{SMatrix, SVector};
 /// A Cholesky factor L of M = L·Lᵀ (lower triangle, by rows).
 pub struct Factor<const N: usize> {
     l: [[f64; N]; N],
+    /// 1/L_ii: the substitutions multiply rather than divide.
+    inv_diag: [f64; N],
     /// The smallest squared pivot L_ii², to judge how near to singular M
     /// is.
     pub smallest_pivot: f64,
@@ -20,6 +22,7 @@ pub struct Factor<const N: usize> {
 /// positive definite, or not finite).
 pub fn factor<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
     let mut l = [[0.0f64; N]; N];
+    let mut inv_diag = [0.0f64; N];
     let mut smallest = f64::INFINITY;
     for j in 0..N {
         let mut d = m[(j, j)];
@@ -33,6 +36,7 @@ pub fn factor<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
         let ljj = d.sqrt();
         l[j][j] = ljj;
         let inv = 1.0 / ljj;
+        inv_diag[j] = inv;
         for i in j + 1..N {
             let mut s = m[(i, j)];
             for k in 0..j {
@@ -43,6 +47,7 @@ pub fn factor<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
     }
     Some(Factor {
         l,
+        inv_diag,
         smallest_pivot: smallest,
     })
 }
@@ -57,7 +62,7 @@ impl<const N: usize> Factor<N> {
             for k in 0..i {
                 s -= l[i][k] * y[k];
             }
-            y[i] = s / l[i][i];
+            y[i] = s * self.inv_diag[i];
         }
         let mut a = SVector::<f64, N>::zeros();
         for i in (0..N).rev() {
@@ -65,7 +70,7 @@ impl<const N: usize> Factor<N> {
             for k in i + 1..N {
                 s -= l[k][i] * a[k];
             }
-            a[i] = s / l[i][i];
+            a[i] = s * self.inv_diag[i];
         }
         a
     }

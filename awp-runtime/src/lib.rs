@@ -28,6 +28,7 @@ pub mod road;
 pub mod simulate;
 mod state;
 pub mod system;
+mod trig;
 
 /// Operation counts of generated functions (`Model::OP_COUNTS`): the
 /// model compiler's own type.
@@ -43,6 +44,7 @@ pub use system::{DynamicsError, SetupError, System, Workspace};
 /// Re-exports used by generated code; not a public API.
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::trig::sin_cos;
     pub use nalgebra;
     pub use serde;
 }

@@ -186,6 +186,25 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
         markers: &mut [MarkerKinematics<N>],
     ) -> (SMatrix<f64, N, N>, SVector<f64, N>);
 
+    /// Every marker's kinematics into `out` (one slot per marker), in one
+    /// pass sharing their common terms.
+    fn markers(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        out: &mut [MarkerKinematics<N>],
+    );
+
+    /// Every body's kinematics and every joint's frame (one slot each), in
+    /// one pass sharing their common terms.
+    fn bodies_and_joints(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        bodies: &mut [BodyKinematics<N>],
+        joints: &mut [JointFrame],
+    );
+
     /// ∂M/∂q_k, ∂h/∂q and ∂h/∂q̇ at (q, q̇).
     fn equation_jacobians(
         p: &Self::Params,

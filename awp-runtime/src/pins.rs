@@ -129,12 +129,11 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     if sc.order.len() != nb {
         sc.order = children_first::<M, N>();
     }
-    sc.bodies.clear();
-    sc.bodies
-        .extend((0..nb).map(|b| M::body(p, b, &x.q, &x.qd)));
-    sc.frames.clear();
-    sc.frames
-        .extend((0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)));
+    if sc.bodies.len() != nb || sc.frames.len() != M::JOINTS.len() {
+        sc.bodies = (0..nb).map(|b| M::body(p, b, &x.q, &x.qd)).collect();
+        sc.frames = (0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)).collect();
+    }
+    M::bodies_and_joints(p, &x.q, &x.qd, &mut sc.bodies, &mut sc.frames);
     gather_element_loads::<M, N>(sc, ws);
     find_link_points::<M, N>(sc);
     transmit_links::<M, N>(sc, &qdd, &M::gravity(p));

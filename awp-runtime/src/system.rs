@@ -220,10 +220,10 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         self.owners[i]
     }
 
+    /// The markers' kinematics (all of them, in one generated pass: cheaper
+    /// than the used ones one by one) and the road inputs at (t, x).
     fn update_kinematics(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
-        for &m in &self.used_markers {
-            ws.markers[m] = M::marker(&self.params, m, &x.q, &x.qd);
-        }
+        M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
         for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
             *slot = w.eval(t);
         }

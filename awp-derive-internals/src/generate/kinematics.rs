@@ -6,7 +6,7 @@ use awp_sym::Style;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::support::{allow, doc_lines, Gen, Layout, MarkerSlots};
+use super::support::{allow, doc_lines, BodySlots, Gen, JointSlots, Layout, MarkerSlots};
 use crate::equations;
 use crate::mechanics::{BodyEq, Equations, JointEq, MarkerEq};
 use crate::resolved::{Body, Joint, Marker};
@@ -104,29 +104,10 @@ fn marker(
 fn body(gen: &mut Gen, b: &Body, be: &BodyEq, out: &mut TokenStream) -> syn::Result<syn::Ident> {
     let name = b.ident.to_string();
     let mut l = Layout::default();
-    let mass = l.push([b.mass]);
-    let inertia = l.push33(&b.inertia);
-    let rotation = l.push33(&be.rotation);
-    let cog = l.push3(&be.cog);
-    let vel = l.push3(&be.velocity);
-    let omega = l.push3(&be.omega);
-    let jv = l.push_cols(&be.jac_velocity);
-    let jw = l.push_cols(&be.jac_omega);
-    let ab = l.push3(&be.acceleration_bias);
-    let wb = l.push3(&be.angular_acceleration_bias);
+    let slots = BodySlots::push(&mut l, b, be);
     let e = gen.compile(&format!("body {name}"), l.roots())?;
-    let o = &e.outputs;
     let (pre, body) = (&e.prelude, &e.body);
-    let mass = &o[mass.start];
-    let inertia = gen.mat3(&o[inertia]);
-    let rotation = gen.mat3(&o[rotation]);
-    let cog = gen.vec3(&o[cog]);
-    let vel = gen.vec3(&o[vel]);
-    let omega = gen.vec3(&o[omega]);
-    let jv = gen.jac(&o[jv]);
-    let jw = gen.jac(&o[jw]);
-    let ab = gen.vec3(&o[ab]);
-    let wb = gen.vec3(&o[wb]);
+    let value = slots.value(gen, &e.outputs);
     let f = format_ident!("body_{}", b.ident);
     let doc = doc_lines(&format!(
         "Body `{name}`: mass, inertia, rotation, CoG motion (ground axes) and angular velocity (body axes), with their Jacobians.\n\nGenerated code: {}\n\n```text\n{}```",
@@ -143,11 +124,7 @@ fn body(gen: &mut Gen, b: &Body, be: &BodyEq, out: &mut TokenStream) -> syn::Res
         #allow
         pub fn #f(p: &#params, q: &#svec, qd: &#svec) -> ::awp_runtime::BodyKinematics<#n> {
             #pre #body
-            ::awp_runtime::BodyKinematics {
-                mass: #mass, inertia: #inertia, rotation: #rotation, cog: #cog,
-                velocity: #vel, omega: #omega, jac_velocity: #jv, jac_omega: #jw,
-                acceleration_bias: #ab, angular_acceleration_bias: #wb,
-            }
+            #value
         }
     });
     Ok(f)
@@ -156,15 +133,10 @@ fn body(gen: &mut Gen, b: &Body, be: &BodyEq, out: &mut TokenStream) -> syn::Res
 /// `joint_<name>`, into `out`; returns its name.
 fn joint(gen: &mut Gen, j: &Joint, je: &JointEq, out: &mut TokenStream) -> syn::Result<syn::Ident> {
     let mut l = Layout::default();
-    let pivot = l.push3(&je.pivot);
-    let axis = l.push3(&je.axis);
-    let rot = l.push33(&je.parent_rotation);
+    let slots = JointSlots::push(&mut l, je);
     let e = gen.compile(&format!("joint {}", j.name), l.roots())?;
-    let o = &e.outputs;
     let (pre, body) = (&e.prelude, &e.body);
-    let pivot = gen.vec3(&o[pivot]);
-    let axis = gen.vec3(&o[axis]);
-    let rot = gen.mat3(&o[rot]);
+    let value = slots.value(gen, &e.outputs);
     let f = format_ident!("joint_{}", j.name);
     let bodies = &gen.model.bodies;
     let doc = format!(
@@ -177,10 +149,90 @@ fn joint(gen: &mut Gen, j: &Joint, je: &JointEq, out: &mut TokenStream) -> syn::
         #allow
         pub fn #f(p: &#params, q: &#svec) -> ::awp_runtime::JointFrame {
             #pre #body
-            ::awp_runtime::JointFrame { pivot: #pivot, axis: #axis, parent_rotation: #rot }
+            #value
         }
     });
     Ok(f)
+}
+
+/// `markers` (every marker's kinematics) and `bodies_and_joints` (every
+/// body's kinematics and every joint's frame), each one program sharing
+/// its common terms: what the events' indicators and the pin reactions
+/// need at once, where the per-item functions would each recompute the
+/// same rotations.
+pub(super) fn fused(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
+    let mut l = Layout::default();
+    let slots: Vec<MarkerSlots> = eq
+        .markers
+        .iter()
+        .map(|me| MarkerSlots::push(&mut l, me))
+        .collect();
+    let e = gen.compile("markers (fused)", l.roots())?;
+    let (pre, body) = (&e.prelude, &e.body);
+    let sets = slots.iter().enumerate().map(|(i, s)| {
+        let (i, v) = (
+            Literal::usize_unsuffixed(i),
+            gen.marker_kinematics(&e.outputs, s),
+        );
+        quote! { out[#i] = #v; }
+    });
+    let n_markers = Literal::usize_unsuffixed(eq.markers.len());
+    let (allow, params, n, svec) = (allow(), gen.params.clone(), gen.n.clone(), gen.svec());
+    let doc = format!(" Every marker's kinematics into `out` (one slot per marker), in one program. Generated code: {}.", e.program.op_count());
+    let mut out = quote! {
+        #[doc = #doc]
+        #allow
+        pub fn markers(p: &#params, q: &#svec, qd: &#svec, out: &mut [::awp_runtime::MarkerKinematics<#n>]) {
+            assert!(out.len() >= #n_markers, "one slot per marker");
+            #pre #body
+            #(#sets)*
+        }
+    };
+    let model = gen.model;
+    let mut l = Layout::default();
+    let body_slots: Vec<BodySlots> = model
+        .bodies
+        .iter()
+        .zip(&eq.bodies)
+        .map(|(b, be)| BodySlots::push(&mut l, b, be))
+        .collect();
+    let joint_slots: Vec<JointSlots> = eq
+        .joints
+        .iter()
+        .map(|je| JointSlots::push(&mut l, je))
+        .collect();
+    let e = gen.compile("bodies and joints (fused)", l.roots())?;
+    let (pre, body) = (&e.prelude, &e.body);
+    let body_sets = body_slots.iter().enumerate().map(|(i, s)| {
+        let (i, v) = (Literal::usize_unsuffixed(i), s.value(gen, &e.outputs));
+        quote! { bodies[#i] = #v; }
+    });
+    let joint_sets = joint_slots.iter().enumerate().map(|(i, s)| {
+        let (i, v) = (Literal::usize_unsuffixed(i), s.value(gen, &e.outputs));
+        quote! { joints[#i] = #v; }
+    });
+    let (nb, nj) = (
+        Literal::usize_unsuffixed(model.bodies.len()),
+        Literal::usize_unsuffixed(model.joints.len()),
+    );
+    let doc = format!(" Every body's kinematics and every joint's frame into `bodies` and `joints` (one slot each), in one program. Generated code: {}.", e.program.op_count());
+    out.extend(quote! {
+        #[doc = #doc]
+        #allow
+        pub fn bodies_and_joints(
+            p: &#params,
+            q: &#svec,
+            qd: &#svec,
+            bodies: &mut [::awp_runtime::BodyKinematics<#n>],
+            joints: &mut [::awp_runtime::JointFrame],
+        ) {
+            assert!(bodies.len() >= #nb && joints.len() >= #nj, "one slot per body and per joint");
+            #pre #body
+            #(#body_sets)*
+            #(#joint_sets)*
+        }
+    });
+    Ok(out)
 }
 
 /// The `JointInfo` of a joint, for `Model::JOINTS`.

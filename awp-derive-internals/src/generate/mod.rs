@@ -36,6 +36,7 @@ pub fn generate(
     let mut gen = Gen::new(model);
     let mut dynamics = dynamics::functions(&mut gen, eq)?;
     dynamics.extend(dynamics::jacobians(&mut gen, derivatives)?);
+    dynamics.extend(kinematics::fused(&mut gen, eq)?);
     let kin = kinematics::kinematics(&mut gen, eq)?;
     let validate = params::validate(&gen)?;
     let structs = params::structs(model, &model.params, &gen.params, true);

@@ -57,6 +57,12 @@ pub(super) fn model_impl(gen: &Gen, kin: &Kinematics, parameters: &[String]) -> 
             fn equation_jacobians(p: &Self::Params, q: &#svec, qd: &#svec) -> ::awp_runtime::EquationJacobians<#n> {
                 Self::equation_jacobians(p, q, qd)
             }
+            fn markers(p: &Self::Params, q: &#svec, qd: &#svec, out: &mut [::awp_runtime::MarkerKinematics<#n>]) {
+                Self::markers(p, q, qd, out)
+            }
+            fn bodies_and_joints(p: &Self::Params, q: &#svec, qd: &#svec, bodies: &mut [::awp_runtime::BodyKinematics<#n>], joints: &mut [::awp_runtime::JointFrame]) {
+                Self::bodies_and_joints(p, q, qd, bodies, joints)
+            }
             fn marker_jacobian_derivatives(p: &Self::Params, q: &#svec, out: &mut [[::awp_runtime::__private::nalgebra::SMatrix<f64, 3, #n>; #n]]) {
                 Self::marker_jacobian_derivatives(p, q, out)
             }

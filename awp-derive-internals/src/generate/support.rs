@@ -9,8 +9,8 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::emit::{emit, Emitted};
-use crate::mechanics::{MarkerEq, Mat3, Vec3};
-use crate::resolved::Model;
+use crate::mechanics::{BodyEq, JointEq, MarkerEq, Mat3, Vec3};
+use crate::resolved::{Body, Model};
 
 /// Compiles the functions of one model, recording their operation counts.
 pub(super) struct Gen<'a> {
@@ -139,6 +139,83 @@ impl MarkerSlots {
             velocity: layout.push3(&me.velocity),
             jacobian: layout.push_cols(&me.jacobian),
         }
+    }
+}
+
+/// Where a body's kinematics are among a program's outputs.
+pub(super) struct BodySlots {
+    mass: usize,
+    inertia: Range<usize>,
+    rotation: Range<usize>,
+    cog: Range<usize>,
+    velocity: Range<usize>,
+    omega: Range<usize>,
+    jac_velocity: Range<usize>,
+    jac_omega: Range<usize>,
+    acceleration_bias: Range<usize>,
+    angular_acceleration_bias: Range<usize>,
+}
+
+impl BodySlots {
+    pub fn push(l: &mut Layout, b: &Body, be: &BodyEq) -> Self {
+        BodySlots {
+            mass: l.push([b.mass]).start,
+            inertia: l.push33(&b.inertia),
+            rotation: l.push33(&be.rotation),
+            cog: l.push3(&be.cog),
+            velocity: l.push3(&be.velocity),
+            omega: l.push3(&be.omega),
+            jac_velocity: l.push_cols(&be.jac_velocity),
+            jac_omega: l.push_cols(&be.jac_omega),
+            acceleration_bias: l.push3(&be.acceleration_bias),
+            angular_acceleration_bias: l.push3(&be.angular_acceleration_bias),
+        }
+    }
+
+    /// `BodyKinematics { … }` from the outputs `o`.
+    pub fn value(&self, gen: &Gen, o: &[TokenStream]) -> TokenStream {
+        let mass = &o[self.mass];
+        let inertia = gen.mat3(&o[self.inertia.clone()]);
+        let rotation = gen.mat3(&o[self.rotation.clone()]);
+        let cog = gen.vec3(&o[self.cog.clone()]);
+        let vel = gen.vec3(&o[self.velocity.clone()]);
+        let omega = gen.vec3(&o[self.omega.clone()]);
+        let jv = gen.jac(&o[self.jac_velocity.clone()]);
+        let jw = gen.jac(&o[self.jac_omega.clone()]);
+        let ab = gen.vec3(&o[self.acceleration_bias.clone()]);
+        let wb = gen.vec3(&o[self.angular_acceleration_bias.clone()]);
+        quote! {
+            ::awp_runtime::BodyKinematics {
+                mass: #mass, inertia: #inertia, rotation: #rotation, cog: #cog,
+                velocity: #vel, omega: #omega, jac_velocity: #jv, jac_omega: #jw,
+                acceleration_bias: #ab, angular_acceleration_bias: #wb,
+            }
+        }
+    }
+}
+
+/// Where a joint's frame is among a program's outputs.
+pub(super) struct JointSlots {
+    pivot: Range<usize>,
+    axis: Range<usize>,
+    parent_rotation: Range<usize>,
+}
+
+impl JointSlots {
+    pub fn push(l: &mut Layout, je: &JointEq) -> Self {
+        JointSlots {
+            pivot: l.push3(&je.pivot),
+            axis: l.push3(&je.axis),
+            parent_rotation: l.push33(&je.parent_rotation),
+        }
+    }
+
+    /// `JointFrame { … }` from the outputs `o`.
+    pub fn value(&self, gen: &Gen, o: &[TokenStream]) -> TokenStream {
+        let pivot = gen.vec3(&o[self.pivot.clone()]);
+        let axis = gen.vec3(&o[self.axis.clone()]);
+        let rot = gen.mat3(&o[self.parent_rotation.clone()]);
+        quote! { ::awp_runtime::JointFrame { pivot: #pivot, axis: #axis, parent_rotation: #rot } }
     }
 }
 
