@@ -192,9 +192,10 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         targets.extend(FIGURE_FILES.iter().map(|f| f.to_string()));
     }
     let mut staging = Staging::new(&out, &targets)?;
+    // The plots' traces only when there are plots to draw.
     let mut rows = (
         CsvRows::new(staging.create("timeseries.csv")?),
-        Traces::default(),
+        (!no_plots).then(Traces::default),
     );
     let progress = SimulationProgress::new(s.file.t_end);
     let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t));
@@ -208,8 +209,10 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
     } else {
         figures(&sim.summary.layout)
     };
-    for f in &drawn {
-        staging.write(&f.file, &render(f, &traces, None)?)?;
+    if let Some(traces) = &traces {
+        for f in &drawn {
+            staging.write(&f.file, &render(f, traces, None)?)?;
+        }
     }
     for f in FIGURE_FILES {
         if !drawn.iter().any(|d| d.file == f) {

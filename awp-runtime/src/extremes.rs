@@ -23,6 +23,12 @@ const SAMPLES: usize = 8;
 /// smooth channel the error in θ falls superlinearly from the bracket's
 /// 1/8 of the step; the value's error goes as its square.
 const PARABOLIC_ITERATIONS: usize = 6;
+/// Golden-section iterations on the interval between a step's end and
+/// its next sample, where an extreme next to the end is refined: the
+/// bracket shrinks to 1/8 · 0.618^12 ≈ 4e-4 of the step.
+const END_ITERATIONS: usize = 12;
+/// 1/φ, the golden section.
+const INV_PHI: f64 = 0.618_033_988_749_894_9;
 /// A parabola's vertex this close to its best point (relative to the
 /// bracket) adds nothing: the search has converged.
 const VERTEX_TOL: f64 = 1e-9;
@@ -204,9 +210,16 @@ fn parabolic<E>(
     };
     let mut found = (samples[best].1, samples[best].2);
     if best == 0 || best + 1 == samples.len() {
-        // At an end of the step: an extreme there is a kink (a switch) or
-        // lies in the neighbouring step, which is refined on its own.
-        return Ok(found);
+        // At an end of the step: the extreme is there (a kink at a switch)
+        // or just inside, between the end and the next sample, where the
+        // neighbouring step (whose best sample is the same end) cannot
+        // look: a golden-section search of that interval.
+        let inner = if best == 0 { 1 } else { best - 1 };
+        let (a, b) = (
+            samples[best].0.min(samples[inner].0),
+            samples[best].0.max(samples[inner].0),
+        );
+        return golden(sign, a, b, found, f);
     }
     let mut p = [samples[best - 1], samples[best], samples[best + 1]];
     for _ in 0..PARABOLIC_ITERATIONS {
@@ -227,6 +240,42 @@ fn parabolic<E>(
             (false, true) => [new, p[1], p[2]],
             (false, false) => [p[0], p[1], new],
         };
+    }
+    Ok(found)
+}
+
+/// The largest `sign·f` on [a, b] by golden-section search, starting
+/// from `found` (t, value); never worse than it.
+fn golden<E>(
+    sign: f64,
+    mut a: f64,
+    mut b: f64,
+    mut found: (f64, f64),
+    mut f: impl FnMut(f64) -> Result<(f64, f64), E>,
+) -> Result<(f64, f64), E> {
+    let mut c = b - INV_PHI * (b - a);
+    let mut d = a + INV_PHI * (b - a);
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    for _ in 0..END_ITERATIONS {
+        for p in [fc, fd] {
+            if sign * p.1 > sign * found.1 {
+                found = p;
+            }
+        }
+        if sign * fc.1 >= sign * fd.1 {
+            (b, d, fd) = (d, c, fc);
+            c = b - INV_PHI * (b - a);
+            fc = f(c)?;
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + INV_PHI * (b - a);
+            fd = f(d)?;
+        }
+    }
+    for p in [fc, fd] {
+        if sign * p.1 > sign * found.1 {
+            found = p;
+        }
     }
     Ok(found)
 }
@@ -273,10 +322,15 @@ mod tests {
         let g = |th: f64| (4.0 * (th - 0.77f64)).cosh();
         let (t, v) = parabolic(-1.0, &samples(&g), |th| Ok::<_, ()>((10.0 * th, g(th)))).unwrap();
         assert!((t - 7.7).abs() < 1e-4 && (v - 1.0).abs() < 1e-9, "{t} {v}");
-        // An extreme at the step's end stays the sample there.
+        // An extreme at the step's end (monotone) stays the sample there.
         let h = |th: f64| th;
-        let (t, v) = parabolic(1.0, &samples(&h), |_| -> Result<_, ()> { unreachable!() }).unwrap();
+        let (t, v) = parabolic(1.0, &samples(&h), |th| Ok::<_, ()>((10.0 * th, h(th)))).unwrap();
         assert_eq!((t, v), (10.0, 1.0));
+        // One just inside, between the end and the next sample, is found:
+        // −(θ − 0.05)², the best sample at θ = 0.
+        let k = |th: f64| -(th - 0.05f64).powi(2);
+        let (t, v) = parabolic(1.0, &samples(&k), |th| Ok::<_, ()>((10.0 * th, k(th)))).unwrap();
+        assert!((t - 0.5).abs() < 1e-2 && v > -1e-6, "{t} {v}");
     }
 
     #[test]

@@ -124,6 +124,21 @@ impl RowSink for Discard {
     }
 }
 
+/// A sink that may be absent (`None` keeps nothing and wants no rows).
+impl<T: RowSink> RowSink for Option<T> {
+    fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
+        self.as_mut().map_or(Ok(()), |s| s.begin(channels))
+    }
+
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.as_mut().map_or(Ok(()), |s| s.row(row))
+    }
+
+    fn wants_rows(&self) -> bool {
+        self.as_ref().is_some_and(|s| s.wants_rows())
+    }
+}
+
 impl<A: RowSink, B: RowSink> RowSink for (A, B) {
     fn begin(&mut self, channels: &[String]) -> std::io::Result<()> {
         self.0.begin(channels)?;
@@ -377,7 +392,7 @@ mod tests {
         assert_eq!((c.min, c.t_min, c.max, c.t_max), (-1.0, 0.2, 7.0, 0.3));
         assert_eq!(sum.lift_off["F_fl"], vec![[0.05, 0.25], [0.28, 0.3]]);
         assert_eq!(s.to_csv(), "t,F_fl\n0,5\n0.1,0\n0.2,-1\n0.3,7\n");
-        // Shortest form, exponent where shorter; every number reads back.
+        // Shortest digits, plain from 1e-5 to below 1e16, an exponent outside; every number reads back.
         for (v, text) in [
             (1e308, "1e+308"),
             (-1.5e-7, "-1.5e-7"),

@@ -39,6 +39,10 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() > FRAC_PI_4 {
         return x.sin_cos();
     }
+    if x == 0.0 {
+        // ±0 keeps its sign, as in the standard library.
+        return (x, 1.0);
+    }
     let x2 = x * x;
     let mut s = SIN[7];
     for c in SIN[..7].iter().rev() {
@@ -75,7 +79,8 @@ mod tests {
         }
         assert!(worst <= 2.0, "{worst} ulps");
         for x in [1e-300, -1e-12, 0.0, -0.0] {
-            assert_eq!(sin_cos(x), (x, 1.0), "{x}");
+            let (s, c) = sin_cos(x);
+            assert!(s.to_bits() == x.to_bits() && c == 1.0, "{x}");
         }
         for x in [0.786, -2.0, 10.0, 1e6, f64::NAN, f64::INFINITY] {
             let (s, c) = sin_cos(x);

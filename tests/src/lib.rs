@@ -1,6 +1,7 @@
 //! Test models with hand-derivable equations, and helpers shared by the
 //! integration tests in `tests/tests`.
 
+pub mod reference;
 pub mod test_models;
 
 use awp_runtime::Model;

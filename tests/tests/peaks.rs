@@ -71,3 +71,33 @@ fn the_end_time_is_always_an_output() {
     // Rounding does not add a near-duplicate.
     assert_eq!(output_times(0.3, 10.0).len(), 4);
 }
+
+#[test]
+fn extremes_of_the_reference_run_do_not_depend_on_the_output_rate() {
+    // The reference curb run as it is, at a loose tolerance (long steps):
+    // its steps do not depend on the output rate, so neither may its
+    // extremes. (A peak just inside a step, before its first interior
+    // sample, was once missed at 1 Hz: alpha_f_dot's maximum at 1.0209 s.)
+    let sys = tests::reference_system();
+    let run = |rate| {
+        let settings = Settings {
+            start: Start::StaticEquilibrium,
+            t_end: 3.0,
+            output_rate_hz: rate,
+            integrator: Integrator::DormandPrince {
+                rtol: 3e-6,
+                atol: 3e-8,
+            },
+        };
+        simulate(&sys, &settings).unwrap()
+    };
+    let (coarse, fine) = (run(1.0), run(10_000.0));
+    for (name, c) in &coarse.summary.channels {
+        let f = &fine.summary.channels[name];
+        let range = (f.max - f.min).max(1e-12);
+        assert!(
+            (c.min - f.min).abs() <= 1e-6 * range && (c.max - f.max).abs() <= 1e-6 * range,
+            "{name}: {c:?} at 1 Hz vs {f:?} at 10 kHz"
+        );
+    }
+}

@@ -8,71 +8,10 @@ use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
 use awp_runtime::{equilibrium, linear, System};
 use models::MediumAwp;
 
-const REFERENCE_CSV: &str = include_str!("../../models/medium_awp/reference/curb_timeseries.csv");
-const REFERENCE_JSON: &str = include_str!("../../models/medium_awp/reference/curb_reference.json");
+use tests::reference::{deviations, reference};
 
 fn system() -> System<MediumAwp, 5> {
     tests::reference_system()
-}
-
-struct Reference {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-    json: serde_json::Value,
-    switches: Vec<f64>,
-}
-
-fn reference() -> Reference {
-    let mut lines = REFERENCE_CSV.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    let json: serde_json::Value = serde_json::from_str(REFERENCE_JSON).unwrap();
-    let switches = json["switch_times_s"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    Reference {
-        header,
-        rows,
-        json,
-        switches,
-    }
-}
-
-/// The largest deviation of each channel over the output times (leaving
-/// out those within 20 µs of a switch), relative to the channel's range.
-fn deviations(sim: &Simulation<5>, r: &Reference) -> Vec<(String, f64)> {
-    assert_eq!(sim.series.rows(), r.rows.len(), "5001 rows");
-    let mut out = Vec::new();
-    for (k, name) in r.header.iter().enumerate().skip(1) {
-        let col = sim
-            .series
-            .index(name)
-            .unwrap_or_else(|| panic!("channel {name} missing"));
-        let (lo, hi) = r
-            .rows
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), row| {
-                (a.min(row[k]), b.max(row[k]))
-            });
-        let mut dev: f64 = 0.0;
-        for (i, row) in r.rows.iter().enumerate() {
-            assert!(
-                (sim.series.row(i)[0] - row[0]).abs() < 1e-12,
-                "output times"
-            );
-            if r.switches.iter().any(|s| (s - row[0]).abs() < 20e-6) {
-                continue;
-            }
-            dev = dev.max((sim.series.row(i)[col] - row[k]).abs());
-        }
-        out.push((name.clone(), dev / (hi - lo)));
-    }
-    out
 }
 
 fn run(integrator: Integrator) -> Simulation<5> {
@@ -98,7 +37,7 @@ fn check_within(integrator: Integrator, limit: f64) -> Simulation<5> {
     let sim = run(integrator);
     // The SPEC §6 columns first, in order.
     assert_eq!(sim.series.channels[..r.header.len()], r.header[..]);
-    let dev = deviations(&sim, &r);
+    let dev = deviations(&sim.series, &r);
     for (name, d) in &dev {
         println!("{integrator:?} {name:12} {:.2e} % of range", d * 100.0);
         assert!(

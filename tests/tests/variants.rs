@@ -93,6 +93,60 @@ fn every_variant_stands_and_runs_every_scenario_of_its_folder() {
     }
 }
 
+/// Every shipped scenario at the default integrator settings stays within
+/// this fraction of each channel's range of its own run at rtol 1e-10
+/// (the worst: compact_awp's stop moment at an impact, 1.1e-4).
+const DEFAULT_AGAINST_TIGHT: f64 = 2e-4;
+
+#[test]
+fn the_default_settings_are_accurate_on_every_shipped_scenario() {
+    use awp_runtime::integrate::Integrator;
+    for folder in models::registry::FOLDERS {
+        for scenario in scenarios_of(folder) {
+            let mut s = load_scenario(&models_dir().join(&scenario)).unwrap();
+            if s.file.integrator.is_some() {
+                continue; // a scenario that chooses its own settings
+            }
+            let run_with = |s: &awp_cli::scenario::Scenario| {
+                let mut series = TimeSeries::new(Vec::new());
+                let out = runner::find(&s.file.model)
+                    .unwrap()
+                    .simulate(s, &mut series, &mut |_| {})
+                    .unwrap();
+                (series, out.summary.switch_times)
+            };
+            let (default, switches) = run_with(&s);
+            s.file.integrator = Some(Integrator::DormandPrince {
+                rtol: 1e-10,
+                atol: 1e-12,
+            });
+            let (tight, _) = run_with(&s);
+            for (k, name) in tight.channels.iter().enumerate().skip(1) {
+                let col: Vec<f64> = (0..tight.rows()).map(|i| tight.row(i)[k]).collect();
+                let range = col.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                    - col.iter().cloned().fold(f64::INFINITY, f64::min);
+                if range == 0.0 {
+                    continue;
+                }
+                let worst = (0..tight.rows())
+                    .filter(|&i| {
+                        let t = tight.row(i)[0];
+                        !switches
+                            .iter()
+                            .any(|s| (s - t).abs() < tests::reference::NEAR_SWITCH)
+                    })
+                    .map(|i| (default.row(i)[k] - tight.row(i)[k]).abs())
+                    .fold(0.0, f64::max)
+                    / range;
+                assert!(
+                    worst < DEFAULT_AGAINST_TIGHT,
+                    "{scenario}: {name} at the default settings is {worst:.2e} of its range from the tight run"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn individual_cylinders_give_nearly_the_reference_results() {
     let reference = run("medium_awp/curb.json");

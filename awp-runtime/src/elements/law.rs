@@ -195,6 +195,11 @@ impl<const N: usize> ForceJacobian<'_, N> {
         let (ma, mb) = (&k.markers[a], &k.markers[b]);
         let d = ma.position - mb.position;
         let l = d.norm();
+        if !(l.is_finite() && l > 0.0) {
+            // Coincident markers: no line, no derivative (the force itself
+            // is then not finite, and the run stops saying so).
+            return;
+        }
         let u = d / l;
         let v_rel = ma.velocity - mb.velocity;
         let across = (Matrix3::identity() - u * u.transpose()) / l;

@@ -99,6 +99,12 @@ impl<M: Model<N>, const N: usize> Stepper<M, N> for DormandPrince {
     fn rejected(&mut self) {
         self.control.rejected();
     }
+
+    /// The right-hand side changed: the errors before say nothing of the
+    /// steps after.
+    fn refresh(&mut self) {
+        self.control = PiControl::default();
+    }
 }
 
 /// One step of size `h` (s) from `at`; the error is the scaled RMS norm of

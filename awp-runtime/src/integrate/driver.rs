@@ -99,7 +99,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     /// Integrates to the end.
     pub fn run(mut self) -> Result<Run, DynamicsError> {
         while self.at.t < self.t_end {
-            self.advance()?;
+            self.advance().map_err(|e| self.diverged(e))?;
         }
         let mut run = self.run;
         run.statistics.events = run.events.iter().filter(|e| e.is_switch()).count();
@@ -133,8 +133,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     /// A step of `h_try` (s) whose result is finite and meets the
     /// tolerances, or `None` (rejected: the next size is set).
     fn attempt(&mut self, h_try: f64) -> Result<Option<StepResult<N>>, DynamicsError> {
-        let attempt = self.stepper.step(self.sys, self.ws, &self.at, h_try);
-        let step = match attempt.map_err(|e| self.diverged(e))? {
+        let step = match self.stepper.step(self.sys, self.ws, &self.at, h_try)? {
             Attempt::Done(step) => step,
             Attempt::NewtonFailed => {
                 // A fresh Jacobian and a smaller step.
@@ -172,8 +171,9 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         Ok(Some(step))
     }
 
-    /// A fixed step's non-finite right-hand side is the step's fault (the
-    /// state ran away within it), and said so; other errors pass.
+    /// A fixed step's non-finite right-hand side, wherever it shows (the
+    /// step, a step repeated to a switch, an output row), is the step's
+    /// fault (the state ran away), and said so; other errors pass.
     fn diverged(&self, e: DynamicsError) -> DynamicsError {
         match e {
             DynamicsError::NonFinite { .. } if !self.stepper.adapts() => {

@@ -66,14 +66,15 @@ pub enum Integrator {
 pub const MIN_RTOL: f64 = 1e-13;
 
 /// The default relative tolerance: every channel of the reference curb
-/// run within 2.1e-5 of its range of the reference solution, five times
-/// inside the 1e-4 that design loads need, in 55 % of the steps that
-/// rtol 1e-7 takes (which gives 3.7e-7). Tighten it for convergence
-/// studies.
-pub const DEFAULT_RTOL: f64 = 3e-6;
+/// run within 3.7e-7 of its range of the reference solution, and every
+/// shipped scenario within 1.2e-4 of its own rtol-1e-11 run (the worst,
+/// compact_awp's stop moment M_f at a stop impact, whose timing error is
+/// proportional to rtol: 1.3e-2 at rtol 3e-6). Loosen it per scenario
+/// where speed matters more (a sweep's rtol 1e-5).
+pub const DEFAULT_RTOL: f64 = 1e-7;
 /// The default absolute tolerance (in the units of each state component):
 /// rtol/100.
-pub const DEFAULT_ATOL: f64 = 3e-8;
+pub const DEFAULT_ATOL: f64 = 1e-9;
 
 impl Default for Integrator {
     fn default() -> Integrator {

@@ -2,7 +2,7 @@
 //! method of order 4 with an embedded order-3 estimate (Hairer & Wanner,
 //! Solving ODEs II, Table IV.6.5, "SDIRK4"), for stiff settings such as very
 //! stiff stops or cylinders. Each stage is solved by a simplified Newton
-//! iteration with one finite-difference Jacobian and one LU decomposition
+//! iteration with one exact Jacobian (the generated derivatives) and one LU decomposition
 //! per step; the error estimate is filtered through (I − hγJ)⁻¹ as
 //! Hairer & Wanner recommend for stiff problems.
 

@@ -22,9 +22,11 @@ from sympy.physics.mechanics import (LagrangesMethod, Lagrangian, Point,
                                      dynamicsymbols, inertia)
 
 
-def derive():
-    """Lagrange's equations of SPEC §2, symbolically; returns lambdified
-    functions of (q, qd, p) with p the flat parameter vector."""
+def symbolic():
+    """Lagrange's equations of SPEC §2, symbolically: a dict with the
+    frames, points, bodies, the mass matrix M, the forcing (= −h), the
+    wheel-centre heights and their Jacobian, in the dynamic symbols q(t)
+    and the parameter symbols P (names in `names`)."""
     q = dynamicsymbols("y phi theta alpha_f alpha_r")
     y, phi, theta, af, ar = q
     qd = [v.diff() for v in q]
@@ -45,6 +47,7 @@ def derive():
     g_sm_pot = P["m_sm"] * P["g"] * g_sm.pos_from(O).dot(N.y)
     potential = g_sm_pot
     wheels = []
+    axles = {}
     for b, angle in (("fa", af), ("ra", ar)):
         F = SM.orientnew(b.upper(), "Axis", [angle, SM.x])
         pivot = g_sm.locatenew(b + "p", P[f"{b}_px"] * SM.x + P[f"{b}_py"] * SM.y + P[f"{b}_pz"] * SM.z)
@@ -54,9 +57,11 @@ def derive():
         I = inertia(F, *[P[f"I_{b}_{k}"] for k in ("xx", "yy", "zz", "xy", "yz", "zx")])
         bodies.append(RigidBody(b, cog, F, m, (I, cog)))
         potential += m * P["g"] * cog.pos_from(O).dot(N.y)
+        axles[b] = {"frame": F, "pivot": pivot, "cog": cog, "mass": m, "inertia": I, "wheels": []}
         for side in (-1, 1):
             w = pivot.locatenew("w", -P["e_w"] * F.y + side * P["track"] / 2 * F.z)
             wheels.append(w.pos_from(O).dot(N.y))
+            axles[b]["wheels"].append(w)
     for body in bodies:
         body.potential_energy = 0
     L = Lagrangian(N, *bodies) - potential
@@ -66,6 +71,16 @@ def derive():
     forcing = lm.forcing  # = −h (no forces given)
     yw = sp.Matrix(wheels)
     Jw = yw.jacobian(q)
+    return {"q": q, "qd": qd, "names": names, "P": P, "N": N, "SM": SM, "O": O, "g_sm": g_sm,
+            "axles": axles, "M": M, "forcing": forcing, "yw": yw, "Jw": Jw}
+
+
+def derive():
+    """Lagrange's equations of SPEC §2 (`symbolic`), lambdified: functions
+    of (q, qd, p) with p the flat parameter vector."""
+    s = symbolic()
+    q, qd, names, P = s["q"], s["qd"], s["names"], s["P"]
+    M, forcing, yw, Jw = s["M"], s["forcing"], s["yw"], s["Jw"]
     qs = sp.symbols("q0:5")
     qds = sp.symbols("qd0:5")
     sub = dict(zip(qd, qds))

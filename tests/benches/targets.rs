@@ -1,0 +1,186 @@
+//! Issue 10's targets, each as a ratio measured in this one run:
+//!
+//! 1. the reference curb run at awp's default settings, every SPEC §6
+//!    channel at 1 kHz with the pin reactions (the rows computed, not
+//!    written), against the fastest honest Python pipeline's equilibrium +
+//!    integration + post-processing (`tests/benches/baseline/fast_pipeline.py`
+//!    at its fastest settings that keep every channel within the same
+//!    fraction of its range of the reference); target ≥ 100×;
+//! 2. one sweep case (the curb at the sweep's settings, no rows: the
+//!    summary from the solution's steps), as cases per minute on the
+//!    machine's cores; target ≥ 100,000 a minute on 2 cores;
+//!
+//! and the model compiler's time for 5 (the reference) and 16 (a chain)
+//! coordinates beside them. The Python side runs only if its environment
+//! is installed (`tests/benches/baseline/install.sh`); otherwise the
+//! ratios are not printed, and say why.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::results::{Discard, RowSink, TimeSeries};
+use awp_runtime::simulate::{simulate_into, Settings, Start};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+/// Every channel within this fraction of its range of the reference, on
+/// both sides of the comparison (issue 10).
+const ACCURACY: f64 = 1e-4;
+/// The Python pipeline's fastest settings that meet [`ACCURACY`], as its
+/// own search (`fast_pipeline.py --accuracy 1e-4`) found them.
+const PYTHON_SETTINGS: [&str; 6] = ["--method", "LSODA", "--rtol", "1e-5", "--atol", "1e-7"];
+/// The sweep's settings (`models/medium_awp/sweep_10k.json`).
+const SWEEP: Integrator = Integrator::DormandPrince {
+    rtol: 1e-5,
+    atol: 1e-7,
+};
+
+/// Rows computed and counted, kept nowhere: the run's work without the
+/// CSV text (which the Python pipeline does not write either).
+struct Count(usize);
+
+impl RowSink for Count {
+    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.0 += black_box(row).len();
+        Ok(())
+    }
+}
+
+fn settings(integrator: Integrator) -> Settings<5> {
+    Settings {
+        start: Start::StaticEquilibrium,
+        t_end: 5.0,
+        output_rate_hz: 1000.0,
+        integrator,
+    }
+}
+
+/// The best of `n` timings of `f`.
+fn best_of(n: usize, mut f: impl FnMut()) -> Duration {
+    (0..n)
+        .map(|_| {
+            let t0 = Instant::now();
+            f();
+            t0.elapsed()
+        })
+        .min()
+        .unwrap()
+}
+
+/// The Python pipeline's JSON report, or why there is none.
+fn python() -> Result<serde_json::Value, String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baseline");
+    let py = dir.join(".venv/bin/python");
+    if !py.exists() {
+        return Err(format!(
+            "the Python baseline is not installed (run {})",
+            dir.join("install.sh").display()
+        ));
+    }
+    let out = Command::new(py)
+        .arg(dir.join("fast_pipeline.py"))
+        .args(PYTHON_SETTINGS)
+        .args(["--no-process", "--accuracy", &ACCURACY.to_string()])
+        .output()
+        .map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err(String::from_utf8_lossy(&out.stderr).into_owned());
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let last = text.lines().last().unwrap_or_default();
+    serde_json::from_str(last).map_err(|e| format!("{e}: {last}"))
+}
+
+fn derivation_times() {
+    let (_, reference) =
+        tests::model_invocations(include_str!("../../models/medium_awp/medium_awp.rs"))
+            .pop()
+            .expect("the reference model file");
+    let chain = tests::chain_model(16);
+    for (label, tokens) in [
+        ("5 coordinates (medium_awp)", reference),
+        ("16 coordinates (chain)", chain),
+    ] {
+        let t = best_of(5, || {
+            black_box(awp_derive_internals::compile(tokens.clone()).unwrap());
+        });
+        println!("model compiler, {label}: {:.1} ms", t.as_secs_f64() * 1e3);
+    }
+}
+
+fn targets(c: &mut Criterion) {
+    let sys = tests::reference_system();
+    let reference = tests::reference::reference();
+    let run = |integrator, sink: &mut dyn RowSink| {
+        black_box(
+            simulate_into(&sys, &settings(integrator), sink, &mut |_| {})
+                .unwrap()
+                .rows,
+        );
+    };
+
+    // Target 1: accuracy first, then time.
+    let mut series = TimeSeries::new(Vec::new());
+    run(Integrator::default(), &mut series);
+    let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
+    let awp_run = best_of(30, || {
+        run(Integrator::default(), &mut Count(0));
+    });
+    // Target 2: one sweep case, no rows.
+    let case = best_of(30, || {
+        run(SWEEP, &mut Discard);
+    });
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let per_minute = 60.0 / case.as_secs_f64() * cores as f64;
+
+    println!("\nissue 10 targets (accuracy: every channel within {ACCURACY:e} of its range of the reference)");
+    println!(
+        "  awp default run: {:.2} ms, worst channel {channel} {awp_deviation:.2e} of range",
+        awp_run.as_secs_f64() * 1e3
+    );
+    match python() {
+        Ok(p) => {
+            let total = p["total_s"].as_f64().unwrap_or(f64::NAN);
+            let integration = p["integration_s"].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "  Python {} rtol {} atol {}: equilibrium + integration + post-processing {:.1} ms (integration {:.1} ms), worst channel {} {:.2e} of range",
+                p["method"], p["rtol"], p["atol"],
+                total * 1e3,
+                integration * 1e3,
+                p["worst_channel"],
+                p["worst_deviation"].as_f64().unwrap_or(f64::NAN)
+            );
+            println!(
+                "  target 1: awp is {:.1}x the Python pipeline (target 100x)",
+                total / awp_run.as_secs_f64()
+            );
+        }
+        Err(why) => println!("  target 1: no ratio: {why}"),
+    }
+    println!(
+        "  target 2: one sweep case {:.2} ms: {:.0} cases a minute on {cores} cores (target 100,000 on 2)",
+        case.as_secs_f64() * 1e3,
+        per_minute
+    );
+    derivation_times();
+    println!();
+
+    let mut g = c.benchmark_group("targets");
+    g.sample_size(30);
+    g.bench_function(
+        "curb run, default settings, rows computed not written",
+        |b| b.iter(|| run(Integrator::default(), &mut Count(0))),
+    );
+    g.bench_function("sweep case (rtol 1e-5, no rows)", |b| {
+        b.iter(|| run(SWEEP, &mut Discard))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, targets);
+criterion_main!(benches);
