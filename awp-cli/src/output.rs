@@ -23,6 +23,10 @@ use std::sync::{Mutex, MutexGuard};
 use crate::app_err;
 use crate::error::AppError;
 
+/// The write buffer of a streamed file (B): a 2.6 MB time series in a
+/// few writes rather than hundreds.
+const STREAM_BUFFER: usize = 1 << 20;
+
 /// What an interrupted write leaves behind, registered while it exists so
 /// that a signal handler can undo it.
 #[derive(Clone, Debug, PartialEq)]
@@ -269,13 +273,14 @@ impl Staging {
         Ok((tmp, file))
     }
 
-    /// A file to write `name` into as its contents are computed; finish
+    /// A file to write `name` into as its contents are computed (through a
+    /// buffer of [`STREAM_BUFFER`] bytes); finish
     /// it with [`Staging::close`].
     pub fn create(&mut self, name: &str) -> Result<StagedFile, AppError> {
         let (path, file) = self.temporary(name)?;
         Ok(StagedFile {
             path,
-            out: BufWriter::new(file),
+            out: BufWriter::with_capacity(STREAM_BUFFER, file),
         })
     }
 

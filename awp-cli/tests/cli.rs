@@ -648,6 +648,45 @@ fn a_tyre_deflected_beyond_its_radius_is_warned_of() {
 }
 
 #[test]
+fn a_loose_tolerance_is_warned_of() {
+    let d = scratch("loose");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let short = curb.replace("\"t_end\": 5.0", "\"t_end\": 1.2");
+    let with = |rtol: &str| {
+        short.replace(
+            "\"t_end\"",
+            &format!("\"integrator\": {{\"method\": \"dormand_prince\", \"rtol\": {rtol}, \"atol\": 1e-6}}, \"t_end\""),
+        )
+    };
+    std::fs::write(d.join("loose.json"), with("0.1")).unwrap();
+    let o = awp(
+        &["simulate", "loose.json", "--out", "loose", "--no-plots"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: `rtol` 0.1 is loose (above 1e-3)"),
+        "{}",
+        stderr(&o)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("loose/summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["warnings"].as_array().unwrap().len(), 1);
+    // At the limit itself: no warning.
+    std::fs::write(d.join("edge.json"), with("1e-3")).unwrap();
+    let o = awp(
+        &["simulate", "edge.json", "--out", "edge", "--no-plots"],
+        &d,
+    );
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn a_parameter_file_may_extend_another() {
     let d = scratch("extends");
     std::fs::create_dir_all(d.join("stiff")).unwrap();

@@ -235,6 +235,7 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
     summary.write_time_s = sink_time.as_secs_f64();
     summary.compute_time_s = summary.wall_time_s - summary.write_time_s;
     summary.warnings = deflection_warnings(sys, &deepest);
+    summary.warnings.extend(settings.integrator.looseness());
     Ok(Simulation {
         series,
         rows,

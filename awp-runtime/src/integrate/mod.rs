@@ -65,6 +65,11 @@ pub enum Integrator {
 /// hundred ulps, below which rounding alone exceeds the error estimate.
 pub const MIN_RTOL: f64 = 1e-13;
 
+/// Above this rtol a run is warned of as loose: on the reference curb,
+/// rtol 1e-3 already puts a channel a few tenths of a percent of its
+/// range off, rtol 1e-1 several times its range.
+pub const LOOSE_RTOL: f64 = 1e-3;
+
 /// The default relative tolerance: every channel of the reference curb
 /// run within 3.7e-7 of its range of the reference solution, and every
 /// shipped scenario within 1.2e-4 of its own rtol-1e-11 run (the worst,
@@ -109,6 +114,22 @@ impl Integrator {
             }
         }
         Ok(())
+    }
+
+    /// A warning for settings that are allowed but loose enough to give
+    /// numbers far from converged: an adaptive method's rtol above
+    /// [`LOOSE_RTOL`].
+    pub fn looseness(&self) -> Option<String> {
+        match *self {
+            Integrator::DormandPrince { rtol, .. } | Integrator::Sdirk4 { rtol, .. }
+                if rtol > LOOSE_RTOL =>
+            {
+                Some(format!(
+                    "`rtol` {rtol} is loose (above {LOOSE_RTOL:e}): the results may be far from converged; the default is {DEFAULT_RTOL:e}, and a run at half the tolerance shows how far"
+                ))
+            }
+            _ => None,
+        }
     }
 }
 
