@@ -424,3 +424,64 @@ fn a_plot_is_checked_on_a_case_that_builds_and_a_closed_pipe_loses_no_file() {
     assert!(rows[1].contains("must be >= 0"), "{}", rows[1]);
     assert!(rows[2].contains(",ok,"), "{}", rows[2]);
 }
+
+#[test]
+fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() {
+    // Issue 10's accuracy for sweeps: at the sweep's rtol 1e-5, with no
+    // output rows (the extremes from the steps and mid-step probes), every
+    // figure within 2e-3 of its scale of the same cases at rtol 1e-10 —
+    // the peaks the solution's, not samples'. A figure's scale is its
+    // channel's size: the largest |figure| of that channel over the cases
+    // (a tyre's minimum, 0 where it lifts off, is measured by its forces);
+    // for a time off the ground, the run's length.
+    const LIMIT: f64 = 2e-3;
+    const T_END: f64 = 1.5;
+    let d = dir("accuracy");
+    let sweep_at = |rtol: f64| {
+        let text = format!(
+            r#"{{"base": "curb.json", "integrator": {{"method": "dormand_prince", "rtol": {rtol:e}, "atol": {:e}}},
+                "vary": {{"parameters.tyre.k_t": {{"range": [4e5, 8e5]}}, "road.left.H": {{"range": [0.05, 0.15]}}, "speed": {{"range": [1.0, 2.0]}}}},
+                "design": {{"latin_hypercube": {{"samples": 4, "seed": 3}}}}}}"#,
+            rtol / 100.0
+        );
+        let p = write(&d, &format!("s{rtol:e}.json"), &text);
+        sweep::load(&p).unwrap().run((0, 1), &|| {})
+    };
+    let (loose, tight) = (sweep_at(1e-5), sweep_at(1e-10));
+    let names = tight.figure_names();
+    let channel = |n: &str| {
+        ["_min", "_max", "_absmax"]
+            .iter()
+            .find_map(|s| n.strip_suffix(s))
+            .unwrap_or(n)
+            .to_string()
+    };
+    for name in &names {
+        let value = |r: &SweepResults, i: usize| r.rows[i].figures[name];
+        let scale = if name.ends_with("_lift_off_s") {
+            T_END
+        } else {
+            let same: Vec<&String> = names
+                .iter()
+                .filter(|n| channel(n) == channel(name))
+                .collect();
+            (0..tight.rows.len())
+                .flat_map(|i| same.iter().map(move |n| (i, n)))
+                .map(|(i, n)| tight.rows[i].figures[*n].abs())
+                .fold(0.0, f64::max)
+        };
+        if scale == 0.0 {
+            continue;
+        }
+        for i in 0..tight.rows.len() {
+            assert_eq!(loose.rows[i].values, tight.rows[i].values);
+            let err = (value(&loose, i) - value(&tight, i)).abs() / scale;
+            assert!(
+                err <= LIMIT,
+                "case {i}: {name} {} at rtol 1e-5 vs {} at 1e-10: {err:.2e} of its scale",
+                value(&loose, i),
+                value(&tight, i)
+            );
+        }
+    }
+}
