@@ -103,7 +103,6 @@ pub struct System<M: Model<N>, const N: usize> {
     /// wheels, then the machine's other elements.
     pub elements: Vec<Element<N>>,
     pub road: Road,
-    used_markers: Vec<usize>,
     /// Offset of each element's indicators in the indicator vector.
     offsets: Vec<usize>,
     owners: Vec<(usize, usize)>,
@@ -119,7 +118,6 @@ impl<M: Model<N>, const N: usize> Clone for System<M, N> {
             wheels: self.wheels.clone(),
             elements: self.elements.clone(),
             road: self.road.clone(),
-            used_markers: self.used_markers.clone(),
             offsets: self.offsets.clone(),
             owners: self.owners.clone(),
             n_indicators: self.n_indicators,
@@ -171,7 +169,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         let mut elements = tyres(&wheels);
         elements.extend(others);
         let layout = IndicatorLayout::of(&elements);
-        let used_markers = used_markers::<M, N>(&elements)?;
+        check_references::<M, N>(&elements)?;
         let mass_scale = M::mass_matrix(&params, &SVector::zeros()).diagonal().max();
         Ok(System {
             mass_scale,
@@ -179,7 +177,6 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             wheels,
             elements,
             road,
-            used_markers,
             offsets: layout.offsets,
             owners: layout.owners,
             n_indicators: layout.count,
@@ -502,12 +499,11 @@ fn check_road(n_wheels: usize, road: &Road) -> Result<(), SetupError> {
     Ok(())
 }
 
-/// The markers the elements use, each once; an error for a marker or
-/// coordinate the model does not have.
-fn used_markers<M: Model<N>, const N: usize>(
+/// An error for a marker or coordinate an element refers to that the
+/// model does not have.
+fn check_references<M: Model<N>, const N: usize>(
     elements: &[Element<N>],
-) -> Result<Vec<usize>, SetupError> {
-    let mut used = Vec::new();
+) -> Result<(), SetupError> {
     for e in elements {
         for m in e.markers() {
             if m >= M::MARKERS.len() {
@@ -518,9 +514,6 @@ fn used_markers<M: Model<N>, const N: usize>(
                     M::MARKERS.len()
                 )));
             }
-            if !used.contains(&m) {
-                used.push(m);
-            }
         }
         if let Some(c) = e.coordinate().filter(|&c| c >= N) {
             return Err(SetupError::Inconsistent(format!(
@@ -530,7 +523,7 @@ fn used_markers<M: Model<N>, const N: usize>(
             )));
         }
     }
-    Ok(used)
+    Ok(())
 }
 
 /// Where each element's indicators sit in the system's indicator vector.
