@@ -58,7 +58,12 @@ fn params<M: Model<N>, const N: usize>() -> M::Params {
 
 /// Checks one machine at states around its design pose.
 fn check<M: Machine<N>, const N: usize>() {
-    let sys = System::<M, N>::for_machine(params::<M, N>()).unwrap();
+    check_system(&System::<M, N>::for_machine(params::<M, N>()).unwrap());
+}
+
+/// Checks one system (its model and its elements) at states around the
+/// design pose.
+fn check_system<M: Model<N>, const N: usize>(sys: &System<M, N>) {
     let p = &sys.params;
     let mut rng = tests::rng(11);
     let mut ws = sys.workspace();
@@ -168,4 +173,54 @@ fn the_linearisation_is_that_of_the_non_linear_model_at_its_equilibrium() {
     assert_close("K", &fixed(&lin.stiffness), &k);
     assert_close("C", &fixed(&lin.damping), &c);
     assert_eq!(fixed(&lin.mass), models::MediumAwp::mass_matrix(&p, &eq.q));
+}
+
+#[test]
+fn every_kind_of_force_law_has_exact_derivatives() {
+    // The reference machine with one of each element the shipped machines
+    // do not use: a spring between an axle's wheel centre and the other
+    // axle's, a tension/compression cylinder across the axles, a torsional
+    // spring on the roll, and a time-varying external force.
+    use awp_runtime::elements::{Cylinder, Element, ExternalForce, Spring, TorsionalSpring};
+    use models::MediumAwp;
+    use std::sync::Arc;
+    let base = tests::reference_system();
+    let mut elements: Vec<Element<5>> = base.other_elements().to_vec();
+    elements.push(Arc::new(Spring {
+        channel: "F_spring".into(),
+        marker_a: MediumAwp::W_FL,
+        marker_b: MediumAwp::W_RR,
+        free_length: 3.0,
+        stiffness: 2e5,
+        damping: 3e3,
+    }));
+    elements.push(Arc::new(Cylinder {
+        channel: "F_cyl".into(),
+        marker_a: MediumAwp::W_FR,
+        marker_b: MediumAwp::W_RL,
+        free_length: 3.2,
+        compression_stiffness: 4e6,
+        tension_stiffness: 1e6,
+        damping: 5e3,
+    }));
+    elements.push(Arc::new(TorsionalSpring {
+        channel: "M_roll".into(),
+        coordinate: MediumAwp::PHI,
+        free_angle: 0.01,
+        stiffness: 1e5,
+        damping: 2e3,
+    }));
+    elements.push(Arc::new(ExternalForce {
+        channel: "F_push".into(),
+        marker: MediumAwp::W_FL,
+        force: Arc::new(|t: f64| nalgebra::Vector3::new(1e3 * t.sin(), -2e3, 5e2 * t)),
+    }));
+    let sys = System::<MediumAwp, 5>::new(
+        base.params.clone(),
+        base.wheels.clone(),
+        elements,
+        base.road.clone(),
+    )
+    .unwrap();
+    check_system(&sys);
 }
