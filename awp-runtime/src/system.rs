@@ -230,13 +230,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     pub fn indicators(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         self.update_kinematics(ws, t, x);
         let mut out = std::mem::take(&mut ws.indicators);
-        let k = Kinematics {
-            t,
-            q: &x.q,
-            qd: &x.qd,
-            markers: &ws.markers,
-            road: &ws.road,
-        };
+        let k = kinematics(t, x, &ws.markers, &ws.road);
         for (e, &o) in self.elements.iter().zip(&self.offsets) {
             e.indicators(&k, &mut out[o..o + e.n_indicators()]);
         }
@@ -281,13 +275,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         mode: &[bool],
     ) -> Result<SVector<f64, N>, DynamicsError> {
         let mut qf = SVector::<f64, N>::zeros();
-        let k = Kinematics {
-            t,
-            q: &x.q,
-            qd: &x.qd,
-            markers: &ws.markers,
-            road: &ws.road,
-        };
+        let k = kinematics(t, x, &ws.markers, &ws.road);
         for (i, (e, &o)) in self.elements.iter().zip(&self.offsets).enumerate() {
             let ev = e.apply(&k, &mode[o..o + e.n_indicators()], &mut qf);
             if !ev.value.is_finite() {
@@ -356,13 +344,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             dqd: SMatrix::zeros(),
             marker_jacobians: &ws.marker_jacobians,
         };
-        let k = Kinematics {
-            t,
-            q: &x.q,
-            qd: &x.qd,
-            markers: &ws.markers,
-            road: &ws.road,
-        };
+        let k = kinematics(t, x, &ws.markers, &ws.road);
         for (e, &o) in self.elements.iter().zip(&self.offsets) {
             e.jacobian(&k, &mode[o..o + e.n_indicators()], &mut out);
         }
@@ -452,13 +434,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// the marker kinematics and road inputs `ws` holds for them (after
     /// any evaluation at (t, x)), into `out`.
     pub fn tyre_deflections(&self, ws: &Workspace<N>, t: f64, x: &State<N>, out: &mut Vec<f64>) {
-        let k = Kinematics {
-            t,
-            q: &x.q,
-            qd: &x.qd,
-            markers: &ws.markers,
-            road: &ws.road,
-        };
+        let k = kinematics(t, x, &ws.markers, &ws.road);
         out.clear();
         let deflections = self.wheels.iter().enumerate();
         out.extend(deflections.map(|(i, w)| tyre_deflection(&w.tyre, w.marker, i, &k).0));
@@ -470,6 +446,24 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             .iter()
             .map(|e| e.channel().to_string())
             .collect()
+    }
+}
+
+/// What the elements see at (t, x): the markers' kinematics and the road
+/// inputs of a workspace, taken by field so that the rest of the
+/// workspace stays free to write.
+fn kinematics<'a, const N: usize>(
+    t: f64,
+    x: &'a State<N>,
+    markers: &'a [MarkerKinematics<N>],
+    road: &'a [(f64, f64)],
+) -> Kinematics<'a, N> {
+    Kinematics {
+        t,
+        q: &x.q,
+        qd: &x.qd,
+        markers,
+        road,
     }
 }
 

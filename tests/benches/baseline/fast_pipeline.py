@@ -46,6 +46,8 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from machine_params import params_vector
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", "..", ".."))
 MODEL = os.path.join(ROOT, "models", "medium_awp")
@@ -377,22 +379,6 @@ def load_generated(run_only=False):
 # --------------------------------------------------------------------------
 # The machine: parameters, laws, road (no SymPy)
 # --------------------------------------------------------------------------
-
-def params_vector(names, p):
-    """medium_awp.params_vector, repeated here so that --run-only need not
-    import SymPy."""
-    v = {"g": p["g"], "m_sm": p["sm"]["mass"], "H": p["sm"]["H_cg"], "m_fa": p["fa"]["mass"],
-         "m_ra": p["ra"]["mass"], "e_w": p["wheels"]["e_w"], "track": p["wheels"]["track"]}
-    for b in ("sm", "fa", "ra"):
-        I = p[b]["inertia"]
-        for k, (r, c) in {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "yz": (1, 2), "zx": (2, 0)}.items():
-            v[f"I_{b}_{k}"] = I[r][c]
-    for b in ("fa", "ra"):
-        for w, key in (("p", "pivot"), ("c", "cog")):
-            for i, c in enumerate("xyz"):
-                v[f"{b}_{w}{c}"] = p[b][key][i]
-    return [float(v[n]) for n in names]
-
 
 class Setup:
     """Parameters, force-law constants (SPEC §3) and road (SPEC §4)."""

@@ -17,6 +17,8 @@ import timeit
 import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
+
+from machine_params import params_vector
 from sympy.physics.mechanics import (LagrangesMethod, Lagrangian, Point,
                                      ReferenceFrame, RigidBody,
                                      dynamicsymbols, inertia)
@@ -94,20 +96,6 @@ def derive():
                            modules=[{"ImmutableDenseMatrix": lambda rows: rows}, "math"], cse=True)
 
     return names, lam(M), lam(forcing), lam(yw), lam(Jw)
-
-
-def params_vector(names, p):
-    v = {"g": p["g"], "m_sm": p["sm"]["mass"], "H": p["sm"]["H_cg"], "m_fa": p["fa"]["mass"],
-         "m_ra": p["ra"]["mass"], "e_w": p["wheels"]["e_w"], "track": p["wheels"]["track"]}
-    for b in ("sm", "fa", "ra"):
-        I = p[b]["inertia"]
-        for k, (r, c) in {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "yz": (1, 2), "zx": (2, 0)}.items():
-            v[f"I_{b}_{k}"] = I[r][c]
-    for b in ("fa", "ra"):
-        for w, key in (("p", "pivot"), ("c", "cog")):
-            for i, c in enumerate("xyz"):
-                v[f"{b}_{w}{c}"] = p[b][key][i]
-    return [v[n] for n in names]
 
 
 def curb(u, H, L, W):
