@@ -323,6 +323,45 @@ pub(crate) fn add_marker_force<const N: usize>(
 }
 
 #[cfg(test)]
+mod tests {
+    use super::test_support::vertical_marker;
+    use super::*;
+
+    #[test]
+    fn an_axial_force_between_coincident_markers_adds_no_derivative() {
+        let markers = [vertical_marker(0.3, 0.1), vertical_marker(0.3, -0.2)];
+        let (q, qd) = (SVector::<f64, 2>::zeros(), SVector::<f64, 2>::zeros());
+        let k = Kinematics {
+            t: 0.0,
+            q: &q,
+            qd: &qd,
+            markers: &markers,
+            road: &[],
+        };
+        let dj = [[SMatrix::<f64, 3, 2>::zeros(); 2]; 2];
+        let mut out = ForceJacobian {
+            dq: SMatrix::zeros(),
+            dqd: SMatrix::zeros(),
+            marker_jacobians: &dj,
+        };
+        out.axial_force(&k, 0, 1, 10.0, -1e5, -1e3);
+        assert!(out.dq.iter().chain(out.dqd.iter()).all(|v| *v == 0.0));
+        // Apart, the same call does add: ∂F/∂L̇ along the line.
+        let mut below = vertical_marker(-0.2, 0.0);
+        below.jacobian = SMatrix::<f64, 3, 2>::zeros();
+        below.jacobian[(1, 1)] = 1.0;
+        let apart = [vertical_marker(0.3, 0.1), below];
+        let k = Kinematics {
+            markers: &apart,
+            ..k
+        };
+        out.axial_force(&k, 0, 1, 10.0, -1e5, -1e3);
+        // (c on the line u = y: ∂Q_0/∂q̇_0 = −c, ∂Q_0/∂q̇_1 = +c.)
+        assert_eq!((out.dqd[(0, 0)], out.dqd[(0, 1)]), (-1e3, 1e3));
+    }
+}
+
+#[cfg(test)]
 pub(crate) mod test_support {
     use super::*;
     use nalgebra::SMatrix;

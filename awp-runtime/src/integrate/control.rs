@@ -184,6 +184,27 @@ mod tests {
     }
 
     #[test]
+    fn the_pi_controller_weighs_the_previous_error_and_holds_after_a_rejection() {
+        // Error 0.1 after a step at the floor error: the factor is
+        // 0.9·0.1^−(1/5 − 0.03)·(1e-4)^0.04, below the elementary one.
+        let mut c = PiControl::default();
+        let expected = SAFETY * 0.1f64.powf(-(0.2 - 0.75 * PI_BETA)) * PI_ERR_FLOOR.powf(PI_BETA);
+        assert!((c.accepted(0.1, 5.0) - expected).abs() < 1e-12);
+        assert!(expected < growth(0.1, 5.0));
+        // A larger previous error lets the next step grow more.
+        let mut a = PiControl::default();
+        a.accepted(0.9, 5.0);
+        let mut b = PiControl::default();
+        b.accepted(0.01, 5.0);
+        assert!(a.accepted(0.1, 5.0) > b.accepted(0.1, 5.0));
+        // Right after a rejection the step does not grow, then it may.
+        c.rejected();
+        assert_eq!(c.accepted(1e-6, 5.0), 1.0);
+        assert!(c.accepted(1e-6, 5.0) > 1.0);
+        assert_eq!(c.accepted(0.0, 5.0), FAC_MAX);
+    }
+
+    #[test]
     fn a_step_lands_on_its_stop_without_a_sliver() {
         assert_eq!(towards_stop(0.1, 0.0, 1.0), 0.1);
         assert_eq!(towards_stop(2.0, 0.0, 1.0), 1.0);

@@ -1,0 +1,85 @@
+//! What a run spends, as its summary reports it: the wall time split into
+//! computing and writing rows, no rows computed for a sink that keeps
+//! none, and few rejected steps at the default settings.
+
+use awp_runtime::integrate::Integrator;
+use awp_runtime::results::{Discard, RowSink};
+use awp_runtime::simulate::{simulate_into, Settings, Start};
+
+fn settings() -> Settings<5> {
+    Settings {
+        start: Start::StaticEquilibrium,
+        t_end: 5.0,
+        output_rate_hz: 1000.0,
+        integrator: Integrator::default(),
+    }
+}
+
+/// A sink that keeps rows and spends a known time on each.
+struct Slow(usize);
+
+impl RowSink for Slow {
+    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, _: &[f64]) -> std::io::Result<()> {
+        self.0 += 1;
+        std::thread::sleep(std::time::Duration::from_micros(20));
+        Ok(())
+    }
+}
+
+#[test]
+fn the_wall_time_splits_into_computing_and_writing_rows() {
+    let sys = tests::reference_system();
+    let sim = simulate_into(&sys, &settings(), Slow(0), &mut |_| {}).unwrap();
+    let s = &sim.summary;
+    assert_eq!(sim.series.0, 5001);
+    // 5001 rows of at least 20 µs each went to the sink.
+    assert!(s.write_time_s >= 5001.0 * 20e-6, "{}", s.write_time_s);
+    assert!(s.compute_time_s > 0.0);
+    assert!((s.compute_time_s + s.write_time_s - s.wall_time_s).abs() < 1e-9);
+}
+
+#[test]
+fn a_sink_that_keeps_no_rows_gets_none_computed() {
+    let sys = tests::reference_system();
+    let kept = simulate_into(&sys, &settings(), Slow(0), &mut |_| {}).unwrap();
+    let discarded = simulate_into(&sys, &settings(), Discard, &mut |_| {}).unwrap();
+    assert_eq!(discarded.rows, 0);
+    assert_eq!(discarded.statistics.steps, kept.statistics.steps);
+    // The 5001 rows' right-hand sides are not evaluated.
+    assert_eq!(
+        kept.statistics.rhs_evaluations - discarded.statistics.rhs_evaluations,
+        5001
+    );
+    // The summary still has every channel's extremes, of the solution.
+    assert_eq!(
+        discarded.summary.channels.len(),
+        kept.summary.channels.len()
+    );
+    for (name, k) in &kept.summary.channels {
+        let d = &discarded.summary.channels[name];
+        let range = (k.max - k.min).max(1e-12);
+        assert!(
+            (d.max - k.max).abs() <= 1e-6 * range && (d.min - k.min).abs() <= 1e-6 * range,
+            "{name}: {d:?} without rows vs {k:?} with"
+        );
+    }
+}
+
+#[test]
+fn the_default_run_rejects_few_steps() {
+    // The PI step-size controller and the restart after each switch: the
+    // reference curb rejects 6 % of its steps (the elementary controller
+    // rejected 12 %).
+    let sys = tests::reference_system();
+    let sim = simulate_into(&sys, &settings(), Discard, &mut |_| {}).unwrap();
+    let st = &sim.statistics;
+    assert!(
+        (st.rejected_steps as f64) < 0.08 * st.steps as f64,
+        "{} of {} steps rejected",
+        st.rejected_steps,
+        st.steps
+    );
+}
