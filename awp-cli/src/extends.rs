@@ -2,7 +2,9 @@
 //! medium_awp.json"` reads that file first (relative to this one, and
 //! itself possibly extending another), then this file's keys override it:
 //! objects are merged key by key (so `"tyre": {"k_t": 7e5}` changes one
-//! value of the group), anything else is replaced, new groups are added.
+//! value of the group), anything else is replaced, new groups are added,
+//! and `null` removes a key (`"sm": null` for a derived model without that
+//! group): a JSON merge patch as RFC 7386 defines it.
 
 use std::path::{Path, PathBuf};
 
@@ -103,11 +105,17 @@ fn canonical(path: &Path) -> PathBuf {
     path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
 }
 
-/// `top` over `base`: objects merged key by key, anything else replaced.
+/// `top` over `base` as a JSON merge patch (RFC 7386): objects merged key
+/// by key, a `null` removing its key (a group the derived model does not
+/// have), anything else replaced.
 pub fn merge(base: &mut Value, top: Value) {
     match (base, top) {
         (Value::Object(b), Value::Object(t)) => {
             for (k, v) in t {
+                if v.is_null() {
+                    b.remove(&k);
+                    continue;
+                }
                 match b.get_mut(&k) {
                     Some(slot) => merge(slot, v),
                     None => {
@@ -146,7 +154,7 @@ mod tests {
             &d.join("sub/mid.json"),
             &json!({"extends": "../base.json", "tyre": {"k_t": 5.0}}),
         );
-        let top = json!({"extends": "mid.json", "boom": {"mass": 3.0}, "v": [0, 0, 1]});
+        let top = json!({"extends": "mid.json", "boom": {"mass": 3.0}, "v": [0, 0, 1], "g": null, "tyre": {"c_t": null}, "absent": null});
         let r = resolve(
             top,
             &d.join("sub/top.json").display().to_string(),
@@ -155,7 +163,7 @@ mod tests {
         .unwrap();
         assert_eq!(
             r.value,
-            json!({"model": "m", "tyre": {"k_t": 5.0, "c_t": 2.0}, "g": 9.81, "v": [0, 0, 1], "boom": {"mass": 3.0}})
+            json!({"model": "m", "tyre": {"k_t": 5.0}, "v": [0, 0, 1], "boom": {"mass": 3.0}})
         );
         assert!(
             r.origin.contains("top.json (extending ")

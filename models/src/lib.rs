@@ -10,7 +10,7 @@
 //!   two individual tension/compression cylinders.
 //! * `compact_awp` — a compact machine: front axle on free-play stops,
 //!   rigid rear axle, 4 coordinates.
-//! * `boom_awp` — the reference machine with a boom on a luffing pin held
+//! * `luffing_awp` — the reference machine with a boom on a luffing pin held
 //!   by a torsional spring, 6 coordinates (the README's tutorial).
 //!
 //! [`registry`] visits every machine by type. The command line that runs

@@ -38,19 +38,19 @@ fn copy_tree(from: &Path, to: &Path) {
 fn add_variant(models: &Path) {
     let dir = models.join("user_boom");
     std::fs::create_dir_all(&dir).unwrap();
-    let boom = models.join("boom_awp");
-    let model = std::fs::read_to_string(boom.join("boom_awp.rs"))
+    let boom = models.join("luffing_awp");
+    let model = std::fs::read_to_string(boom.join("luffing_awp.rs"))
         .unwrap()
-        .replace("BoomAwp", "UserBoom");
+        .replace("LuffingAwp", "UserBoom");
     std::fs::write(dir.join("user_boom.rs"), model).unwrap();
-    let params = std::fs::read_to_string(boom.join("boom_awp.json"))
+    let params = std::fs::read_to_string(boom.join("luffing_awp.json"))
         .unwrap()
-        .replace("\"boom_awp\"", "\"user_boom\"");
+        .replace("\"luffing_awp\"", "\"user_boom\"");
     std::fs::write(dir.join("user_boom.json"), params).unwrap();
     let curb = std::fs::read_to_string(boom.join("curb.json"))
         .unwrap()
-        .replace("\"boom_awp\"", "\"user_boom\"")
-        .replace("\"boom_awp.json\"", "\"user_boom.json\"")
+        .replace("\"luffing_awp\"", "\"user_boom\"")
+        .replace("\"luffing_awp.json\"", "\"user_boom.json\"")
         .replace("\"t_end\": 5.0", "\"t_end\": 1.5");
     std::fs::write(dir.join("curb.json"), curb).unwrap();
 }
