@@ -4,7 +4,8 @@
 //! objects are merged key by key (so `"tyre": {"k_t": 7e5}` changes one
 //! value of the group), anything else is replaced, new groups are added,
 //! and `null` removes a key (`"sm": null` for a derived model without that
-//! group): a JSON merge patch as RFC 7386 defines it.
+//! group): a JSON merge patch as RFC 7386 defines it. `"extends": ["a.json",
+//! "b.json"]` merges several in order (a machine's file, then a pose).
 
 use std::path::{Path, PathBuf};
 
@@ -29,74 +30,121 @@ pub struct Extended {
     pub origin: String,
 }
 
-/// Applies the `extends` chain of `value`, read from `origin` in the
-/// folder `dir`. A cycle, a chain longer than 32, a base that cannot be
-/// read or is not an object, and an `extends` that is not a path are
-/// errors naming the file and the key.
+/// Applies the `extends` of `value`, read from `origin` in the folder
+/// `dir`: one base file, or a list of them merged in order (each possibly
+/// extending others), then `value` over them. A cycle, more than 32 files
+/// deep, a base that cannot be read or is not an object, and an `extends`
+/// that is not a path or a list of paths are errors naming the file and
+/// the key.
 pub fn resolve(value: Value, origin: &str, dir: &Path) -> Result<Extended, AppError> {
-    let mut chain: Vec<PathBuf> = Vec::new();
-    let mut layers = vec![value];
-    let mut names = vec![origin.to_string()];
-    let mut dir = dir.to_path_buf();
-    let first = canonical(Path::new(origin));
-    while let Some(next) = base_of(
-        layers.last().expect("one layer"),
-        names.last().expect("one name"),
-    )? {
-        let path = dir.join(&next);
-        let key = canonical(&path);
-        let from = names.last().expect("one name").clone();
-        if chain.contains(&key) || key == first {
+    let mut walk = Walk {
+        ancestors: vec![canonical(Path::new(origin))],
+        names: vec![origin.to_string()],
+        linear: true,
+    };
+    let value = walk.layer(value, origin, dir)?;
+    let origin = match walk.names.len() {
+        1 => walk.names.remove(0),
+        _ => {
+            let joint = if walk.linear {
+                ", which extends "
+            } else {
+                ", "
+            };
+            format!(
+                "{} (extending {})",
+                walk.names[0],
+                walk.names[1..].join(joint)
+            )
+        }
+    };
+    Ok(Extended { value, origin })
+}
+
+/// The files on the way down from the first (for cycles) and every file
+/// read (for messages).
+struct Walk {
+    ancestors: Vec<PathBuf>,
+    names: Vec<String>,
+    /// No file extends more than one.
+    linear: bool,
+}
+
+impl Walk {
+    /// `value` over its bases, each resolved first.
+    fn layer(&mut self, mut value: Value, origin: &str, dir: &Path) -> Result<Value, AppError> {
+        let bases = bases_of(&value, origin)?;
+        self.linear &= bases.len() <= 1;
+        let mut merged = Value::Object(Default::default());
+        for (key, base) in bases {
+            let path = dir.join(&base);
+            let base = self.read_base(&path, origin, &key)?;
+            let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            let resolved = self.layer(base, &path.display().to_string(), &below)?;
+            self.ancestors.pop();
+            merge(&mut merged, resolved);
+        }
+        if let Some(map) = value.as_object_mut() {
+            map.remove(EXTENDS);
+        }
+        merge(&mut merged, value);
+        Ok(merged)
+    }
+
+    /// Reads base `path` named at `key` of `from`, refusing a cycle and a
+    /// chain too deep; pushes it on the way down.
+    fn read_base(&mut self, path: &Path, from: &str, key: &str) -> Result<Value, AppError> {
+        let canonical_path = canonical(path);
+        if self.ancestors.contains(&canonical_path) {
+            let mut way: Vec<String> = self
+                .ancestors
+                .iter()
+                .map(|a| a.display().to_string())
+                .collect();
+            way.push(path.display().to_string());
             return Err(app_err!(
-                "{from}: at `{EXTENDS}`: {} is already in the chain ({} → {}): files extending each other in a cycle",
+                "{from}: at `{key}`: {} is already in the chain ({}): files extending each other in a cycle",
                 path.display(),
-                names.join(" → "),
-                path.display()
+                way.join(" → ")
             ));
         }
-        if chain.len() >= MAX_CHAIN {
+        if self.ancestors.len() > MAX_CHAIN {
             return Err(app_err!(
-                "{from}: at `{EXTENDS}`: more than {MAX_CHAIN} files extend each other"
+                "{from}: at `{key}`: more than {MAX_CHAIN} files extend each other"
             ));
         }
-        let base = load_referenced(&path, &from, EXTENDS)?;
+        let base = load_referenced(path, from, key)?;
         if !base.is_object() {
             return Err(app_err!(
                 "{}: a parameter file is a JSON object",
                 path.display()
             ));
         }
-        chain.push(key);
-        dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        names.push(path.display().to_string());
-        layers.push(base);
+        self.ancestors.push(canonical_path);
+        self.names.push(path.display().to_string());
+        Ok(base)
     }
-    let mut value = layers.pop().expect("one layer");
-    while let Some(top) = layers.pop() {
-        merge(&mut value, top);
-    }
-    if let Some(map) = value.as_object_mut() {
-        map.remove(EXTENDS);
-    }
-    let origin = match names.len() {
-        1 => names.remove(0),
-        _ => format!(
-            "{} (extending {})",
-            names[0],
-            names[1..].join(", which extends ")
-        ),
-    };
-    Ok(Extended { value, origin })
 }
 
-/// The file `value` extends, if it names one.
-fn base_of(value: &Value, origin: &str) -> Result<Option<String>, AppError> {
+/// The files `value` extends, each with the key naming it in messages.
+fn bases_of(value: &Value, origin: &str) -> Result<Vec<(String, String)>, AppError> {
+    let expected = || {
+        app_err!(
+            "{origin}: at `{EXTENDS}`: expected the path of the parameter file this one starts from, or a list of such paths"
+        )
+    };
     match value.get(EXTENDS) {
-        None => Ok(None),
-        Some(Value::String(p)) => Ok(Some(p.clone())),
-        Some(_) => Err(app_err!(
-            "{origin}: at `{EXTENDS}`: expected the path of the parameter file this one starts from"
-        )),
+        None => Ok(Vec::new()),
+        Some(Value::String(p)) => Ok(vec![(EXTENDS.to_string(), p.clone())]),
+        Some(Value::Array(list)) if !list.is_empty() => list
+            .iter()
+            .enumerate()
+            .map(|(i, p)| match p {
+                Value::String(p) => Ok((format!("{EXTENDS}[{i}]"), p.clone())),
+                _ => Err(expected()),
+            })
+            .collect(),
+        Some(_) => Err(expected()),
     }
 }
 
@@ -171,6 +219,47 @@ mod tests {
             "{}",
             r.origin
         );
+    }
+
+    #[test]
+    fn a_list_of_bases_merges_in_order_under_the_file() {
+        let d = folder("list");
+        write(
+            &d.join("machine.json"),
+            &json!({"model": "m", "k": 1.0, "pose": {"slew": 0.0, "luff": 0.0}}),
+        );
+        write(
+            &d.join("sub/pose.json"),
+            &json!({"extends": "../machine.json", "pose": {"luff": 0.5}}),
+        );
+        write(
+            &d.join("flex.json"),
+            &json!({"extends": "machine.json", "model": "m_flex", "f": 1.2}),
+        );
+        let top = json!({"extends": ["flex.json", "sub/pose.json"], "model": "m_flex"});
+        let r = resolve(top, &d.join("top.json").display().to_string(), &d).unwrap();
+        assert_eq!(
+            r.value,
+            json!({"model": "m_flex", "k": 1.0, "f": 1.2, "pose": {"slew": 0.0, "luff": 0.5}})
+        );
+        assert!(
+            r.origin.contains("flex.json, ") && r.origin.contains("pose.json"),
+            "{}",
+            r.origin
+        );
+        // A diamond is no cycle; a list naming the file itself is.
+        let me = d.join("me.json").display().to_string();
+        let e = resolve(json!({"extends": ["flex.json", "me.json"]}), &me, &d)
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("at `extends[1]`") && e.contains("a cycle"),
+            "{e}"
+        );
+        for bad in [json!([]), json!(["flex.json", 2])] {
+            let e = resolve(json!({"extends": bad}), &me, &d).unwrap_err().0;
+            assert!(e.contains("or a list of such paths"), "{e}");
+        }
     }
 
     #[test]

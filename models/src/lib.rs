@@ -12,6 +12,11 @@
 //!   rigid rear axle, 4 coordinates.
 //! * `luffing_awp` — the reference machine with a boom on a luffing pin held
 //!   by a torsional spring, 6 coordinates (the README's tutorial).
+//! * `boom_awp` — the reference axles under a superstructure of parts
+//!   (chassis, turntable, boom, fly, platform, payload) placed by the pose
+//!   parameters, 5 coordinates; `poses/` holds real poses.
+//! * `boom_awp_flex` — `boom_awp` with the boom's first vertical and lateral
+//!   bending modes on springs set from target frequencies, 7 coordinates.
 //!
 //! [`registry`] visits every machine by type. The command line that runs
 //! them is the `awp-cli` crate.
