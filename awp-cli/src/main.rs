@@ -154,7 +154,8 @@ enum Command {
     /// Run load cases (named overrides of a base scenario) in parallel
     /// and write their envelope: every force and moment channel's largest
     /// and least value with the governing case and time (envelope.csv,
-    /// envelope.json) and each case's figures (cases.csv).
+    /// envelope.json), each case's figures (cases.csv) and a chart of
+    /// each pin component's envelope by case (envelope_<channel>.png).
     Loadcases {
         /// The load-case file (JSON).
         file: PathBuf,
@@ -164,6 +165,9 @@ enum Command {
         /// Worker threads [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
+        /// Skip the envelope charts.
+        #[arg(long)]
+        no_plots: bool,
     },
     /// Join the outputs of a sweep's shards into one.
     SweepMerge {
@@ -431,19 +435,9 @@ fn compare_runs(
         .flatten()
         .collect();
     not_an_input(&out, &files, &inputs)?;
-    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
-    let mut staging = Staging::new(&out, &names)?;
-    for (name, contents) in &files {
-        staging.write(name, contents)?;
-    }
     // Overlays of an earlier comparison in `out` that this one does not
     // replace would sit beside results they are not part of.
-    for stale in compare::overlay::existing(&out) {
-        if !names.contains(&stale) {
-            staging.remove(&stale);
-        }
-    }
-    let done = staging.commit()?;
+    let done = write_replacing(&out, &files, &compare::overlay::existing(&out))?;
     for (name, c) in &result.channels {
         for n in &c.notes {
             eprintln!("note: {name}: {n}");
@@ -479,6 +473,24 @@ fn not_an_input(out: &Path, files: &[(String, Vec<u8>)], inputs: &[&Path]) -> Re
     Ok(())
 }
 
+/// Writes `files` into `out` all or nothing, removing those of `stale`
+/// (figures of an earlier run) that this one does not replace.
+fn write_replacing(
+    out: &Path,
+    files: &[(String, Vec<u8>)],
+    stale: &[String],
+) -> Result<awp_cli::output::Committed, AppError> {
+    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+    let mut staging = Staging::new(out, &names)?;
+    for (name, contents) in files {
+        staging.write(name, contents)?;
+    }
+    for s in stale.iter().filter(|s| !names.contains(s)) {
+        staging.remove(s);
+    }
+    staging.commit()
+}
+
 /// `awp loadcases`: runs every case, writes the envelope and the cases'
 /// figures all or nothing, prints the envelope; every case failing is an
 /// error (after writing cases.csv with their errors).
@@ -486,6 +498,7 @@ fn run_loadcases(
     file: &Path,
     out: Option<PathBuf>,
     threads: Option<usize>,
+    no_plots: bool,
 ) -> Result<(), AppError> {
     let pool = sweep::pool(threads)?;
     let cases = awp_cli::loadcases::load(file)?;
@@ -504,8 +517,14 @@ fn run_loadcases(
     if let Some(e) = &envelope {
         files.push(("envelope.json".to_string(), pretty(e)?.into_bytes()));
         files.push(("envelope.csv".to_string(), e.to_csv().into_bytes()));
+        if !no_plots {
+            files.extend(awp_cli::loadcases::chart::envelope_charts(&results, e)?);
+        }
     }
-    print_written(&write_all(&out, &files)?)?;
+    let stale = awp_cli::loadcases::chart::existing(&out);
+    let done = write_replacing(&out, &files, &stale)?;
+    print_written(&done.written)?;
+    print_removed(&done.removed)?;
     let Some(e) = envelope else {
         let first = results
             .first()
@@ -722,7 +741,12 @@ fn run(cli: Cli) -> Result<(), AppError> {
             threads,
         } => run_sweep(&sweep, out, shard, threads)?,
         Command::SweepMerge { dirs, out } => sweep_merge(&dirs, &out)?,
-        Command::Loadcases { file, out, threads } => run_loadcases(&file, out, threads)?,
+        Command::Loadcases {
+            file,
+            out,
+            threads,
+            no_plots,
+        } => run_loadcases(&file, out, threads, no_plots)?,
         Command::Fatigue {
             input,
             m,

@@ -240,7 +240,7 @@ fn unknown_model_lists_the_known_ones() {
         &awp(&["simulate", "s.json"], &d),
         &[
             "unknown model `big_awp`",
-            "compact_awp, medium_awp, medium_awp_cylinders",
+            "boom_awp, boom_awp_flex, compact_awp, luffing_awp, medium_awp, medium_awp_cylinders",
         ],
     );
     assert_clean_error(

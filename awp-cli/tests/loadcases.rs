@@ -117,7 +117,7 @@ fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     std::fs::write(d.join("none.json"), r#"{"base": "curb.json", "cases": {}}"#).unwrap();
     assert_clean_error(
         &awp(&["loadcases", "none.json"], &d),
-        &["none.json: at `cases`: expected at least one case"],
+        &["none.json: expected at least one case: in `cases`, or levels in `matrix`"],
     );
     std::fs::write(
         d.join("nobase.json"),
@@ -135,6 +135,87 @@ fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     .unwrap();
     assert_clean_error(
         &awp(&["loadcases", "list.json", "--out", "l"], &d),
-        &["list.json: every case failed; `a`: list.json: case `a`: expected an object of overrides"],
+        &["list.json: every case failed; `a`: list.json: at `cases.a`: expected an object of overrides"],
+    );
+}
+
+#[test]
+fn a_matrix_combines_levels_in_order_and_a_level_may_name_a_parameter_file() {
+    let d = scratch("lc-matrix");
+    let medium = models().join("medium_awp");
+    let soft = serde_json::json!({
+        "extends": medium.join("medium_awp.json"), "tyre": {"k_t": 5.0e5}
+    });
+    std::fs::write(d.join("soft.json"), soft.to_string()).unwrap();
+    let file = serde_json::json!({
+        "base": medium.join("curb.json"),
+        "matrix": {
+            "tyres": {"soft": {"parameters": "soft.json"}, "reference": {}},
+            "damping": {"low": {"parameters": {"tyre": {"c_t": 1000.0}}}, "reference": {}},
+            "length": {"short": {"t_end": 3.5}}
+        },
+        "cases": {"alone": {"t_end": 3.0}}
+    });
+    std::fs::write(d.join("lc.json"), file.to_string()).unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();
+    let names: Vec<&str> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "soft/low/short",
+            "soft/reference/short",
+            "reference/low/short",
+            "reference/reference/short",
+            "alone"
+        ]
+    );
+    // soft/low/short alone: the soft file, then the damping, then t_end.
+    let mut s = read_json(&medium.join("curb.json"));
+    s["parameters"] = serde_json::json!({"extends": d.join("soft.json"), "tyre": {"c_t": 1000.0}});
+    s["t_end"] = 3.5.into();
+    std::fs::write(d.join("one.json"), s.to_string()).unwrap();
+    let o = awp(&["simulate", "one.json", "--out", "one", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let alone = read_json(&d.join("one/summary.json"));
+    let envelope = read_json(&d.join("o/envelope.json"));
+    let row = csv.lines().nth(1).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let cell = |name: &str| -> f64 {
+        let k = header.iter().position(|h| *h == name).unwrap();
+        row.split(',').nth(k).unwrap().parse().unwrap()
+    };
+    assert_eq!(
+        cell("F_fl_max"),
+        alone["channels"]["F_fl"]["max"].as_f64().unwrap()
+    );
+    let pin = &alone["channels"]["pin_f_Fy"];
+    let absmax = pin["max"]
+        .as_f64()
+        .unwrap()
+        .abs()
+        .max(pin["min"].as_f64().unwrap().abs());
+    assert_eq!(cell("pin_f_Fy_absmax"), absmax);
+    assert!(envelope["F_fl"]["max"]["case"].is_string());
+    // A level that is not an object, and a parameter file that is missing,
+    // are named by their JSON path.
+    let bad = serde_json::json!({
+        "base": medium.join("curb.json"),
+        "matrix": {"a": {"x": 3, "y": {"parameters": "gone.json"}}}
+    });
+    std::fs::write(d.join("bad.json"), bad.to_string()).unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "bad.json", "--out", "b", "--no-plots"], &d),
+        &["bad.json: every case failed; `x`: bad.json: at `matrix.a.x`: expected an object of overrides"],
+    );
+    let csv = std::fs::read_to_string(d.join("b/cases.csv")).unwrap();
+    assert!(
+        csv.contains("bad.json: at `matrix.a.y`: at `parameters`: cannot read"),
+        "{csv}"
     );
 }

@@ -504,17 +504,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         unsupported_rows,
         ..
     } = rec;
-    let counted = ws.rhs_evaluations;
-    // A point of a kept step that cannot be evaluated refines nothing.
-    let found = extremes.finish(|step, theta| {
-        let (t, x) = state_at(step, theta);
-        match output_row(sys, ws, &mut pins, t, &x, &step.mode, &mut row) {
-            Ok(a) => axial = axial.max(a),
-            Err(_) => row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
-        }
-        Ok::<_, DynamicsError>(row.clone())
-    })?;
-    ws.rhs_evaluations = counted;
+    let found = refine_extremes(sys, ws, extremes, &mut pins, &mut row, &mut axial)?;
     let extremes = names.into_iter().skip(1).zip(found).collect();
     Ok(Recorded {
         series,
@@ -527,6 +517,34 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         tightest,
         unsupported_rows,
     })
+}
+
+/// Every channel's extremes refined inside the steps that hold them (see
+/// [`Extremes::finish`]), the largest axial pin moment met on the way into
+/// `axial`; the evaluations do not count as the run's.
+fn refine_extremes<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    extremes: Extremes<N>,
+    pins: &mut PinScratch<N>,
+    row: &mut Vec<f64>,
+    axial: &mut f64,
+) -> Result<Vec<ChannelSummary>, DynamicsError> {
+    let counted = ws.rhs_evaluations;
+    // A point of a kept step that cannot be evaluated refines nothing.
+    let found = extremes.finish(|step, theta| {
+        let (t, x) = state_at(step, theta);
+        // The road of the step's own side at its end.
+        ws.segment_end = step.t + step.h;
+        match output_row(sys, ws, pins, t, &x, &step.mode, row) {
+            Ok(a) => *axial = axial.max(a),
+            Err(_) => row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
+        }
+        Ok::<_, DynamicsError>(row.clone())
+    })?;
+    ws.segment_end = f64::INFINITY;
+    ws.rhs_evaluations = counted;
+    Ok(found)
 }
 
 /// What [`record`] returns.

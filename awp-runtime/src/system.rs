@@ -94,7 +94,15 @@ pub struct Workspace<const N: usize> {
     pub rhs_evaluations: usize,
     /// The support polygon's buffers (see [`System::support`]).
     pub hull: crate::stability::HullScratch,
+    /// The end (s) of the stretch between road breakpoints being
+    /// integrated: at it the road is evaluated from before (its left
+    /// limit), so that a step ending on a kink of the road sees the road
+    /// of its own side, as its branches do. Infinite outside a run.
+    pub segment_end: f64,
 }
+
+/// A time this close (s) to [`Workspace::segment_end`] is at it.
+const SEGMENT_END_TOL: f64 = 1e-12;
 
 /// A machine ready to simulate.
 pub struct System<M: Model<N>, const N: usize> {
@@ -200,6 +208,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             marker_jacobians: vec![[nalgebra::SMatrix::zeros(); N]; M::MARKERS.len()],
             rhs_evaluations: 0,
             hull: Default::default(),
+            segment_end: f64::INFINITY,
         }
     }
 
@@ -224,8 +233,15 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// than the used ones one by one) and the road inputs at (t, x).
     fn update_kinematics(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
+        self.road_inputs(ws, t);
+    }
+
+    /// Every wheel's road height and rate at t into `ws.road`, from before
+    /// t at the end of the stretch being integrated.
+    fn road_inputs(&self, ws: &mut Workspace<N>, t: f64) {
+        let before = t >= ws.segment_end - SEGMENT_END_TOL;
         for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
-            *slot = w.eval(t);
+            *slot = if before { w.eval_before(t) } else { w.eval(t) };
         }
     }
 
@@ -304,9 +320,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     ) -> Result<SVector<f64, N>, DynamicsError> {
         ws.rhs_evaluations += 1;
         let (m, h) = M::dynamics(&self.params, &x.q, &x.qd, &mut ws.markers);
-        for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
-            *slot = w.eval(t);
-        }
+        self.road_inputs(ws, t);
         let qf = self.forces(ws, t, x, mode)?;
         let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
             t,

@@ -104,7 +104,11 @@ fn a_stiff_boom_is_the_rigid_boom_of_boom_awp() {
     let mut compared = 0;
     for (name, r) in &rigid.channels {
         let range = r.max - r.min;
-        if range.is_nan() || range <= 0.0 || name.starts_with("stability") || name.starts_with("cop") {
+        if range.is_nan()
+            || range <= 0.0
+            || name.starts_with("stability")
+            || name.starts_with("cop")
+        {
             continue;
         }
         let s = &stiff.channels[name];

@@ -123,8 +123,12 @@ impl<const N: usize> ForceElement<N> for Tyre {
         if f != 0.0 {
             add_marker_force(&k.markers[self.marker], &force, q_force);
         }
+        // The frozen branch extends the law linearly past its switch (what
+        // lets the integrator locate it); the channel reports the law
+        // itself, max(0, ·), so the ≈1e-5 N a located switch leaves past
+        // zero never shows as a pulling tyre.
         Evaluation {
-            value: f,
+            value: f.max(0.0),
             loads: [
                 Some(BodyLoad::Force {
                     marker: self.marker,
@@ -247,6 +251,9 @@ mod tests {
         };
         let mut qf = SVector::zeros();
         let e = t.apply(&k, &[true, true], &mut qf);
-        assert!((e.value + 60.0).abs() < 1e-6);
+        let generalised = markers[0].jacobian.transpose() * Vector3::new(0.0, -60.0, 0.0);
+        assert!((qf - generalised).norm() < 1e-6, "{qf}");
+        // The channel is the law's: no pull.
+        assert_eq!(e.value, 0.0);
     }
 }

@@ -101,6 +101,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         while self.at.t < self.t_end {
             self.advance().map_err(|e| self.diverged(e))?;
         }
+        self.ws.segment_end = f64::INFINITY;
         let mut run = self.run;
         run.statistics.events = run.events.iter().filter(|e| e.is_switch()).count();
         run.statistics.rhs_evaluations = self.ws.rhs_evaluations - self.rhs_evaluations_before;
@@ -113,6 +114,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     fn advance(&mut self) -> Result<(), DynamicsError> {
         let t = self.at.t;
         let stop = self.stops.after(t);
+        self.ws.segment_end = stop;
         let h_try = control::towards_stop(self.h, t, stop);
         if h_try < control::smallest_step(self.span, t) {
             return Err(DynamicsError::StepSizeUnderflow {
@@ -272,6 +274,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         self.h = self.stepper.next_step(h_try, step.err);
         if reached_stop && self.at.t < self.t_end {
             self.run.events.push(Event::road_breakpoint(self.at.t));
+            // The next stretch: the road from after the breakpoint.
+            self.ws.segment_end = self.stops.after(self.at.t);
             self.restart()?;
         } else {
             self.at.f = step.f1;

@@ -52,6 +52,22 @@ impl WheelInput {
         }
     }
 
+    /// The input at t approached from before: its left limit where t is a
+    /// breakpoint. A profile is evaluated [`LEFT_LIMIT_NUDGE`] of road
+    /// before (the height then errs by at most that times the slope, the
+    /// slope by that times the curvature); other inputs have no
+    /// breakpoints.
+    pub fn eval_before(&self, t: f64) -> (f64, f64) {
+        match self {
+            WheelInput::Profile { profile, x, speed } => {
+                let xi = x + speed * t - LEFT_LIMIT_NUDGE.copysign(*speed);
+                let (h, slope) = profile.eval(xi);
+                (h, speed * slope)
+            }
+            _ => self.eval(t),
+        }
+    }
+
     /// Times at which this wheel's input is not smooth.
     pub fn breakpoint_times(&self) -> Vec<f64> {
         match self {
@@ -64,6 +80,9 @@ impl WheelInput {
         }
     }
 }
+
+/// How far before a point of the road (m) its left limit is evaluated.
+pub const LEFT_LIMIT_NUDGE: f64 = 1e-9;
 
 /// The road under every wheel, in the order of the machine's wheels.
 #[derive(Clone, Debug, Default)]

@@ -1,0 +1,187 @@
+//! The envelope charts of load cases: per pin component one PNG
+//! (`envelope_<channel>.png`) with a bar per case from its least to its
+//! largest value, the governing cases coloured and the envelope's bounds
+//! drawn across.
+
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+use super::case::CaseResult;
+use super::envelope::{Envelope, EnvelopeEntry};
+use crate::app_err;
+use crate::error::AppError;
+use crate::plot::{encode_png, register_font};
+
+/// The prefix of the charts' file names.
+pub const CHART_PREFIX: &str = "envelope_";
+
+const HEIGHT: u32 = 720;
+/// Width per case (px), within [MIN_WIDTH, MAX_WIDTH].
+const CASE_WIDTH: u32 = 20;
+const MIN_WIDTH: u32 = 1000;
+const MAX_WIDTH: u32 = 4000;
+/// Case labels: pixels per character, and the most characters shown.
+const LABEL_CHAR: u32 = 7;
+const LABEL_CHARS: usize = 40;
+
+const BAR: RGBColor = RGBColor(158, 188, 218);
+const MAX_CASE: RGBColor = RGBColor(214, 39, 40);
+const MIN_CASE: RGBColor = RGBColor(31, 119, 180);
+const BOTH_CASE: RGBColor = RGBColor(148, 103, 189);
+
+/// One chart per pin channel of the envelope: (file name, PNG bytes).
+pub fn envelope_charts(
+    results: &[CaseResult],
+    envelope: &Envelope,
+) -> Result<Vec<(String, Vec<u8>)>, AppError> {
+    let pins: Vec<&String> = results
+        .iter()
+        .find(|c| c.status == "ok")
+        .map(|c| c.pins.iter().collect())
+        .unwrap_or_default();
+    let mut files = Vec::new();
+    for pin in pins {
+        if let Some(entry) = envelope.channels.get(pin) {
+            let png = chart(pin, results, entry)?;
+            files.push((format!("{CHART_PREFIX}{pin}.png"), png));
+        }
+    }
+    Ok(files)
+}
+
+/// The charts already in `dir` (none if it cannot be read).
+pub fn existing(dir: &std::path::Path) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n.starts_with(CHART_PREFIX) && n.ends_with(".png"))
+        .collect()
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Each case's name under its bar, written upwards from the axis at `y`.
+fn draw_case_labels(
+    root: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    chart: &Chart,
+    results: &[CaseResult],
+    y: f64,
+) -> Result<(), String> {
+    let style = TextStyle::from(("sans-serif", 13).into_font())
+        .transform(FontTransform::Rotate270)
+        .pos(Pos::new(HPos::Right, VPos::Center));
+    for (i, c) in results.iter().enumerate() {
+        let (px, py) = chart.backend_coord(&(i as f64, y));
+        root.draw(&Text::new(
+            label(&c.name, c.status == "ok"),
+            (px, py + 8),
+            style.clone(),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The unit of a pin component channel (`pin_f_Fy` N, `pin_f_Mz` N·m).
+fn unit(channel: &str) -> &'static str {
+    match channel.rsplit('_').next().and_then(|c| c.chars().next()) {
+        Some('M') => "N·m",
+        _ => "N",
+    }
+}
+
+fn label(name: &str, ok: bool) -> String {
+    let mut s: String = name.chars().take(LABEL_CHARS).collect();
+    if name.chars().count() > LABEL_CHARS {
+        s.push('…');
+    }
+    if !ok {
+        s.push_str(" (failed)");
+    }
+    s
+}
+
+fn chart(
+    channel: &str,
+    results: &[CaseResult],
+    entry: &EnvelopeEntry,
+) -> Result<Vec<u8>, AppError> {
+    register_font()?;
+    let n = results.len();
+    let w = (CASE_WIDTH * n as u32 + 300).clamp(MIN_WIDTH, MAX_WIDTH);
+    let longest = results
+        .iter()
+        .map(|c| label(&c.name, c.status == "ok").chars().count())
+        .max()
+        .unwrap_or(1) as u32;
+    let label_area = (LABEL_CHAR * longest + 30).min(HEIGHT / 2);
+    let (lo, hi) = (entry.min.value, entry.max.value);
+    let pad = ((hi - lo) * 0.06).max(1e-9 * hi.abs().max(lo.abs()).max(1.0));
+    let mut buf = vec![255u8; (w * HEIGHT * 3) as usize];
+    let err =
+        |e: &dyn std::fmt::Display| app_err!("cannot draw the envelope chart of {channel}: {e}");
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let title = format!(
+            "{channel}: max {:.4e} {u} ({}, t = {:.3} s), min {:.4e} {u} ({}, t = {:.3} s)",
+            hi,
+            entry.max.case,
+            entry.max.t,
+            lo,
+            entry.min.case,
+            entry.min.t,
+            u = unit(channel)
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(label_area)
+            .y_label_area_size(100)
+            .build_cartesian_2d(-0.5..(n as f64 - 0.5), (lo - pad)..(hi + pad))
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(0)
+            .y_desc(format!("{channel} ({})", unit(channel)))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (bound, colour) in [(hi, MAX_CASE), (lo, MIN_CASE)] {
+            chart
+                .draw_series(LineSeries::new(
+                    [(-0.5, bound), (n as f64 - 0.5, bound)],
+                    colour.stroke_width(1),
+                ))
+                .map_err(|e| err(&e))?;
+        }
+        let bars = results.iter().enumerate().filter_map(|(i, c)| {
+            let e = c.extremes.get(channel)?;
+            let colour = match (c.name == entry.max.case, c.name == entry.min.case) {
+                (true, true) => BOTH_CASE,
+                (true, false) => MAX_CASE,
+                (false, true) => MIN_CASE,
+                _ => BAR,
+            };
+            let x = i as f64;
+            Some(Rectangle::new(
+                [(x - 0.32, e.min), (x + 0.32, e.max)],
+                colour.filled(),
+            ))
+        });
+        chart.draw_series(bars).map_err(|e| err(&e))?;
+        draw_case_labels(&root, &chart, results, lo - pad).map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    encode_png(&buf, w, HEIGHT)
+        .map_err(|e| app_err!("cannot encode the envelope chart of {channel}: {e}"))
+}

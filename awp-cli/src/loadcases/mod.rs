@@ -1,0 +1,245 @@
+//! Load cases: named sets of overrides of one base scenario (its
+//! parameters, pose, payload, road, speed…), run in parallel, and their
+//! envelope: for every force and moment channel its largest and least
+//! value over all cases, with the case and the time that govern it.
+
+use std::path::{Path, PathBuf};
+
+use awp_runtime::results::{ChannelSummary, Discard};
+use indexmap::IndexMap;
+use rayon::prelude::*;
+use serde::Deserialize;
+use serde_json::Value;
+
+use crate::app_err;
+use crate::error::{abbreviated, AppError};
+use crate::fatigue::{check_equivalent_cycles, check_slopes, StreamingSpectra};
+use crate::files::{from_value, parse_json, read};
+use crate::report::SimOutput;
+use crate::runner;
+use crate::scenario::{Scenario, ScenarioFile};
+use crate::sweep::{base_scenario, figures, FatigueSpec};
+
+mod case;
+pub mod chart;
+mod envelope;
+mod matrix;
+pub use case::CaseResult;
+pub use envelope::{cases_csv, envelope, Bound, Envelope, EnvelopeEntry};
+
+/// A load-case file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadCaseFile {
+    /// The base scenario, relative to the file.
+    pub base: PathBuf,
+    /// Factor → level → overrides: every combination of one level per
+    /// factor is a case, named by its levels joined with `/`, the levels'
+    /// overrides applied in factor order.
+    #[serde(default)]
+    pub matrix: IndexMap<String, matrix::Levels>,
+    /// Case name → overrides of the base scenario, in file order (after
+    /// the matrix's cases).
+    #[serde(default)]
+    pub cases: IndexMap<String, Value>,
+    /// Damage-equivalent loads of every pin component among the cases'
+    /// figures (as a sweep's).
+    #[serde(default)]
+    pub fatigue: Option<FatigueSpec>,
+}
+
+/// A loaded load-case file: its cases as scenarios.
+#[derive(Clone, Debug)]
+pub struct LoadCases {
+    pub file: LoadCaseFile,
+    pub origin: String,
+    /// Each case's scenario, or why it cannot be one.
+    pub scenarios: Vec<(String, Result<Scenario, AppError>)>,
+}
+
+/// `top` over `base`: objects key by key, except that an object with a
+/// `type` (a road profile) replaces the one below whole; anything else
+/// replaces.
+fn overridden(base: &mut Value, top: Value) {
+    match (base, top) {
+        (Value::Object(b), Value::Object(t)) if !t.contains_key("type") => {
+            for (k, v) in t {
+                match b.get_mut(&k) {
+                    Some(slot) => overridden(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+/// Reads a load-case file, its base scenario, and every case's scenario
+/// (a case whose overrides make no scenario is kept with its error).
+pub fn load(path: &Path) -> Result<LoadCases, AppError> {
+    let origin = path.display().to_string();
+    let raw = parse_json(&read(path)?, &origin)?;
+    let file: LoadCaseFile = from_value(&raw, &origin)?;
+    let expanded = matrix::expand(&file.matrix, &file.cases, &origin)?;
+    if let Some(f) = &file.fatigue {
+        check_slopes(&f.m).map_err(|e| app_err!("{origin}: at `fatigue.m`: {e}"))?;
+        check_equivalent_cycles(f.n_eq)
+            .map_err(|e| app_err!("{origin}: at `fatigue.n_eq`: {e}"))?;
+    }
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let base_path = dir.join(&file.base);
+    let base = base_scenario(&base_path, &origin)?;
+    let scenarios = expanded
+        .into_iter()
+        .map(|(name, layers)| {
+            let scenario = case_scenario(&base, layers, &origin, &dir).and_then(|v| {
+                let case_origin = format!("{origin}: case `{}`", abbreviated(&name));
+                from_value::<ScenarioFile>(&v, &case_origin).and_then(|f| {
+                    Scenario::new(&base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))
+                })
+            });
+            (name, scenario)
+        })
+        .collect();
+    Ok(LoadCases {
+        file,
+        origin,
+        scenarios,
+    })
+}
+
+/// The base scenario with a case's layers applied in order; a layer that
+/// is not an object, or names a parameter file that cannot be read, is an
+/// error naming its JSON path.
+fn case_scenario(
+    base: &Value,
+    layers: Vec<matrix::Layer>,
+    origin: &str,
+    dir: &Path,
+) -> Result<Value, AppError> {
+    let mut v = base.clone();
+    for (at, layer) in layers {
+        if !layer.is_object() {
+            return Err(app_err!(
+                "{origin}: at `{at}`: expected an object of overrides"
+            ));
+        }
+        overridden(
+            &mut v,
+            matrix::with_parameter_file(layer, &at, origin, dir)?,
+        );
+    }
+    Ok(v)
+}
+
+/// The force and moment channels of a run: tyres, elements, pins.
+fn load_channels(out: &SimOutput) -> Vec<String> {
+    let layout = &out.summary.layout;
+    let mut c = layout.tyres.clone();
+    c.extend(layout.elements.iter().map(|(e, _)| e.clone()));
+    c.extend(layout.pins.iter().cloned());
+    c
+}
+
+/// A case's figures by name, its channels' extremes and its pin channels.
+struct Outcome {
+    figures: IndexMap<String, f64>,
+    extremes: IndexMap<String, ChannelSummary>,
+    pins: Vec<String>,
+}
+
+fn run_case(s: &Scenario, fatigue: Option<&FatigueSpec>) -> Result<Outcome, AppError> {
+    let runner = runner::find(&s.file.model)?;
+    let (out, dels) = match fatigue {
+        None => (
+            runner.simulate(s, &mut Discard, &mut |_| {})?,
+            IndexMap::new(),
+        ),
+        Some(spec) => {
+            let mut counting = StreamingSpectra::new(runner.layout(s)?.pins);
+            let out = runner.simulate(s, &mut counting, &mut |_| {})?;
+            (out, counting.figures(&spec.m, spec.n_eq))
+        }
+    };
+    let mut f = figures(&out);
+    f.extend(dels);
+    let channels = &out.summary.run.channels;
+    let extremes = load_channels(&out)
+        .into_iter()
+        .filter_map(|c| channels.get(&c).map(|e| (c, e.clone())))
+        .collect();
+    Ok(Outcome {
+        figures: f,
+        extremes,
+        pins: out.summary.layout.pins.clone(),
+    })
+}
+
+impl LoadCases {
+    /// Runs every case in parallel; a failing case is recorded with its
+    /// error and does not stop the others.
+    pub fn run(&self) -> Vec<CaseResult> {
+        self.scenarios
+            .par_iter()
+            .map(|(name, scenario)| {
+                let result = scenario.clone().and_then(|s| {
+                    run_case(&s, self.file.fatigue.as_ref()).map_err(|e| {
+                        app_err!("{}: case `{}`: {}", self.origin, abbreviated(name), e.0)
+                    })
+                });
+                let (status, outcome) = match result {
+                    Ok(o) => ("ok".to_string(), o),
+                    Err(e) => (
+                        e.0.replace('\n', "; "),
+                        Outcome {
+                            figures: IndexMap::new(),
+                            extremes: IndexMap::new(),
+                            pins: Vec::new(),
+                        },
+                    ),
+                };
+                CaseResult {
+                    name: name.clone(),
+                    status,
+                    figures: outcome.figures,
+                    extremes: outcome.extremes,
+                    pins: outcome.pins,
+                }
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn overrides_merge_groups_and_replace_a_road_profile_whole() {
+        let mut base: Value = serde_json::json!({
+            "speed": 1.5,
+            "parameters": {"tyre": {"k_t": 6e5, "c_t": 3e3}},
+            "road": {"left": {"type": "curb", "H": 0.1, "L": 0.1}, "right": {"type": "flat"}}
+        });
+        overridden(
+            &mut base,
+            serde_json::json!({
+                "speed": 1.0,
+                "parameters": {"tyre": {"k_t": 7e5}},
+                "road": {"left": {"type": "flat"}, "right": {"type": "curb", "H": 0.1}}
+            }),
+        );
+        assert_eq!(base["speed"], 1.0);
+        assert_eq!(
+            base["parameters"]["tyre"],
+            serde_json::json!({"k_t": 7e5, "c_t": 3e3})
+        );
+        assert_eq!(base["road"]["left"], serde_json::json!({"type": "flat"}));
+        assert_eq!(
+            base["road"]["right"],
+            serde_json::json!({"type": "curb", "H": 0.1})
+        );
+    }
+}

@@ -1,0 +1,58 @@
+//! A step that ends on a kink of the road sees the road of its own side:
+//! where a pothole starts under a wheel, the rate of the road jumps, and
+//! the row at that instant (an output time here) belongs to the step
+//! before it, with its branches. Evaluated with the road from after the
+//! kink, the tyre force there jumped by c_t·Δḣ (about 2.8 kN) and went
+//! negative on a lightly loaded tyre.
+
+use std::path::Path;
+
+use awp_cli::scenario::scenario_from_json;
+use awp_runtime::results::TimeSeries;
+use serde_json::json;
+
+/// Per wheel, the force at the kink against its extrapolation from the
+/// two rows before it (N): the solution is smooth up to the kink.
+const SMOOTH_UP_TO_THE_KINK: f64 = 50.0;
+
+#[test]
+fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/boom_awp"));
+    // The rear axle (pivot x = −1.15 m) reaches the pothole at 2.75 m
+    // after (2.75 + 1.15)/1.5 = 2.6 s: output row 2600 at 1 kHz.
+    let scenario = json!({
+        "model": "boom_awp",
+        "parameters": "poses/stowed_empty.json",
+        "speed": 1.5,
+        "road": {
+            "left": {"type": "pothole", "D": 0.08, "L": 0.40, "xi_0": 2.75},
+            "right": {"type": "flat"}
+        },
+        "start": "static_equilibrium",
+        "t_end": 2.7,
+        "output_rate_hz": 1000
+    });
+    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
+    let mut rows = TimeSeries::new(Vec::new());
+    awp_cli::runner::find("boom_awp")
+        .unwrap()
+        .simulate(&s, &mut rows, &mut |_| {})
+        .unwrap();
+    let t = rows.column("t").unwrap();
+    let k = t.iter().position(|&x| (x - 2.6).abs() < 1e-9).unwrap();
+    let f = rows.column("F_rl").unwrap();
+    let extrapolated = 2.0 * f[k - 1] - f[k - 2];
+    assert!(
+        (f[k] - extrapolated).abs() < SMOOTH_UP_TO_THE_KINK,
+        "F_rl {} at the kink, {} extrapolated",
+        f[k],
+        extrapolated
+    );
+    // And after it the road's rate has jumped: the force leaves that line.
+    let after = 2.0 * f[k] - f[k - 1];
+    assert!(
+        (f[k + 1] - after).abs() > 10.0 * SMOOTH_UP_TO_THE_KINK,
+        "{} vs {after}",
+        f[k + 1]
+    );
+}
