@@ -13,7 +13,7 @@ use serde_json::Value;
 
 use crate::app_err;
 use crate::error::AppError;
-use crate::files::load_referenced;
+use crate::files::{json_kind, load_referenced};
 
 /// The key naming the file a parameter file extends.
 const EXTENDS: &str = "extends";
@@ -40,6 +40,7 @@ pub fn resolve(value: Value, origin: &str, dir: &Path) -> Result<Extended, AppEr
     let mut walk = Walk {
         ancestors: vec![canonical(Path::new(origin))],
         names: vec![origin.to_string()],
+        seen: Vec::new(),
         linear: true,
     };
     let value = walk.layer(value, origin, dir)?;
@@ -66,6 +67,8 @@ pub fn resolve(value: Value, origin: &str, dir: &Path) -> Result<Extended, AppEr
 struct Walk {
     ancestors: Vec<PathBuf>,
     names: Vec<String>,
+    /// The files read, as compared.
+    seen: Vec<PathBuf>,
     /// No file extends more than one.
     linear: bool,
 }
@@ -108,7 +111,7 @@ impl Walk {
                 way.join(" → ")
             ));
         }
-        if self.ancestors.len() > MAX_CHAIN {
+        if self.ancestors.len() >= MAX_CHAIN {
             return Err(app_err!(
                 "{from}: at `{key}`: more than {MAX_CHAIN} files extend each other"
             ));
@@ -120,31 +123,41 @@ impl Walk {
                 path.display()
             ));
         }
+        // A file two bases share (a diamond) is named once.
+        if !self.seen.contains(&canonical_path) {
+            self.seen.push(canonical_path.clone());
+            self.names.push(path.display().to_string());
+        }
         self.ancestors.push(canonical_path);
-        self.names.push(path.display().to_string());
         Ok(base)
     }
 }
 
 /// The files `value` extends, each with the key naming it in messages.
 fn bases_of(value: &Value, origin: &str) -> Result<Vec<(String, String)>, AppError> {
-    let expected = || {
-        app_err!(
-            "{origin}: at `{EXTENDS}`: expected the path of the parameter file this one starts from, or a list of such paths"
-        )
-    };
+    const EXPECTED: &str =
+        "expected the path of the parameter file this one starts from, or a list of such paths";
     match value.get(EXTENDS) {
         None => Ok(Vec::new()),
         Some(Value::String(p)) => Ok(vec![(EXTENDS.to_string(), p.clone())]),
-        Some(Value::Array(list)) if !list.is_empty() => list
+        Some(Value::Array(list)) if list.is_empty() => Err(app_err!(
+            "{origin}: at `{EXTENDS}`: {EXPECTED}, found an empty list"
+        )),
+        Some(Value::Array(list)) => list
             .iter()
             .enumerate()
             .map(|(i, p)| match p {
                 Value::String(p) => Ok((format!("{EXTENDS}[{i}]"), p.clone())),
-                _ => Err(expected()),
+                other => Err(app_err!(
+                    "{origin}: at `{EXTENDS}[{i}]`: expected the path of a parameter file, found {}",
+                    json_kind(other)
+                )),
             })
             .collect(),
-        Some(_) => Err(expected()),
+        Some(other) => Err(app_err!(
+            "{origin}: at `{EXTENDS}`: {EXPECTED}, found {}",
+            json_kind(other)
+        )),
     }
 }
 
@@ -256,9 +269,13 @@ mod tests {
             e.contains("at `extends[1]`") && e.contains("a cycle"),
             "{e}"
         );
-        for bad in [json!([]), json!(["flex.json", 2])] {
+        for (bad, said) in [
+            (json!([]), "at `extends`: expected the path of the parameter file this one starts from, or a list of such paths, found an empty list"),
+            (json!(["flex.json", 2]), "at `extends[1]`: expected the path of a parameter file, found a number"),
+            (json!(null), "at `extends`: expected the path of the parameter file this one starts from, or a list of such paths, found null"),
+        ] {
             let e = resolve(json!({"extends": bad}), &me, &d).unwrap_err().0;
-            assert!(e.contains("or a list of such paths"), "{e}");
+            assert!(e.contains(said), "{e}");
         }
     }
 
@@ -278,7 +295,24 @@ mod tests {
             "{e}"
         );
         let e = resolve(json!({"extends": 3}), &a, &d).unwrap_err().0;
-        assert!(e.contains("at `extends`: expected the path"), "{e}");
+        assert!(
+            e.contains("at `extends`: expected the path") && e.ends_with("found a number"),
+            "{e}"
+        );
+        // At most 32 files: the first and 31 it extends in a chain.
+        for i in 1..40 {
+            write(
+                &d.join(format!("c{i}.json")),
+                &json!({"extends": format!("c{}.json", i + 1)}),
+            );
+        }
+        write(&d.join("c40.json"), &json!({"k": 1}));
+        for (first, ok) in [(9, true), (8, false)] {
+            let top = d.join(format!("c{first}.json"));
+            let v: Value = serde_json::from_str(&std::fs::read_to_string(&top).unwrap()).unwrap();
+            let r = resolve(v, &top.display().to_string(), &d);
+            assert_eq!(r.is_ok(), ok, "{first}: {r:?}");
+        }
         std::fs::write(d.join("list.json"), "[1]").unwrap();
         let e = resolve(json!({"extends": "list.json"}), &a, &d)
             .unwrap_err()

@@ -317,3 +317,15 @@ pub fn ends_with_line_break(path: &Path) -> Result<bool, AppError> {
     f.read_exact(&mut last).map_err(err)?;
     Ok(last[0] == b'\n')
 }
+
+/// What a JSON value is, for messages.
+pub fn json_kind(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "an array",
+        serde_json::Value::Object(_) => "an object",
+    }
+}

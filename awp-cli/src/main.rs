@@ -502,12 +502,14 @@ fn run_loadcases(
 ) -> Result<(), AppError> {
     let pool = sweep::pool(threads)?;
     let cases = awp_cli::loadcases::load(file)?;
-    let model = cases
-        .scenarios
-        .iter()
-        .find_map(|(_, s)| s.as_ref().ok().map(|s| s.file.model.clone()));
+    let model = cases.model();
     let out = out
         .unwrap_or_else(|| default_out(model.as_deref().unwrap_or("loadcases"), file, "loadcases"));
+    // The output folder is checked before the cases run, not after.
+    let fixed: Vec<String> = ["cases.csv", "envelope.json", "envelope.csv"]
+        .map(String::from)
+        .to_vec();
+    let mut staging = Staging::new(&out, &fixed)?;
     let results = pool.install(|| cases.run());
     let envelope = awp_cli::loadcases::envelope(&results);
     let mut files = vec![(
@@ -521,10 +523,24 @@ fn run_loadcases(
             files.extend(awp_cli::loadcases::chart::envelope_charts(&results, e)?);
         }
     }
-    let stale = awp_cli::loadcases::chart::existing(&out);
-    let done = write_replacing(&out, &files, &stale)?;
+    // An earlier run's envelope and charts that this one does not replace
+    // would sit beside results they are not part of.
+    let mut stale = awp_cli::loadcases::chart::existing(&out);
+    stale.extend(fixed);
+    for (name, contents) in &files {
+        staging.write(name, contents)?;
+    }
+    for s in stale.iter().filter(|s| !files.iter().any(|(n, _)| n == *s)) {
+        staging.remove(s);
+    }
+    let done = staging.commit()?;
     print_written(&done.written)?;
     print_removed(&done.removed)?;
+    for r in &results {
+        for w in &r.warnings {
+            eprintln!("warning: case `{}`: {w}", r.name);
+        }
+    }
     let Some(e) = envelope else {
         let first = results
             .first()

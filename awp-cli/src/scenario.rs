@@ -12,7 +12,7 @@ use serde::Deserialize;
 use crate::app_err;
 use crate::error::AppError;
 use crate::extends;
-use crate::files::{from_value, load_referenced, parse_json, read};
+use crate::files::{from_value, json_kind, load_referenced, parse_json, read};
 
 /// Where a simulation starts, as a scenario writes it.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -193,18 +193,6 @@ impl Scenario {
             parameters,
             parameters_origin,
         })
-    }
-}
-
-/// What a JSON value is, for messages.
-fn json_kind(v: &serde_json::Value) -> &'static str {
-    match v {
-        serde_json::Value::Null => "null",
-        serde_json::Value::Bool(_) => "a boolean",
-        serde_json::Value::Number(_) => "a number",
-        serde_json::Value::String(_) => "a string",
-        serde_json::Value::Array(_) => "an array",
-        serde_json::Value::Object(_) => "an object",
     }
 }
 

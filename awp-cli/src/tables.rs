@@ -326,6 +326,14 @@ pub fn fatigue(f: &Spectra, origin: &str, options: &FatigueOptions) -> String {
     s
 }
 
+/// A name for a table row: control characters (a newline in a case
+/// name) as spaces.
+fn printable(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
+}
+
 /// `awp loadcases`: every channel's envelope with its governing cases.
 pub fn envelope(e: &Envelope, cases: usize, failed: usize) -> String {
     let mut s = String::new();
@@ -353,7 +361,12 @@ pub fn envelope(e: &Envelope, cases: usize, failed: usize) -> String {
         let _ = writeln!(
             s,
             "{name:<width$}  {:>12.5e}  {:<case_width$}  {:>8.4}  {:>12.5e}  {:<case_width$}  {:>8.4}",
-            c.max.value, c.max.case, c.max.t, c.min.value, c.min.case, c.min.t
+            c.max.value,
+            printable(&c.max.case),
+            c.max.t,
+            c.min.value,
+            printable(&c.min.case),
+            c.min.t
         );
     }
     s

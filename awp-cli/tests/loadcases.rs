@@ -219,3 +219,74 @@ fn a_matrix_combines_levels_in_order_and_a_level_may_name_a_parameter_file() {
         "{csv}"
     );
 }
+
+#[test]
+fn a_parameter_file_replaces_the_base_parameters_and_stale_results_go() {
+    let d = scratch("lc-replace");
+    let models = models();
+    let file = serde_json::json!({
+        "base": models.join("medium_awp/curb.json"),
+        "matrix": {
+            "machine": {
+                "boom": {"model": "boom_awp", "parameters": models.join("boom_awp/poses/front.json")},
+                "inline": {"model": "boom_awp", "parameters": {"extends": models.join("boom_awp/poses/front.json"), "payload": {"mass": 0.0}}}
+            },
+            "length": {"short": {"t_end": 1.5, "output_rate_hz": 100}}
+        }
+    });
+    std::fs::write(d.join("lc.json"), file.to_string()).unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o"], &d);
+    // medium_awp's `sm` does not leak into boom_awp's parameters.
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();
+    assert!(
+        csv.lines().nth(1).unwrap().starts_with("boom/short,ok,"),
+        "{csv}"
+    );
+    assert!(
+        csv.lines().nth(2).unwrap().starts_with("inline/short,ok,"),
+        "{csv}"
+    );
+    assert!(csv.lines().next().unwrap().ends_with(",warnings"), "{csv}");
+    // The inline extends is the front pose, less the payload: lighter.
+    let figure = |line: usize| -> f64 {
+        csv.lines()
+            .nth(line)
+            .unwrap()
+            .split(',')
+            .nth(2)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert!(figure(2) < figure(1), "{csv}");
+    assert!(d.join("o/envelope_pin_f_Fy.png").is_file());
+    // Every case failing now: the earlier envelope and charts go.
+    let bad = serde_json::json!({
+        "base": models.join("medium_awp/curb.json"),
+        "cases": {"neg": {"t_end": -1}}
+    });
+    std::fs::write(d.join("bad.json"), bad.to_string()).unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "bad.json", "--out", "o"], &d),
+        &["every case failed"],
+    );
+    assert!(d.join("o/cases.csv").is_file());
+    for gone in ["envelope.json", "envelope.csv", "envelope_pin_f_Fy.png"] {
+        assert!(!d.join("o").join(gone).exists(), "{gone}");
+    }
+    // An output that is a file is refused before any case runs.
+    std::fs::write(d.join("taken"), "x").unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "lc.json", "--out", "taken"], &d),
+        &["cannot write into", "it is not a folder"],
+    );
+    // A base that is a parameter file is no scenario.
+    let p =
+        serde_json::json!({"base": models.join("medium_awp/medium_awp.json"), "cases": {"a": {}}});
+    std::fs::write(d.join("p.json"), p.to_string()).unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "p.json"], &d),
+        &["at `base`:", "is not a scenario"],
+    );
+}

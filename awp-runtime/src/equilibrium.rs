@@ -42,13 +42,16 @@ pub struct Equilibrium<const N: usize> {
 /// Why no equilibrium was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum EquilibriumError {
-    #[error("no static equilibrium found: after {iterations} Newton iterations the force residual is still {residual:.3e} (at q = {q:?}){}; the machine may have no equilibrium on this road", off_ground_text(.off_ground))]
+    #[error("no static equilibrium found: after {iterations} Newton iterations the force residual is still {residual:.3e} (at q = {q:?}){}; {}", off_ground_text(.off_ground), tipping.as_deref().unwrap_or("the machine may have no equilibrium on this road"))]
     NotConverged {
         iterations: usize,
         residual: f64,
         q: Vec<f64>,
         /// Channels of the wheels off the ground there.
         off_ground: Vec<String>,
+        /// Where the centre of gravity lies outside the wheels' support
+        /// polygon at the design pose: the machine tips over, said so.
+        tipping: Option<String>,
     },
     #[error("the machine cannot rest on this road: the equilibrium found (q = {q:?}) is unstable, ω² = {omega_squared:.3e} 1/s² along {direction}{}", off_ground_text(.off_ground))]
     Unstable {
@@ -293,6 +296,38 @@ fn wheels_off_ground<M: Model<N>, const N: usize>(
         .collect()
 }
 
+/// Whether the machine's centre of gravity at the design pose (q = 0)
+/// lies outside the support polygon of its wheel centres projected on the
+/// ground, and by how much beyond which edge: a pose that tips over.
+fn tipping<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Option<String> {
+    let q = SVector::<f64, N>::zeros();
+    let cog = crate::mass::in_ground_axes::<M, N>(&sys.params, &q)
+        .machine
+        .cog;
+    let points: Vec<[f64; 2]> = sys
+        .wheels
+        .iter()
+        .map(|w| {
+            let p = M::marker(&sys.params, w.marker, &q, &q).position;
+            [p.x, p.z]
+        })
+        .collect();
+    if points.len() < 3 || !cog.iter().all(|c| c.is_finite()) {
+        return None;
+    }
+    let s = crate::stability::margin_of(&points, [cog.x, cog.z]);
+    let names = sys.wheel_channels(&s.edge);
+    (s.margin < 0.0).then(|| {
+        format!(
+            "the machine tips over: its centre of gravity at the design pose, x = {:.3} m, z = {:.3} m, lies {:.3} m outside the support polygon of its wheels, beyond the edge {}",
+            cog.x,
+            cog.z,
+            -s.margin,
+            names.join("–")
+        )
+    })
+}
+
 /// A failure to converge, with the wheels off the ground where it stopped.
 fn name_wheels_off<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -313,6 +348,7 @@ fn name_wheels_off<M: Model<N>, const N: usize>(
                 residual,
                 q,
                 off_ground,
+                tipping: tipping(sys),
             }
         }
         e => e,
@@ -397,6 +433,7 @@ fn not_converged<const N: usize>(
         residual: r.abs().max(),
         q: q.iter().copied().collect(),
         off_ground: Vec::new(),
+        tipping: None,
     }
 }
 

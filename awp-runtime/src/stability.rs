@@ -113,13 +113,23 @@ pub fn support_of(scratch: &mut HullScratch) -> Option<Support> {
     }
     let points = std::mem::take(&mut scratch.points);
     hull_into(&points, scratch);
-    let result = margin_in(&points, &scratch.hull, cop);
+    let mut result = margin_in(&points, &scratch.hull, cop);
+    // A centre of pressure is inside by construction: rounding aside.
+    result.margin = result.margin.max(0.0);
     scratch.points = points;
     Some(result)
 }
 
-/// The distance from `cop` to the nearest edge of the hull `hull` of
-/// `points` (0 for a hull without area).
+/// The signed distance (m, positive inside) from `point` (x, z) to the
+/// nearest edge of the convex hull of `points`, and that edge: where a
+/// centre of gravity stands against its wheels' support polygon.
+pub fn margin_of(points: &[[f64; 2]], point: [f64; 2]) -> Support {
+    let hull = convex_hull(points);
+    margin_in(points, &hull, point)
+}
+
+/// The signed distance from `cop` to the nearest edge of the hull `hull`
+/// of `points`, positive inside (0 for a hull without area).
 fn margin_in(points: &[[f64; 2]], hull: &[usize], cop: [f64; 2]) -> Support {
     if hull.len() < 3 {
         // The wheels in one line: no area, the machine on its edge.
@@ -143,7 +153,7 @@ fn margin_in(points: &[[f64; 2]], hull: &[usize], cop: [f64; 2]) -> Support {
     }
     Support {
         cop,
-        margin: best.0.max(0.0),
+        margin: best.0,
         edge: best.1,
     }
 }

@@ -128,6 +128,7 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, TorsionalSpring, TyreLaw};
+use awp_runtime::checks::Issues;
 use awp_runtime::{InvalidParameters, Machine, Wheel};
 use nalgebra::SVector;
 
@@ -145,6 +146,13 @@ impl Machine<7> for BoomAwpFlex {
     fn elements(p: &BoomAwpFlexParams) -> Result<Vec<Element<7>>, InvalidParameters> {
         let front = &p.front_cylinders;
         let flex = &p.boom_flex;
+        let mut issues = Issues::new();
+        for (name, f) in [("boom_flex.f_vertical", flex.f_vertical), ("boom_flex.f_lateral", flex.f_lateral)] {
+            if f > MAX_BENDING_HZ {
+                issues.push(name, format!("must be at most {MAX_BENDING_HZ} Hz, got {f}: a boom that stiff is rigid (use boom_awp), and its bending would set the time step"));
+            }
+        }
+        issues.finish()?;
         Ok(vec![
             Arc::new(CylinderPair::from_group("M_f", Self::ALPHA_F, front, "front_cylinders")?),
             Arc::new(FreePlayStops::from_group("M_r", Self::ALPHA_R, &p.rear_stops, "rear_stops")?),
@@ -153,6 +161,11 @@ impl Machine<7> for BoomAwpFlex {
         ])
     }
 }
+
+/// The highest first bending frequency taken (Hz): beyond it the boom is
+/// rigid for the machine's modes (a few Hz), and the explicit integrator's
+/// steps would follow the bending.
+pub const MAX_BENDING_HZ: f64 = 50.0;
 
 /// The spring–damper on bending coordinate `j` that gives the boom on a
 /// fixed turntable (every other coordinate held, design pose q = 0) the

@@ -179,3 +179,35 @@ fn a_raised_boom_puts_the_platform_at_its_reach() {
     );
     assert!((platform.inertia - Matrix3::from(p.platform.inertia)).norm() <= SAME * 1e3);
 }
+
+#[test]
+fn a_pose_whose_centre_of_gravity_is_behind_the_rear_axle_is_said_to_tip() {
+    // Luffed past the vertical, 2.5 rad: the platform hangs behind.
+    let value = serde_json::json!({
+        "extends": "poses/front.json", "model": "boom_awp", "pose": {"luff": 2.5}
+    });
+    let dir = models_dir().join("boom_awp");
+    let input = awp_cli::scenario::input_from_json(value, &dir.join("(test).json")).unwrap();
+    let q = SVector::<f64, 5>::zeros();
+    let Input::Parameters { parameters, .. } = &input else {
+        panic!("parameters");
+    };
+    let mut p = parameters.clone();
+    p.as_object_mut().unwrap().remove("model");
+    let cog = in_ground_axes::<BoomAwp, 5>(&serde_json::from_value(p).unwrap(), &q)
+        .machine
+        .cog;
+    // The rear wheels' line is at the rear pivot's x, −1.15 m.
+    let beyond = -1.15 - cog.x;
+    assert!(beyond > 0.0, "{cog}");
+    let e = awp_cli::runner::find("boom_awp")
+        .unwrap()
+        .equilibrium(&input)
+        .unwrap_err()
+        .0;
+    assert!(
+        e.contains(&format!("lies {beyond:.3} m outside the support polygon"))
+            && e.contains("F_rr–F_rl"),
+        "{e}"
+    );
+}

@@ -18,4 +18,6 @@ pub struct CaseResult {
     /// The pin component channels among them.
     #[serde(skip)]
     pub pins: Vec<String>,
+    /// The run's warnings (a tyre deflected beyond its radius…).
+    pub warnings: Vec<String>,
 }

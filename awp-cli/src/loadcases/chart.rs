@@ -23,6 +23,8 @@ const MAX_WIDTH: u32 = 4000;
 /// Case labels: pixels per character, and the most characters shown.
 const LABEL_CHAR: u32 = 7;
 const LABEL_CHARS: usize = 40;
+/// The least distance between two case labels (px).
+const LABEL_PITCH: f64 = 15.0;
 
 const BAR: RGBColor = RGBColor(158, 188, 218);
 const MAX_CASE: RGBColor = RGBColor(214, 39, 40);
@@ -34,11 +36,13 @@ pub fn envelope_charts(
     results: &[CaseResult],
     envelope: &Envelope,
 ) -> Result<Vec<(String, Vec<u8>)>, AppError> {
-    let pins: Vec<&String> = results
-        .iter()
-        .find(|c| c.status == "ok")
-        .map(|c| c.pins.iter().collect())
-        .unwrap_or_default();
+    // Every pin of any case (cases may be of different models).
+    let mut pins: Vec<&String> = Vec::new();
+    for p in results.iter().flat_map(|c| &c.pins) {
+        if !pins.contains(&p) {
+            pins.push(p);
+        }
+    }
     let mut files = Vec::new();
     for pin in pins {
         if let Some(entry) = envelope.channels.get(pin) {
@@ -77,7 +81,11 @@ fn draw_case_labels(
     let style = TextStyle::from(("sans-serif", 13).into_font())
         .transform(FontTransform::Rotate270)
         .pos(Pos::new(HPos::Right, VPos::Center));
-    for (i, c) in results.iter().enumerate() {
+    // Every case's label while they fit, else every k-th.
+    let (x0, _) = chart.backend_coord(&(0.0, y));
+    let (x1, _) = chart.backend_coord(&(1.0, y));
+    let every = (LABEL_PITCH / (x1 - x0).max(1) as f64).ceil().max(1.0) as usize;
+    for (i, c) in results.iter().enumerate().step_by(every) {
         let (px, py) = chart.backend_coord(&(i as f64, y));
         root.draw(&Text::new(
             label(&c.name, c.status == "ok"),
@@ -97,8 +105,11 @@ fn unit(channel: &str) -> &'static str {
     }
 }
 
+/// A case name as drawn: control characters as spaces, cut after
+/// [`LABEL_CHARS`].
 fn label(name: &str, ok: bool) -> String {
-    let mut s: String = name.chars().take(LABEL_CHARS).collect();
+    let clean = name.chars().map(|c| if c.is_control() { ' ' } else { c });
+    let mut s: String = clean.take(LABEL_CHARS).collect();
     if name.chars().count() > LABEL_CHARS {
         s.push('…');
     }
@@ -106,6 +117,20 @@ fn label(name: &str, ok: bool) -> String {
         s.push_str(" (failed)");
     }
     s
+}
+
+/// The chart's title: the envelope's bounds with their cases and times.
+fn title(channel: &str, entry: &EnvelopeEntry) -> String {
+    format!(
+        "{channel}: max {:.4e} {u} ({}, t = {:.3} s), min {:.4e} {u} ({}, t = {:.3} s)",
+        entry.max.value,
+        label(&entry.max.case, true),
+        entry.max.t,
+        entry.min.value,
+        label(&entry.min.case, true),
+        entry.min.t,
+        u = unit(channel)
+    )
 }
 
 fn chart(
@@ -124,22 +149,16 @@ fn chart(
     let label_area = (LABEL_CHAR * longest + 30).min(HEIGHT / 2);
     let (lo, hi) = (entry.min.value, entry.max.value);
     let pad = ((hi - lo) * 0.06).max(1e-9 * hi.abs().max(lo.abs()).max(1.0));
+    // The thinnest bar: 2 px of the plot's height.
+    let plot_height = (HEIGHT - label_area - 80) as f64;
+    let min_bar = 2.0 * (hi - lo + 2.0 * pad) / plot_height;
     let mut buf = vec![255u8; (w * HEIGHT * 3) as usize];
     let err =
         |e: &dyn std::fmt::Display| app_err!("cannot draw the envelope chart of {channel}: {e}");
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, HEIGHT)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let title = format!(
-            "{channel}: max {:.4e} {u} ({}, t = {:.3} s), min {:.4e} {u} ({}, t = {:.3} s)",
-            hi,
-            entry.max.case,
-            entry.max.t,
-            lo,
-            entry.min.case,
-            entry.min.t,
-            u = unit(channel)
-        );
+        let title = title(channel, entry);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(15)
@@ -173,8 +192,10 @@ fn chart(
                 _ => BAR,
             };
             let x = i as f64;
+            // A case of constant load still shows, as a bar of min_bar.
+            let half = ((min_bar - (e.max - e.min)) / 2.0).max(0.0);
             Some(Rectangle::new(
-                [(x - 0.32, e.min), (x + 0.32, e.max)],
+                [(x - 0.32, e.min - half), (x + 0.32, e.max + half)],
                 colour.filled(),
             ))
         });

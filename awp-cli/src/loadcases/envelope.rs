@@ -80,25 +80,32 @@ impl Envelope {
     }
 }
 
-/// `cases.csv`: per case its status and figures (empty for a failed one).
+/// `cases.csv`: per case its status, its figures (every figure of any
+/// case, in the order first met; empty where a case has none or failed)
+/// and its run's warnings.
 pub fn cases_csv(cases: &[CaseResult]) -> String {
     use awp_runtime::results::csv_number;
-    let names: Vec<String> = cases
-        .iter()
-        .find(|c| c.status == "ok")
-        .map(|c| c.figures.keys().cloned().collect())
-        .unwrap_or_default();
-    let mut s = format!("case,status,{}\n", names.join(","));
+    let mut names: IndexMap<&str, ()> = IndexMap::new();
+    for c in cases {
+        names.extend(c.figures.keys().map(|k| (k.as_str(), ())));
+    }
+    let mut header = vec!["case", "status"];
+    header.extend(names.keys());
+    header.push("warnings");
+    let mut s = header.join(",");
+    s.push('\n');
     for c in cases {
         let mut cells = vec![
             crate::compare::csv_field(&c.name),
             crate::compare::csv_field(&c.status),
         ];
-        cells.extend(
-            names
-                .iter()
-                .map(|n| c.figures.get(n).map(|v| csv_number(*v)).unwrap_or_default()),
-        );
+        cells.extend(names.keys().map(|n| {
+            c.figures
+                .get(*n)
+                .map(|v| csv_number(*v))
+                .unwrap_or_default()
+        }));
+        cells.push(crate::compare::csv_field(&c.warnings.join("; ")));
         s.push_str(&cells.join(","));
         s.push('\n');
     }
@@ -128,6 +135,7 @@ mod tests {
             figures: IndexMap::new(),
             extremes,
             pins: vec!["F_fl".into()],
+            warnings: Vec::new(),
         }
     }
 

@@ -1,7 +1,8 @@
 //! The cases a load-case file names: its `matrix` — factors whose levels
 //! combine, each combination a case named by its levels joined with `/` —
 //! then its explicit `cases`. Each case is the list of override layers to
-//! apply to the base scenario in order, with the JSON path naming each.
+//! apply to the base scenario in order, each layer kept once with the
+//! JSON path naming it (cases are built one at a time when they run).
 
 use std::path::Path;
 
@@ -12,24 +13,71 @@ use crate::app_err;
 use crate::error::{abbreviated, AppError};
 use crate::extends;
 use crate::files::load_referenced;
-use crate::sweep::MAX_CASES;
 
 /// A factor's levels: level name → overrides.
 pub type Levels = IndexMap<String, Value>;
 
-/// One override layer: the JSON path it was written at and its value.
-pub type Layer = (String, Value);
-
 /// Joins the level names of a combination into a case name.
 pub const LEVEL_SEPARATOR: &str = "/";
 
+/// The most cases a load-case file may have: each case's figures and
+/// extremes are kept (a few kB each) until the envelope is written.
+pub const MAX_LOAD_CASES: usize = 100_000;
+
+/// The cases of a load-case file: every override layer once (each level
+/// of the matrix, then each explicit case) with the JSON path it was
+/// written at, and each case as its name and the layers it applies, in
+/// order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub layers: Vec<(String, Value)>,
+    pub cases: Vec<(String, Vec<usize>)>,
+}
+
 /// Every case of `matrix` (factors in order, the last varying fastest)
-/// then of `cases`, each with its layers; `origin` names the file.
+/// then of `cases`; `origin` names the file.
 pub fn expand(
     matrix: &IndexMap<String, Levels>,
     cases: &IndexMap<String, Value>,
     origin: &str,
-) -> Result<Vec<(String, Vec<Layer>)>, AppError> {
+) -> Result<Plan, AppError> {
+    let count = matrix_size(matrix, origin)?;
+    if count + cases.len() > MAX_LOAD_CASES {
+        return Err(app_err!(
+            "{origin}: {} cases, more than the {MAX_LOAD_CASES} a load-case file may have; a sweep runs more",
+            count.saturating_add(cases.len())
+        ));
+    }
+    let mut layers = Vec::new();
+    let mut offsets = Vec::new();
+    for (factor, levels) in matrix {
+        offsets.push(layers.len());
+        for (level, overrides) in levels {
+            layers.push((format!("matrix.{factor}.{level}"), overrides.clone()));
+        }
+    }
+    let mut all = Vec::with_capacity(count + cases.len());
+    if !matrix.is_empty() {
+        for k in 0..count {
+            all.push(combination(matrix, &offsets, k));
+        }
+    }
+    for (name, overrides) in cases {
+        all.push((name.clone(), vec![layers.len()]));
+        layers.push((format!("cases.{name}"), overrides.clone()));
+    }
+    if all.is_empty() {
+        return Err(app_err!(
+            "{origin}: expected at least one case: in `cases`, or levels in `matrix`"
+        ));
+    }
+    refuse_twins(&all, origin)?;
+    Ok(Plan { layers, cases: all })
+}
+
+/// The number of combinations of `matrix` (1 for none), refusing an
+/// empty factor and more than [`MAX_LOAD_CASES`].
+fn matrix_size(matrix: &IndexMap<String, Levels>, origin: &str) -> Result<usize, AppError> {
     let mut count: usize = 1;
     for (factor, levels) in matrix {
         if levels.is_empty() {
@@ -40,29 +88,38 @@ pub fn expand(
         }
         count = count
             .checked_mul(levels.len())
-            .filter(|&n| n <= MAX_CASES)
+            .filter(|&n| n <= MAX_LOAD_CASES)
             .ok_or_else(|| {
-                app_err!("{origin}: at `matrix`: more than the {MAX_CASES:.0e} cases a load-case file may have")
+                app_err!("{origin}: at `matrix`: more than the {MAX_LOAD_CASES} cases a load-case file may have; a sweep runs more")
             })?;
     }
-    let mut all: Vec<(String, Vec<Layer>)> = Vec::new();
-    if !matrix.is_empty() {
-        all.reserve(count);
-        combine(matrix, 0, &mut Vec::new(), &mut Vec::new(), &mut all);
+    Ok(if matrix.is_empty() { 0 } else { count })
+}
+
+/// Combination `k` (the last factor varying fastest): its name and its
+/// layers, `offsets` giving each factor's first layer.
+fn combination(
+    matrix: &IndexMap<String, Levels>,
+    offsets: &[usize],
+    mut k: usize,
+) -> (String, Vec<usize>) {
+    let mut picks = vec![0; matrix.len()];
+    for (f, (_, levels)) in matrix.iter().enumerate().rev() {
+        picks[f] = k % levels.len();
+        k /= levels.len();
     }
-    for (name, overrides) in cases {
-        all.push((
-            name.clone(),
-            vec![(format!("cases.{name}"), overrides.clone())],
-        ));
-    }
-    if all.is_empty() {
-        return Err(app_err!(
-            "{origin}: expected at least one case: in `cases`, or levels in `matrix`"
-        ));
-    }
+    let names: Vec<&str> = matrix
+        .values()
+        .zip(&picks)
+        .map(|(levels, &i)| levels.get_index(i).expect("in range").0.as_str())
+        .collect();
+    let layers = offsets.iter().zip(&picks).map(|(o, i)| o + i).collect();
+    (names.join(LEVEL_SEPARATOR), layers)
+}
+
+fn refuse_twins(all: &[(String, Vec<usize>)], origin: &str) -> Result<(), AppError> {
     let mut seen = std::collections::HashSet::new();
-    for (name, _) in &all {
+    for (name, _) in all {
         if !seen.insert(name.as_str()) {
             return Err(app_err!(
                 "{origin}: case `{}` is named twice (a matrix combination and an explicit case, or a level name with `{LEVEL_SEPARATOR}`)",
@@ -70,48 +127,49 @@ pub fn expand(
             ));
         }
     }
-    Ok(all)
+    Ok(())
 }
 
-/// Depth-first over the factors from `f`: `names` and `layers` hold the
-/// levels chosen so far.
-fn combine(
-    matrix: &IndexMap<String, Levels>,
-    f: usize,
-    names: &mut Vec<String>,
-    layers: &mut Vec<Layer>,
-    out: &mut Vec<(String, Vec<Layer>)>,
-) {
-    let Some((factor, levels)) = matrix.get_index(f) else {
-        out.push((names.join(LEVEL_SEPARATOR), layers.clone()));
-        return;
+/// A layer ready to apply: its overrides, and the parameters it replaces
+/// the base's with when it names a parameter file (or starts its
+/// parameters from one with `extends`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Prepared {
+    pub overrides: Value,
+    pub parameters: Option<Value>,
+}
+
+/// `layer`, written at `at` of `origin`, with a parameter file it names
+/// read (relative to the load-case file's folder `dir`) and its `extends`
+/// applied.
+pub fn prepare(layer: &Value, at: &str, origin: &str, dir: &Path) -> Result<Prepared, AppError> {
+    let Value::Object(map) = layer else {
+        return Err(app_err!(
+            "{origin}: at `{at}`: expected an object of overrides, found {}",
+            crate::files::json_kind(layer)
+        ));
     };
-    for (level, overrides) in levels {
-        names.push(level.clone());
-        layers.push((format!("matrix.{factor}.{level}"), overrides.clone()));
-        combine(matrix, f + 1, names, layers, out);
-        names.pop();
-        layers.pop();
+    let mut overrides = map.clone();
+    let from = format!("{origin}: at `{at}.parameters`");
+    let parameters = match overrides.get("parameters") {
+        Some(Value::String(file)) => {
+            let path = dir.join(file);
+            let raw = load_referenced(&path, &format!("{origin}: at `{at}`"), "parameters")?;
+            let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            Some(extends::resolve(raw, &path.display().to_string(), &below)?.value)
+        }
+        Some(inline @ Value::Object(o)) if o.contains_key("extends") => {
+            Some(extends::resolve(inline.clone(), &from, dir)?.value)
+        }
+        _ => None,
+    };
+    if parameters.is_some() {
+        overrides.remove("parameters");
     }
-}
-
-/// A layer whose `parameters` names a file (relative to the load-case
-/// file's folder `dir`) with that file read and its `extends` applied,
-/// so that later layers change values of it rather than replace it.
-pub fn with_parameter_file(
-    mut layer: Value,
-    at: &str,
-    origin: &str,
-    dir: &Path,
-) -> Result<Value, AppError> {
-    if let Some(Value::String(file)) = layer.get("parameters").cloned() {
-        let path = dir.join(&file);
-        let from = format!("{origin}: at `{at}`");
-        let raw = load_referenced(&path, &from, "parameters")?;
-        let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        layer["parameters"] = extends::resolve(raw, &path.display().to_string(), &below)?.value;
-    }
-    Ok(layer)
+    Ok(Prepared {
+        overrides: Value::Object(overrides),
+        parameters,
+    })
 }
 
 #[cfg(test)]
@@ -136,8 +194,8 @@ mod tests {
         );
         let mut cases = IndexMap::new();
         cases.insert("extra".to_string(), json!({"v": 9}));
-        let all = expand(&m, &cases, "f.json").unwrap();
-        let names: Vec<&str> = all.iter().map(|(n, _)| n.as_str()).collect();
+        let plan = expand(&m, &cases, "f.json").unwrap();
+        let names: Vec<&str> = plan.cases.iter().map(|(n, _)| n.as_str()).collect();
         assert_eq!(
             names,
             [
@@ -150,14 +208,21 @@ mod tests {
                 "extra"
             ]
         );
+        let layer = |i: usize| plan.layers[i].clone();
+        let rear_fast: Vec<_> = plan.cases[4].1.iter().map(|&i| layer(i)).collect();
         assert_eq!(
-            all[4].1,
+            rear_fast,
             vec![
                 ("matrix.pose.rear".to_string(), json!({"a": 2})),
                 ("matrix.speed.fast".to_string(), json!({"v": 1.5}))
             ]
         );
-        assert_eq!(all[6].1, vec![("cases.extra".to_string(), json!({"v": 9}))]);
+        assert_eq!(
+            layer(plan.cases[6].1[0]),
+            ("cases.extra".to_string(), json!({"v": 9}))
+        );
+        // Each level once, whatever the number of cases.
+        assert_eq!(plan.layers.len(), 2 + 3 + 1);
     }
 
     #[test]
@@ -180,9 +245,56 @@ mod tests {
         cases.insert("x/y".to_string(), json!({}));
         let e = expand(&m, &cases, "f.json").unwrap_err().0;
         assert!(e.contains("case `x/y` is named twice"), "{e}");
-        let wide: Levels = (0..1000).map(|i| (i.to_string(), json!({}))).collect();
-        let m: IndexMap<String, Levels> = (0..3).map(|f| (f.to_string(), wide.clone())).collect();
+        let wide: Levels = (0..400).map(|i| (i.to_string(), json!({}))).collect();
+        let m: IndexMap<String, Levels> = (0..2).map(|f| (f.to_string(), wide.clone())).collect();
         let e = expand(&m, &IndexMap::new(), "f.json").unwrap_err().0;
-        assert!(e.contains("at `matrix`: more than"), "{e}");
+        assert!(e.contains("at `matrix`: more than the 100000 cases"), "{e}");
+    }
+
+    #[test]
+    fn a_layer_naming_a_parameter_file_replaces_the_parameters() {
+        let d = std::env::temp_dir().join(format!("awp-prepare-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(
+            d.join("base.json"),
+            r#"{"model": "m", "k": 1, "sm": {"mass": 2}}"#,
+        )
+        .unwrap();
+        std::fs::write(
+            d.join("p.json"),
+            r#"{"extends": "base.json", "sm": null, "k": 3}"#,
+        )
+        .unwrap();
+        let file = prepare(
+            &json!({"parameters": "p.json", "speed": 2}),
+            "l",
+            "f.json",
+            &d,
+        )
+        .unwrap();
+        assert_eq!(file.parameters, Some(json!({"model": "m", "k": 3})));
+        assert_eq!(file.overrides, json!({"speed": 2}));
+        let inline = json!({"parameters": {"extends": "p.json", "k": 4}});
+        let p = prepare(&inline, "l", "f.json", &d).unwrap();
+        assert_eq!(p.parameters, Some(json!({"model": "m", "k": 4})));
+        let values = prepare(&json!({"parameters": {"k": 5}}), "l", "f.json", &d).unwrap();
+        assert_eq!(
+            (values.parameters, values.overrides),
+            (None, json!({"parameters": {"k": 5}}))
+        );
+        let e = prepare(&json!([1]), "matrix.a.b", "f.json", &d)
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("at `matrix.a.b`: expected an object of overrides, found an array"),
+            "{e}"
+        );
+        let e = prepare(&json!({"parameters": "gone.json"}), "l", "f.json", &d)
+            .unwrap_err()
+            .0;
+        assert!(
+            e.contains("f.json: at `l`: at `parameters`: cannot read"),
+            "{e}"
+        );
     }
 }

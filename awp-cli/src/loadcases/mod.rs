@@ -48,22 +48,31 @@ pub struct LoadCaseFile {
     pub fatigue: Option<FatigueSpec>,
 }
 
-/// A loaded load-case file: its cases as scenarios.
+/// A loaded load-case file: its base scenario and its cases, each built
+/// into a scenario when it runs (a large matrix is never all in memory).
 #[derive(Clone, Debug)]
 pub struct LoadCases {
     pub file: LoadCaseFile,
     pub origin: String,
-    /// Each case's scenario, or why it cannot be one.
-    pub scenarios: Vec<(String, Result<Scenario, AppError>)>,
+    base: Value,
+    base_path: PathBuf,
+    /// Each layer of [`matrix::Plan`], read once, or why it cannot be.
+    layers: Vec<Result<matrix::Prepared, AppError>>,
+    /// Each case's name and layers.
+    cases: Vec<(String, Vec<usize>)>,
 }
 
-/// `top` over `base`: objects key by key, except that an object with a
-/// `type` (a road profile) replaces the one below whole; anything else
-/// replaces.
+/// `top` over `base`: objects key by key, a `null` removing its key,
+/// except that an object with a `type` (a road profile) replaces the one
+/// below whole; anything else replaces.
 fn overridden(base: &mut Value, top: Value) {
     match (base, top) {
         (Value::Object(b), Value::Object(t)) if !t.contains_key("type") => {
             for (k, v) in t {
+                if v.is_null() {
+                    b.remove(&k);
+                    continue;
+                }
                 match b.get_mut(&k) {
                     Some(slot) => overridden(slot, v),
                     None => {
@@ -76,13 +85,13 @@ fn overridden(base: &mut Value, top: Value) {
     }
 }
 
-/// Reads a load-case file, its base scenario, and every case's scenario
-/// (a case whose overrides make no scenario is kept with its error).
+/// Reads a load-case file, its base scenario, and every layer of its
+/// cases (a layer that cannot be read fails the cases using it).
 pub fn load(path: &Path) -> Result<LoadCases, AppError> {
     let origin = path.display().to_string();
     let raw = parse_json(&read(path)?, &origin)?;
     let file: LoadCaseFile = from_value(&raw, &origin)?;
-    let expanded = matrix::expand(&file.matrix, &file.cases, &origin)?;
+    let plan = matrix::expand(&file.matrix, &file.cases, &origin)?;
     if let Some(f) = &file.fatigue {
         check_slopes(&f.m).map_err(|e| app_err!("{origin}: at `fatigue.m`: {e}"))?;
         check_equivalent_cycles(f.n_eq)
@@ -91,47 +100,58 @@ pub fn load(path: &Path) -> Result<LoadCases, AppError> {
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let base_path = dir.join(&file.base);
     let base = base_scenario(&base_path, &origin)?;
-    let scenarios = expanded
-        .into_iter()
-        .map(|(name, layers)| {
-            let scenario = case_scenario(&base, layers, &origin, &dir).and_then(|v| {
-                let case_origin = format!("{origin}: case `{}`", abbreviated(&name));
-                from_value::<ScenarioFile>(&v, &case_origin).and_then(|f| {
-                    Scenario::new(&base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))
-                })
-            });
-            (name, scenario)
-        })
+    if base.get("parameters").is_none() {
+        return Err(app_err!(
+            "{origin}: at `base`: {} is not a scenario (it has no `parameters`); a load case overrides a scenario",
+            base_path.display()
+        ));
+    }
+    let layers = plan
+        .layers
+        .iter()
+        .map(|(at, layer)| matrix::prepare(layer, at, &origin, &dir))
         .collect();
     Ok(LoadCases {
         file,
         origin,
-        scenarios,
+        base,
+        base_path,
+        layers,
+        cases: plan.cases,
     })
 }
 
-/// The base scenario with a case's layers applied in order; a layer that
-/// is not an object, or names a parameter file that cannot be read, is an
-/// error naming its JSON path.
-fn case_scenario(
-    base: &Value,
-    layers: Vec<matrix::Layer>,
-    origin: &str,
-    dir: &Path,
-) -> Result<Value, AppError> {
-    let mut v = base.clone();
-    for (at, layer) in layers {
-        if !layer.is_object() {
-            return Err(app_err!(
-                "{origin}: at `{at}`: expected an object of overrides"
-            ));
-        }
-        overridden(
-            &mut v,
-            matrix::with_parameter_file(layer, &at, origin, dir)?,
-        );
+impl LoadCases {
+    /// The number of cases.
+    pub fn len(&self) -> usize {
+        self.cases.len()
     }
-    Ok(v)
+
+    /// Whether there is no case (never, once loaded).
+    pub fn is_empty(&self) -> bool {
+        self.cases.is_empty()
+    }
+
+    /// The model of the first case that makes a scenario.
+    pub fn model(&self) -> Option<String> {
+        (0..self.len()).find_map(|k| self.scenario(k).ok().map(|s| s.file.model))
+    }
+
+    /// Case `k`'s scenario: the base with its layers applied in order.
+    pub fn scenario(&self, k: usize) -> Result<Scenario, AppError> {
+        let (name, layers) = &self.cases[k];
+        let mut v = self.base.clone();
+        for &i in layers {
+            let layer = self.layers[i].as_ref().map_err(Clone::clone)?;
+            if let Some(p) = &layer.parameters {
+                v["parameters"] = p.clone();
+            }
+            overridden(&mut v, layer.overrides.clone());
+        }
+        let case_origin = format!("{}: case `{}`", self.origin, abbreviated(name));
+        let f = from_value::<ScenarioFile>(&v, &case_origin)?;
+        Scenario::new(&self.base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))
+    }
 }
 
 /// The force and moment channels of a run: tyres, elements, pins.
@@ -143,11 +163,14 @@ fn load_channels(out: &SimOutput) -> Vec<String> {
     c
 }
 
-/// A case's figures by name, its channels' extremes and its pin channels.
+/// A case's figures by name, its channels' extremes, its pin channels
+/// and the run's warnings.
+#[derive(Default)]
 struct Outcome {
     figures: IndexMap<String, f64>,
     extremes: IndexMap<String, ChannelSummary>,
     pins: Vec<String>,
+    warnings: Vec<String>,
 }
 
 fn run_case(s: &Scenario, fatigue: Option<&FatigueSpec>) -> Result<Outcome, AppError> {
@@ -174,6 +197,7 @@ fn run_case(s: &Scenario, fatigue: Option<&FatigueSpec>) -> Result<Outcome, AppE
         figures: f,
         extremes,
         pins: out.summary.layout.pins.clone(),
+        warnings: out.summary.run.warnings.clone(),
     })
 }
 
@@ -181,24 +205,18 @@ impl LoadCases {
     /// Runs every case in parallel; a failing case is recorded with its
     /// error and does not stop the others.
     pub fn run(&self) -> Vec<CaseResult> {
-        self.scenarios
-            .par_iter()
-            .map(|(name, scenario)| {
-                let result = scenario.clone().and_then(|s| {
+        (0..self.len())
+            .into_par_iter()
+            .map(|k| {
+                let name = &self.cases[k].0;
+                let result = self.scenario(k).and_then(|s| {
                     run_case(&s, self.file.fatigue.as_ref()).map_err(|e| {
                         app_err!("{}: case `{}`: {}", self.origin, abbreviated(name), e.0)
                     })
                 });
                 let (status, outcome) = match result {
                     Ok(o) => ("ok".to_string(), o),
-                    Err(e) => (
-                        e.0.replace('\n', "; "),
-                        Outcome {
-                            figures: IndexMap::new(),
-                            extremes: IndexMap::new(),
-                            pins: Vec::new(),
-                        },
-                    ),
+                    Err(e) => (e.0.replace('\n', "; "), Outcome::default()),
                 };
                 CaseResult {
                     name: name.clone(),
@@ -206,6 +224,7 @@ impl LoadCases {
                     figures: outcome.figures,
                     extremes: outcome.extremes,
                     pins: outcome.pins,
+                    warnings: outcome.warnings,
                 }
             })
             .collect()
