@@ -151,11 +151,13 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Run load cases (named overrides of a base scenario) in parallel
-    /// and write their envelope: every force and moment channel's largest
-    /// and least value with the governing case and time (envelope.csv,
-    /// envelope.json), each case's figures (cases.csv) and a chart of
-    /// each pin component's envelope by case (envelope_<channel>.png).
+    /// Run load cases in parallel — a `matrix` of factors whose levels
+    /// combine into cases named `level/level/…`, and named `cases`, each a
+    /// set of overrides of a base scenario — and write their envelope:
+    /// every force and moment channel's largest and least value with the
+    /// governing case and time (envelope.csv, envelope.json), each case's
+    /// figures and warnings (cases.csv) and a chart of each pin
+    /// component's envelope by case (envelope_<channel>.png).
     Loadcases {
         /// The load-case file (JSON).
         file: PathBuf,
