@@ -109,6 +109,9 @@ pub fn element_values<M: Machine<N>, const N: usize>(
         .collect()
 }
 
+/// The fastest driving speed taken (m/s, 360 km/h): non-physical beyond.
+pub const MAX_SPEED: f64 = 100.0;
+
 /// The scenario's road under `wheels`: each side's profile at each wheel's
 /// station, and the per-wheel time histories.
 fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
@@ -123,6 +126,11 @@ fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
     let speed = s.file.speed;
     if !speed.is_finite() {
         return Err(app_err!("{origin}: at `speed`: must be a finite number"));
+    }
+    if speed.abs() > MAX_SPEED {
+        return Err(app_err!(
+            "{origin}: at `speed`: {speed} m/s is faster than the {MAX_SPEED} m/s any work platform drives (a road feature would pass between two steps unseen)"
+        ));
     }
     for (side, profile) in [(Side::Left, &left), (Side::Right, &right)] {
         check_reach(s, wheels, side, profile)?;

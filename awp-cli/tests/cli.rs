@@ -809,3 +809,18 @@ fn mass_properties_prints_bodies_parts_and_the_machine() {
         &["cannot read missing.json"],
     );
 }
+
+#[test]
+fn a_speed_no_machine_drives_is_refused_by_name() {
+    let d = scratch("speed");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    std::fs::write(
+        d.join("fast.json"),
+        curb.replace("\"speed\": 1.5", "\"speed\": 1e15"),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "fast.json", "--no-plots"], &d),
+        &["fast.json: at `speed`: 1000000000000000 m/s is faster than the 100 m/s"],
+    );
+}
