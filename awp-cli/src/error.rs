@@ -33,6 +33,14 @@ pub fn abbreviated(name: &str) -> String {
     }
 }
 
+/// A name for a table row or a picture: control characters (a newline in
+/// a case name) as spaces.
+pub fn printable(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect()
+}
+
 /// A list of names for a message, cut after the first few.
 pub fn abbreviated_list(names: &[&str]) -> String {
     const SHOWN: usize = 8;

@@ -41,6 +41,7 @@ pub fn resolve(value: Value, origin: &str, dir: &Path) -> Result<Extended, AppEr
         ancestors: vec![canonical(Path::new(origin))],
         names: vec![origin.to_string()],
         seen: Vec::new(),
+        resolved: Default::default(),
         linear: true,
     };
     let value = walk.layer(value, origin, dir)?;
@@ -69,6 +70,8 @@ struct Walk {
     names: Vec<String>,
     /// The files read, as compared.
     seen: Vec<PathBuf>,
+    /// Each file read with its own bases applied.
+    resolved: std::collections::HashMap<PathBuf, Value>,
     /// No file extends more than one.
     linear: bool,
 }
@@ -81,10 +84,20 @@ impl Walk {
         let mut merged = Value::Object(Default::default());
         for (key, base) in bases {
             let path = dir.join(&base);
-            let base = self.read_base(&path, origin, &key)?;
-            let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            let resolved = self.layer(base, &path.display().to_string(), &below)?;
-            self.ancestors.pop();
+            let known = canonical(&path);
+            // A file two bases share is resolved once (a diamond of lists
+            // would otherwise be read exponentially often).
+            let resolved = match self.resolved.get(&known) {
+                Some(v) => v.clone(),
+                None => {
+                    let base = self.read_base(&path, origin, &key)?;
+                    let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
+                    let v = self.layer(base, &path.display().to_string(), &below)?;
+                    self.ancestors.pop();
+                    self.resolved.insert(known, v.clone());
+                    v
+                }
+            };
             merge(&mut merged, resolved);
         }
         if let Some(map) = value.as_object_mut() {
@@ -170,15 +183,25 @@ fn canonical(path: &Path) -> PathBuf {
 /// by key, a `null` removing its key (a group the derived model does not
 /// have), anything else replaced.
 pub fn merge(base: &mut Value, top: Value) {
+    merge_where(base, top, &|_| true);
+}
+
+/// [`merge`], an object of `top` merging into the one below only where
+/// `merges` says so (else replacing it whole).
+pub fn merge_where(
+    base: &mut Value,
+    top: Value,
+    merges: &dyn Fn(&serde_json::Map<String, Value>) -> bool,
+) {
     match (base, top) {
-        (Value::Object(b), Value::Object(t)) => {
+        (Value::Object(b), Value::Object(t)) if merges(&t) => {
             for (k, v) in t {
                 if v.is_null() {
                     b.remove(&k);
                     continue;
                 }
                 match b.get_mut(&k) {
-                    Some(slot) => merge(slot, v),
+                    Some(slot) => merge_where(slot, v, merges),
                     None => {
                         b.insert(k, v);
                     }

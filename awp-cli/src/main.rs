@@ -439,7 +439,9 @@ fn compare_runs(
     not_an_input(&out, &files, &inputs)?;
     // Overlays of an earlier comparison in `out` that this one does not
     // replace would sit beside results they are not part of.
-    let done = write_replacing(&out, &files, &compare::overlay::existing(&out))?;
+    let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
+    let staging = Staging::new(&out, &names)?;
+    let done = write_replacing(staging, &files, &compare::overlay::existing(&out))?;
     for (name, c) in &result.channels {
         for n in &c.notes {
             eprintln!("note: {name}: {n}");
@@ -475,15 +477,14 @@ fn not_an_input(out: &Path, files: &[(String, Vec<u8>)], inputs: &[&Path]) -> Re
     Ok(())
 }
 
-/// Writes `files` into `out` all or nothing, removing those of `stale`
+/// Writes `files` through `staging` all or nothing, removing those of `stale`
 /// (figures of an earlier run) that this one does not replace.
 fn write_replacing(
-    out: &Path,
+    mut staging: Staging,
     files: &[(String, Vec<u8>)],
     stale: &[String],
 ) -> Result<awp_cli::output::Committed, AppError> {
     let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
-    let mut staging = Staging::new(out, &names)?;
     for (name, contents) in files {
         staging.write(name, contents)?;
     }
@@ -511,7 +512,7 @@ fn run_loadcases(
     let fixed: Vec<String> = ["cases.csv", "envelope.json", "envelope.csv"]
         .map(String::from)
         .to_vec();
-    let mut staging = Staging::new(&out, &fixed)?;
+    let staging = Staging::new(&out, &fixed)?;
     let results = pool.install(|| cases.run());
     let envelope = awp_cli::loadcases::envelope(&results);
     let mut files = vec![(
@@ -529,13 +530,7 @@ fn run_loadcases(
     // would sit beside results they are not part of.
     let mut stale = awp_cli::loadcases::chart::existing(&out);
     stale.extend(fixed);
-    for (name, contents) in &files {
-        staging.write(name, contents)?;
-    }
-    for s in stale.iter().filter(|s| !files.iter().any(|(n, _)| n == *s)) {
-        staging.remove(s);
-    }
-    let done = staging.commit()?;
+    let done = write_replacing(staging, &files, &stale)?;
     print_written(&done.written)?;
     print_removed(&done.removed)?;
     for r in &results {

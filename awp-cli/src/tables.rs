@@ -5,6 +5,7 @@
 use std::fmt::Write;
 
 use crate::compare::{grade, Comparison};
+use crate::error::printable;
 use crate::fatigue::{slope_key, Options as FatigueOptions, Spectra};
 use crate::loadcases::Envelope;
 use crate::report::{
@@ -324,14 +325,6 @@ pub fn fatigue(f: &Spectra, origin: &str, options: &FatigueOptions) -> String {
         let _ = writeln!(s, "{line}");
     }
     s
-}
-
-/// A name for a table row: control characters (a newline in a case
-/// name) as spaces.
-fn printable(name: &str) -> String {
-    name.chars()
-        .map(|c| if c.is_control() { ' ' } else { c })
-        .collect()
 }
 
 /// `awp loadcases`: every channel's envelope with its governing cases.

@@ -1,9 +1,11 @@
 //! `boom_awp_flex`: `boom_awp` with a flexible boom. The boom's first
 //! vertical and lateral bending modes are two coordinates — the boom
 //! (base, fly, platform, payload) turning at its foot about the luffing
-//! axis and about the slew axis — held by torsional spring–dampers whose
-//! stiffness follows from target natural frequencies of the boom on a
-//! fixed turntable (parameters in Hz, converted below).
+//! axis and about its own transverse axis (the slew axis, tilted with the
+//! boom) — held by torsional spring–dampers whose stiffness follows from
+//! target natural frequencies of the boom on a fixed turntable (parameters
+//! in Hz, converted below), preloaded so that the boom rests in the pose
+//! its parameters give (the pose is that of the loaded boom).
 //!
 //! Ground frame as SPEC: x forward, y up, z right; origin on the road below
 //! the chassis reference point O in the design pose. Angles in rad.
@@ -20,7 +22,7 @@ awp_derive::model! {
         alpha_f,  // front axle rotation relative to the suspended mass (rad)
         alpha_r,  // rear axle rotation relative to the suspended mass (rad)
         bend_v,   // boom's vertical bending: rotation at its foot about the luffing axis, tip up (rad)
-        bend_l,   // boom's lateral bending: rotation at its foot about the slew axis (rad)
+        bend_l,   // boom's lateral bending: rotation at its foot about its transverse axis in the luffing plane, tip to the boom's left (rad)
     }
 
     parameters {
@@ -74,14 +76,17 @@ awp_derive::model! {
         },
     }
 
-    // The boom at its foot on the turntable: R_boom = R_sm·Ry(slew)·Ry(bend_l)
-    // ·Rz(luff)·Rz(bend_v). Its sections, platform and payload are its parts.
+    // The boom at its foot on the turntable: R_boom = R_sm·Ry(slew)·Rz(luff)
+    // ·Rz(bend_v)·Ry(bend_l): vertical bending about the luffing axis,
+    // lateral bending about the boom's own transverse axis (the slew axis
+    // tilted with the boom; the slew axis itself for a level boom). Its
+    // sections, platform and payload are its parts.
     body boom {
         mass: boom.mass,
         inertia: boom.inertia,
         cog: boom.cog,
         place: sm.translate(turntable.slew_axis).rotate_y(pose.slew)
-            .translate(boom.foot).rotate_y(bend_l).rotate_z(pose.luff).rotate_z(bend_v),
+            .translate(boom.foot).rotate_z(pose.luff).rotate_z(bend_v).rotate_y(bend_l),
         part fly {
             mass: fly.mass,
             inertia: fly.inertia,
@@ -128,8 +133,7 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 use awp_runtime::elements::{CylinderPair, Element, FreePlayStops, TorsionalSpring, TyreLaw};
-use awp_runtime::checks::Issues;
-use awp_runtime::{InvalidParameters, Machine, Wheel};
+use awp_runtime::{InvalidParameters, Machine, ParameterIssue, Wheel};
 use nalgebra::SVector;
 
 /// medium_awp's force elements (SPEC §3) and the boom's two bending
@@ -146,18 +150,23 @@ impl Machine<7> for BoomAwpFlex {
     fn elements(p: &BoomAwpFlexParams) -> Result<Vec<Element<7>>, InvalidParameters> {
         let front = &p.front_cylinders;
         let flex = &p.boom_flex;
-        let mut issues = Issues::new();
-        for (name, f) in [("boom_flex.f_vertical", flex.f_vertical), ("boom_flex.f_lateral", flex.f_lateral)] {
-            if f > MAX_BENDING_HZ {
-                issues.push(name, format!("must be at most {MAX_BENDING_HZ} Hz, got {f}: a boom that stiff is rigid (use boom_awp), and its bending would set the time step"));
+        let vertical = bending_spring(p, "M_bend_v", Self::BEND_V, flex.f_vertical, flex.zeta_vertical);
+        let lateral = bending_spring(p, "M_bend_l", Self::BEND_L, flex.f_lateral, flex.zeta_lateral);
+        let (vertical, lateral) = match (vertical, lateral) {
+            (Ok(v), Ok(l)) => (v, l),
+            (v, l) => {
+                let named = [("boom_flex.f_vertical", v.err()), ("boom_flex.f_lateral", l.err())];
+                let issues = named.into_iter().filter_map(|(parameter, problem)| {
+                    problem.map(|problem| ParameterIssue { parameter: parameter.into(), problem })
+                });
+                return Err(InvalidParameters(issues.collect()));
             }
-        }
-        issues.finish()?;
+        };
         Ok(vec![
             Arc::new(CylinderPair::from_group("M_f", Self::ALPHA_F, front, "front_cylinders")?),
             Arc::new(FreePlayStops::from_group("M_r", Self::ALPHA_R, &p.rear_stops, "rear_stops")?),
-            Arc::new(bending_spring(p, "M_bend_v", Self::BEND_V, flex.f_vertical, flex.zeta_vertical)),
-            Arc::new(bending_spring(p, "M_bend_l", Self::BEND_L, flex.f_lateral, flex.zeta_lateral)),
+            Arc::new(vertical),
+            Arc::new(lateral),
         ])
     }
 }
@@ -169,21 +178,42 @@ pub const MAX_BENDING_HZ: f64 = 50.0;
 
 /// The spring–damper on bending coordinate `j` that gives the boom on a
 /// fixed turntable (every other coordinate held, design pose q = 0) the
-/// natural frequency `f_hz` (Hz) and damping ratio `zeta`: with J = M_jj
-/// (kg·m², the boom's inertia about that axis at its foot) and
+/// natural frequency `f_hz` (Hz) and damping ratio `zeta`, at rest there:
+/// with J = M_jj (kg·m², the boom's inertia about that axis at its foot),
 /// K_g = ∂h_j/∂q_j (N·m/rad, gravity's stiffness, negative for a raised
-/// boom's vertical bending, zero for the lateral), k = J·ω² − K_g and
-/// c = 2·ζ·J·ω with ω = 2π·f_hz.
-pub fn bending_spring(p: &BoomAwpFlexParams, channel: &str, j: usize, f_hz: f64, zeta: f64) -> TorsionalSpring {
+/// boom) and h_j (N·m, gravity's moment at q = 0), k = J·ω² − K_g,
+/// c = 2·ζ·J·ω with ω = 2π·f_hz, and the free angle h_j/k, so that the
+/// spring holds the boom's weight at q_j = 0. Refused: a frequency above
+/// [`MAX_BENDING_HZ`], or one below what gravity alone gives (k ≤ 0).
+pub fn bending_spring(
+    p: &BoomAwpFlexParams,
+    channel: &str,
+    j: usize,
+    f_hz: f64,
+    zeta: f64,
+) -> Result<TorsionalSpring, String> {
+    if f_hz > MAX_BENDING_HZ {
+        return Err(format!(
+            "must be at most {MAX_BENDING_HZ} Hz, got {f_hz}: a boom that stiff is rigid (use boom_awp), and its bending would set the time step"
+        ));
+    }
     let (q, qd) = (SVector::<f64, 7>::zeros(), SVector::<f64, 7>::zeros());
     let inertia = BoomAwpFlex::mass_matrix(p, &q)[(j, j)];
     let gravity = BoomAwpFlex::equation_jacobians(p, &q, &qd).bias_q[(j, j)];
+    let weight = BoomAwpFlex::bias(p, &q, &qd)[j];
     let omega = TAU * f_hz;
-    TorsionalSpring {
+    let stiffness = inertia * omega * omega - gravity;
+    if stiffness <= 0.0 {
+        return Err(format!(
+            "{f_hz} Hz is below the {:.4} Hz the boom's weight alone gives this pose",
+            (gravity / inertia).sqrt() / TAU
+        ));
+    }
+    Ok(TorsionalSpring {
         channel: channel.into(),
         coordinate: j,
-        free_angle: 0.0,
-        stiffness: inertia * omega * omega - gravity,
+        free_angle: weight / stiffness,
+        stiffness,
         damping: 2.0 * zeta * inertia * omega,
-    }
+    })
 }

@@ -84,7 +84,11 @@ fn the_equivalent_machine_runs_the_reference_curb_as_medium_awp() {
             .iter()
             .zip(&b)
             .filter(|(x, y)| x.is_finite() || y.is_finite())
-            .map(|(x, y)| (x - y).abs())
+            .map(|(x, y)| {
+                // Undefined on one side only is a difference too.
+                assert_eq!(x.is_finite(), y.is_finite(), "{name}: {x} against {y}");
+                (x - y).abs()
+            })
             .fold(0.0, f64::max);
         assert!(
             worst <= SAME_SERIES * range,
@@ -140,14 +144,15 @@ fn the_payload_adds_its_mass_at_the_platform() {
         assert!(load > 0.0);
         let (r, e) = (&rated.machine, &empty.machine);
         assert!((r.mass - e.mass - load).abs() <= SAME * r.mass, "{pose}");
-        // The payload sits at its platform CoG offset from the tip pin.
-        let at = rated.bodies[0]
-            .parts
-            .iter()
-            .find(|(n, _)| *n == "payload")
-            .unwrap()
-            .1
-            .cog;
+        // By hand: the tip pin at O + slew_axis + Ry(slew)·(foot +
+        // (length + extension)·(cos l, sin l, 0)), the payload at its CoG
+        // offset in the level platform's axes, Ry(slew)·cog.
+        let turn = slew(p.pose.slew);
+        let (l, reach) = (p.pose.luff, p.boom.length + p.pose.extension);
+        let tip = Vector3::new(0.0, p.chassis.H_ref, 0.0)
+            + Vector3::from(p.turntable.slew_axis)
+            + turn * (Vector3::from(p.boom.foot) + reach * Vector3::new(l.cos(), l.sin(), 0.0));
+        let at = tip + turn * Vector3::from(p.payload.cog);
         let cog = (e.mass * e.cog + load * at) / r.mass;
         assert!((r.cog - cog).norm() <= SAME, "{pose}: {} vs {cog}", r.cog);
     }
@@ -197,8 +202,8 @@ fn a_pose_whose_centre_of_gravity_is_behind_the_rear_axle_is_said_to_tip() {
     let cog = in_ground_axes::<BoomAwp, 5>(&serde_json::from_value(p).unwrap(), &q)
         .machine
         .cog;
-    // The rear wheels' line is at the rear pivot's x, −1.15 m.
-    let beyond = -1.15 - cog.x;
+    // The rear wheels' line is at the rear pivot's x.
+    let beyond = params("poses/front.json").ra.pivot[0] - cog.x;
     assert!(beyond > 0.0, "{cog}");
     let e = awp_cli::runner::find("boom_awp")
         .unwrap()

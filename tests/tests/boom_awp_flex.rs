@@ -18,7 +18,7 @@ const STEP: f64 = 1e-5;
 const SAME_FREQUENCY: f64 = 1e-6;
 /// A boom at 40 Hz against the rigid one: every channel's extremes within
 /// this fraction of its range (the rigid limit is approached as 1/f²).
-const RIGID_LIMIT: f64 = 5e-3;
+const RIGID_LIMIT: f64 = 1e-2;
 
 fn models_dir() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models"))
@@ -59,7 +59,7 @@ fn the_bending_springs_give_the_target_frequencies_on_a_fixed_turntable() {
             (BoomAwpFlex::BEND_V, f.f_vertical, f.zeta_vertical),
             (BoomAwpFlex::BEND_L, f.f_lateral, f.zeta_lateral),
         ] {
-            let spring = bending_spring(&p, "M", j, target, zeta);
+            let spring = bending_spring(&p, "M", j, target, zeta).unwrap();
             let inertia = BoomAwpFlex::mass_matrix(&p, &SVector::zeros())[(j, j)];
             let stiffness = spring.stiffness + gravity_stiffness(&p, j);
             let got = (stiffness / inertia).sqrt() / TAU;
@@ -73,13 +73,46 @@ fn the_bending_springs_give_the_target_frequencies_on_a_fixed_turntable() {
                 "{pose} {j}: ζ {ratio}"
             );
         }
-        // Gravity softens a raised boom's vertical bending, not the lateral.
-        let soft = gravity_stiffness(&p, BoomAwpFlex::BEND_V);
-        if p.pose.luff > 0.0 {
-            assert!(soft < 0.0, "{pose}: {soft}");
+        // Gravity softens a raised boom's bending (both ways: turned about
+        // a tilted axis the boom's weight comes down), stiffens a lowered one.
+        for j in [BoomAwpFlex::BEND_V, BoomAwpFlex::BEND_L] {
+            let soft = gravity_stiffness(&p, j);
+            if p.pose.luff > 0.0 {
+                assert!(soft < 0.0, "{pose} {j}: {soft}");
+            }
         }
-        assert!(gravity_stiffness(&p, BoomAwpFlex::BEND_L).abs() < 1e-3 * soft.abs().max(1.0));
     }
+}
+
+#[test]
+fn the_boom_rests_in_its_pose_and_absurd_frequencies_are_refused() {
+    // Preloaded: at rest the bending is what the machine's own sag gives
+    // (well under a milliradian), not the boom's weight on its spring
+    // (0.0155 rad over the front without the preload).
+    let dir = models_dir().join("boom_awp_flex");
+    let input = input_from_json(
+        json!({"extends": ["boom_awp_flex.json", "../boom_awp/poses/front.json"], "model": "boom_awp_flex"}),
+        &dir.join("(test).json"),
+    )
+    .unwrap();
+    let runner = awp_cli::runner::find("boom_awp_flex").unwrap();
+    let rest = serde_json::to_value(runner.equilibrium(&input).unwrap()).unwrap();
+    for j in ["bend_v", "bend_l"] {
+        let bend = rest["q"][j].as_f64().unwrap();
+        assert!(bend.abs() < 1e-3, "{j}: {bend} rad at rest");
+    }
+    let p = flex_in("front");
+    let e = bending_spring(&p, "M", BoomAwpFlex::BEND_V, 60.0, 0.0).unwrap_err();
+    assert!(e.contains("must be at most 50 Hz, got 60"), "{e}");
+    // Stowed, the platform hangs below the boom's axis: its weight alone
+    // stiffens the vertical bending, so a lower target cannot be had.
+    let stowed = flex_in("stowed");
+    assert!(gravity_stiffness(&stowed, BoomAwpFlex::BEND_V) > 0.0);
+    let e = bending_spring(&stowed, "M", BoomAwpFlex::BEND_V, 1e-3, 0.0).unwrap_err();
+    assert!(
+        e.contains("below the") && e.contains("Hz the boom's weight alone gives"),
+        "{e}"
+    );
 }
 
 fn summary(s: &Scenario) -> Summary {
@@ -91,18 +124,13 @@ fn summary(s: &Scenario) -> Summary {
         .run
 }
 
-#[test]
-fn a_stiff_boom_is_the_rigid_boom_of_boom_awp() {
-    let rigid = summary(&load_scenario(&models_dir().join("boom_awp/curb_front.json")).unwrap());
-    let flex_path = models_dir().join("boom_awp_flex/curb_front.json");
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&flex_path).unwrap()).unwrap();
-    v["parameters"]["boom_flex"] = json!({
-        "f_vertical": 40.0, "f_lateral": 40.0, "zeta_vertical": 0.05, "zeta_lateral": 0.05
-    });
-    let stiff = summary(&scenario_from_json(v, &flex_path).unwrap());
+/// The worst difference between the extremes of `a` and `b` over `a`'s
+/// channels, as a fraction of each channel's range in `a`, and how many
+/// were compared.
+fn worst_difference(a: &Summary, b: &Summary) -> (f64, usize) {
+    let mut worst: f64 = 0.0;
     let mut compared = 0;
-    for (name, r) in &rigid.channels {
+    for (name, r) in &a.channels {
         let range = r.max - r.min;
         if range.is_nan()
             || range <= 0.0
@@ -111,13 +139,31 @@ fn a_stiff_boom_is_the_rigid_boom_of_boom_awp() {
         {
             continue;
         }
-        let s = &stiff.channels[name];
-        let worst = (s.max - r.max).abs().max((s.min - r.min).abs());
-        assert!(
-            worst <= RIGID_LIMIT * range,
-            "{name}: {worst} of range {range}"
-        );
+        let s = &b.channels[name];
+        worst = worst.max((s.max - r.max).abs().max((s.min - r.min).abs()) / range);
         compared += 1;
     }
+    (worst, compared)
+}
+
+#[test]
+fn a_stiff_boom_is_the_rigid_boom_of_boom_awp() {
+    let rigid = summary(&load_scenario(&models_dir().join("boom_awp/curb_front.json")).unwrap());
+    let flex_path = models_dir().join("boom_awp_flex/curb_front.json");
+    let at = |f: f64| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&flex_path).unwrap()).unwrap();
+        v["parameters"]["boom_flex"] = json!({
+            "f_vertical": f, "f_lateral": f, "zeta_vertical": 0.05, "zeta_lateral": 0.05
+        });
+        worst_difference(
+            &rigid,
+            &summary(&scenario_from_json(v, &flex_path).unwrap()),
+        )
+    };
+    let ((stiff, compared), (softer, _)) = (at(40.0), at(20.0));
     assert!(compared >= 20, "{compared}");
+    assert!(stiff <= RIGID_LIMIT, "{stiff} of range at 40 Hz");
+    // Approached as 1/f²: a quarter of the difference at twice the frequency.
+    assert!(stiff < softer / 3.0, "{stiff} at 40 Hz, {softer} at 20 Hz");
 }

@@ -34,12 +34,25 @@ fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {
     });
     let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
     let mut rows = TimeSeries::new(Vec::new());
-    awp_cli::runner::find("boom_awp")
+    let run = awp_cli::runner::find("boom_awp")
         .unwrap()
         .simulate(&s, &mut rows, &mut |_| {})
         .unwrap();
     let t = rows.column("t").unwrap();
     let k = t.iter().position(|&x| (x - 2.6).abs() < 1e-9).unwrap();
+    // The rear wheel's breakpoint is that row's time, exactly enough.
+    let breakpoints: Vec<f64> = run
+        .summary
+        .run
+        .events
+        .iter()
+        .filter(|e| !e.is_switch())
+        .map(|e| e.t)
+        .collect();
+    assert!(
+        breakpoints.iter().any(|b| (b - t[k]).abs() < 1e-12),
+        "{breakpoints:?}"
+    );
     let f = rows.column("F_rl").unwrap();
     let extrapolated = 2.0 * f[k - 1] - f[k - 2];
     assert!(

@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::case::CaseResult;
 use super::envelope::{Envelope, EnvelopeEntry};
 use crate::app_err;
-use crate::error::AppError;
+use crate::error::{printable, AppError};
 use crate::plot::{encode_png, register_font};
 
 /// The prefix of the charts' file names.
@@ -108,8 +108,7 @@ fn unit(channel: &str) -> &'static str {
 /// A case name as drawn: control characters as spaces, cut after
 /// [`LABEL_CHARS`].
 fn label(name: &str, ok: bool) -> String {
-    let clean = name.chars().map(|c| if c.is_control() { ' ' } else { c });
-    let mut s: String = clean.take(LABEL_CHARS).collect();
+    let mut s: String = printable(name).chars().take(LABEL_CHARS).collect();
     if name.chars().count() > LABEL_CHARS {
         s.push('…');
     }

@@ -136,7 +136,9 @@ fn refuse_twins(all: &[(String, Vec<usize>)], origin: &str) -> Result<(), AppErr
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prepared {
     pub overrides: Value,
-    pub parameters: Option<Value>,
+    /// The parameters and the origin naming them in messages (the file,
+    /// and those it extends).
+    pub parameters: Option<(Value, String)>,
 }
 
 /// `layer`, written at `at` of `origin`, with a parameter file it names
@@ -156,10 +158,12 @@ pub fn prepare(layer: &Value, at: &str, origin: &str, dir: &Path) -> Result<Prep
             let path = dir.join(file);
             let raw = load_referenced(&path, &format!("{origin}: at `{at}`"), "parameters")?;
             let below = path.parent().map(Path::to_path_buf).unwrap_or_default();
-            Some(extends::resolve(raw, &path.display().to_string(), &below)?.value)
+            let e = extends::resolve(raw, &path.display().to_string(), &below)?;
+            Some((e.value, e.origin))
         }
         Some(inline @ Value::Object(o)) if o.contains_key("extends") => {
-            Some(extends::resolve(inline.clone(), &from, dir)?.value)
+            let e = extends::resolve(inline.clone(), &from, dir)?;
+            Some((e.value, e.origin))
         }
         _ => None,
     };
@@ -272,11 +276,16 @@ mod tests {
             &d,
         )
         .unwrap();
-        assert_eq!(file.parameters, Some(json!({"model": "m", "k": 3})));
+        let (value, named) = file.parameters.unwrap();
+        assert_eq!(value, json!({"model": "m", "k": 3}));
+        assert!(
+            named.contains("p.json (extending ") && named.contains("base.json"),
+            "{named}"
+        );
         assert_eq!(file.overrides, json!({"speed": 2}));
         let inline = json!({"parameters": {"extends": "p.json", "k": 4}});
         let p = prepare(&inline, "l", "f.json", &d).unwrap();
-        assert_eq!(p.parameters, Some(json!({"model": "m", "k": 4})));
+        assert_eq!(p.parameters.unwrap().0, json!({"model": "m", "k": 4}));
         let values = prepare(&json!({"parameters": {"k": 5}}), "l", "f.json", &d).unwrap();
         assert_eq!(
             (values.parameters, values.overrides),

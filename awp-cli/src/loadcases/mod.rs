@@ -62,27 +62,11 @@ pub struct LoadCases {
     cases: Vec<(String, Vec<usize>)>,
 }
 
-/// `top` over `base`: objects key by key, a `null` removing its key,
-/// except that an object with a `type` (a road profile) replaces the one
-/// below whole; anything else replaces.
+/// `top` over `base` as a parameter file over the one it extends
+/// ([`crate::extends::merge`]: `null` removes a key), except that an
+/// object with a `type` (a road profile) replaces the one below whole.
 fn overridden(base: &mut Value, top: Value) {
-    match (base, top) {
-        (Value::Object(b), Value::Object(t)) if !t.contains_key("type") => {
-            for (k, v) in t {
-                if v.is_null() {
-                    b.remove(&k);
-                    continue;
-                }
-                match b.get_mut(&k) {
-                    Some(slot) => overridden(slot, v),
-                    None => {
-                        b.insert(k, v);
-                    }
-                }
-            }
-        }
-        (slot, v) => *slot = v,
-    }
+    crate::extends::merge_where(base, top, &|t| !t.contains_key("type"));
 }
 
 /// Reads a load-case file, its base scenario, and every layer of its
@@ -141,16 +125,24 @@ impl LoadCases {
     pub fn scenario(&self, k: usize) -> Result<Scenario, AppError> {
         let (name, layers) = &self.cases[k];
         let mut v = self.base.clone();
+        let mut named = None;
         for &i in layers {
             let layer = self.layers[i].as_ref().map_err(Clone::clone)?;
-            if let Some(p) = &layer.parameters {
+            if let Some((p, origin)) = &layer.parameters {
                 v["parameters"] = p.clone();
+                named = Some(origin);
             }
             overridden(&mut v, layer.overrides.clone());
         }
         let case_origin = format!("{}: case `{}`", self.origin, abbreviated(name));
         let f = from_value::<ScenarioFile>(&v, &case_origin)?;
-        Scenario::new(&self.base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))
+        let mut s =
+            Scenario::new(&self.base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))?;
+        // Its parameters' mistakes name the file they came from.
+        if let Some(origin) = named {
+            s.parameters_origin = origin.clone();
+        }
+        Ok(s)
     }
 }
 

@@ -9,6 +9,11 @@ use super::law::{
 };
 
 /// The radial law of a tyre: stiffness, damping and unloaded radius.
+/// The most a tyre's frozen branch pulls (N) at a switch located to the
+/// event tolerance: the force's rate (up to 1e7 N/s) times the tolerance
+/// (1e-12 s), with margin; within it the channel reads 0.
+const LOCATED_SWITCH_PULL: f64 = 1e-3;
+
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct TyreLaw {
     /// Radial stiffness k_t (N/m).
@@ -125,10 +130,15 @@ impl<const N: usize> ForceElement<N> for Tyre {
         }
         // The frozen branch extends the law linearly past its switch (what
         // lets the integrator locate it); the channel reports the law
-        // itself, max(0, ·), so the ≈1e-5 N a located switch leaves past
-        // zero never shows as a pulling tyre.
+        // itself, max(0, ·), within the ≈1e-5 N a located switch leaves
+        // past zero. A larger pull is left to show: it would be an error.
+        let value = if f > -LOCATED_SWITCH_PULL {
+            f.max(0.0)
+        } else {
+            f
+        };
         Evaluation {
-            value: f.max(0.0),
+            value,
             loads: [
                 Some(BodyLoad::Force {
                     marker: self.marker,
@@ -253,7 +263,15 @@ mod tests {
         let e = t.apply(&k, &[true, true], &mut qf);
         let generalised = markers[0].jacobian.transpose() * Vector3::new(0.0, -60.0, 0.0);
         assert!((qf - generalised).norm() < 1e-6, "{qf}");
-        // The channel is the law's: no pull.
+        // A pull that large is no located switch's leftover: it shows.
+        assert!((e.value + 60.0).abs() < 1e-6);
+        // The ≈1e-5 N a located switch leaves reads as the law's 0.
+        let markers = [vertical_marker(0.5 + 1e-11, 0.0)];
+        let k = Kinematics {
+            markers: &markers,
+            ..k
+        };
+        let e = t.apply(&k, &[true, true], &mut SVector::zeros());
         assert_eq!(e.value, 0.0);
     }
 }

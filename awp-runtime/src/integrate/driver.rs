@@ -69,6 +69,9 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             });
         }
         let rhs_evaluations_before = ws.rhs_evaluations;
+        // The start of a stretch: the road from after t0, whatever an
+        // earlier use of this workspace left.
+        ws.segment_end = f64::INFINITY;
         let mode = sys.mode_at(ws, t0, &x0, false);
         let f = sys.derivative(ws, t0, &x0, &mode)?;
         let stops = Stops::new(sys.road.breakpoint_times(t0), t_end);
@@ -98,15 +101,22 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
 
     /// Integrates to the end.
     pub fn run(mut self) -> Result<Run, DynamicsError> {
-        while self.at.t < self.t_end {
-            self.advance().map_err(|e| self.diverged(e))?;
-        }
+        let advanced = self.advance_to_end();
+        // Outside a run the road is read as at any time, error or not.
         self.ws.segment_end = f64::INFINITY;
+        advanced?;
         let mut run = self.run;
         run.statistics.events = run.events.iter().filter(|e| e.is_switch()).count();
         run.statistics.rhs_evaluations = self.ws.rhs_evaluations - self.rhs_evaluations_before;
         run.statistics.jacobian_evaluations = self.stepper.jacobian_evaluations();
         Ok(run)
+    }
+
+    fn advance_to_end(&mut self) -> Result<(), DynamicsError> {
+        while self.at.t < self.t_end {
+            self.advance().map_err(|e| self.diverged(e))?;
+        }
+        Ok(())
     }
 
     /// One attempt: a step accepted up to the next stop, a step ended on a

@@ -52,8 +52,8 @@ impl WheelInput {
         }
     }
 
-    /// The input at t approached from before: its left limit where t is a
-    /// breakpoint. A profile is evaluated [`LEFT_LIMIT_NUDGE`] of road
+    /// The input at t (s) approached from before: its left limit where t is
+    /// a breakpoint, as (height (m), rate (m/s)) like [`WheelInput::eval`]. A profile is evaluated [`LEFT_LIMIT_NUDGE`] of road
     /// before (the height then errs by at most that times the slope, the
     /// slope by that times the curvature); other inputs have no
     /// breakpoints.
