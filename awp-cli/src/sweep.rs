@@ -226,6 +226,7 @@ pub fn figure_names(layout: &Layout, fatigue: Option<&FatigueSpec>) -> Vec<Strin
             names.push(format!("{c}_absmax"));
         }
     }
+    names.extend(STABILITY_FIGURES.map(String::from));
     if let Some(f) = fatigue {
         for p in &layout.pins {
             for m in &f.m {
@@ -238,7 +239,8 @@ pub fn figure_names(layout: &Layout, fatigue: Option<&FatigueSpec>) -> Vec<Strin
 
 /// The summary figures of a run: per tyre its peak and minimum force and
 /// the time it spent off the ground; per pin the peak |force| and
-/// |moment| components; per coordinate in rad the peak |angle|.
+/// |moment| components; per coordinate in rad the peak |angle|; the least
+/// stability margin and tyre-load fraction ([`STABILITY_FIGURES`]).
 pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
     let channels = &out.summary.run.channels;
     let layout = &out.summary.layout;
@@ -268,8 +270,17 @@ pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
             f.insert(format!("{c}_absmax"), absmax(c));
         }
     }
+    let stability = out.summary.run.stability.as_ref();
+    let [margin, load] = STABILITY_FIGURES;
+    f.insert(margin.into(), stability.map_or(f64::NAN, |s| s.min_margin));
+    let fraction = stability.and_then(|s| s.min_wheel_load_fraction);
+    f.insert(load.into(), fraction.unwrap_or(f64::NAN));
     f
 }
+
+/// How close a run came to tipping: the least stability margin (m) and
+/// the least tyre load over a quarter of the weight at rest.
+pub const STABILITY_FIGURES: [&str; 2] = ["stability_margin_min", "min_wheel_load_fraction"];
 
 /// A stable 64-bit FNV-1a hash of `parts` (each ended by a 0 byte), in
 /// hex: the same on every machine and build, unlike std's hasher.
