@@ -322,7 +322,7 @@ fn mass_properties<'py>(
 
 /// Runs a load-case file (a path): `envelope` (the dict of envelope.json:
 /// per force and moment channel its max and min with the governing case
-/// and time) and `cases` (per case its status and figures).
+/// and time) and `cases` (per case its status, figures and warnings).
 #[pyfunction]
 #[pyo3(signature = (file, *, threads = None))]
 fn loadcases<'py>(
