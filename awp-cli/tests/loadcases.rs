@@ -281,6 +281,25 @@ fn a_parameter_file_replaces_the_base_parameters_and_stale_results_go() {
         &awp(&["loadcases", "lc.json", "--out", "taken"], &d),
         &["cannot write into", "it is not a folder"],
     );
+    // A value changed before a parameter file replaces the parameters
+    // would be lost unseen: refused, naming both levels.
+    let lost = serde_json::json!({
+        "base": models.join("boom_awp/curb_front.json"),
+        "matrix": {
+            "payload": {"heavy": {"parameters": {"payload": {"mass": 2000.0}}}},
+            "pose": {"front": {"parameters": models.join("boom_awp/poses/front.json")}}
+        }
+    });
+    std::fs::write(d.join("lost.json"), lost.to_string()).unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "lost.json", "--out", "l", "--no-plots"], &d),
+        &["case `heavy/front`: at `matrix.pose.front`: its parameter file would replace the parameters `matrix.payload.heavy` changes"],
+    );
+    // A user's own file beside the charts stays.
+    std::fs::write(d.join("o/envelope_notes.png"), "mine").unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("o/envelope_notes.png").is_file());
     // A base that is a parameter file is no scenario.
     let p =
         serde_json::json!({"base": models.join("medium_awp/medium_awp.json"), "cases": {"a": {}}});

@@ -296,19 +296,54 @@ fn wheels_off_ground<M: Model<N>, const N: usize>(
         .collect()
 }
 
-/// Whether the machine's centre of gravity at the design pose (q = 0)
-/// lies outside the support polygon of its wheel centres projected on the
-/// ground, and by how much beyond which edge: a pose that tips over.
-fn tipping<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Option<String> {
-    let q = SVector::<f64, N>::zeros();
-    let cog = crate::mass::in_ground_axes::<M, N>(&sys.params, &q)
+/// Whether the machine's centre of gravity lies outside the support
+/// polygon of its wheel centres projected on the ground — at the design
+/// pose (q = 0), or else where the search stopped (`last`) — and by how
+/// much beyond which edge: a pose that tips over. With wheels off the
+/// ground (`lifted`) where it stopped, how far inside the polygon the
+/// centre of gravity was there: a machine pitching over on its tyres.
+fn tipping<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    last: &SVector<f64, N>,
+    lifted: bool,
+) -> Option<String> {
+    let design = SVector::<f64, N>::zeros();
+    for (q, at) in [
+        (&design, "at the design pose"),
+        (last, "where the search stopped"),
+    ] {
+        let (margin, cog, edge) = cog_in_support(sys, q)?;
+        if margin < 0.0 {
+            return Some(format!(
+                "the machine tips over: its centre of gravity {at}, {cog}, lies {:.3} m outside the support polygon of its wheels, beyond the edge {edge}",
+                -margin
+            ));
+        }
+    }
+    let (margin, cog, edge) = cog_in_support(sys, last)?;
+    lifted.then(|| {
+        format!(
+            "the machine may be tipping over: where the search stopped its centre of gravity, {cog}, was {margin:.3} m inside the support polygon of its wheels, from the edge {edge}"
+        )
+    })
+}
+
+/// The signed distance (m, positive inside) from the centre of gravity
+/// at pose `q` to the nearest edge of its wheels' support polygon there,
+/// the centre of gravity as `x = …, z = …`, and that edge by its tyres.
+fn cog_in_support<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    q: &SVector<f64, N>,
+) -> Option<(f64, String, String)> {
+    let cog = crate::mass::in_ground_axes::<M, N>(&sys.params, q)
         .machine
         .cog;
+    let rest = SVector::<f64, N>::zeros();
     let points: Vec<[f64; 2]> = sys
         .wheels
         .iter()
         .map(|w| {
-            let p = M::marker(&sys.params, w.marker, &q, &q).position;
+            let p = M::marker(&sys.params, w.marker, q, &rest).position;
             [p.x, p.z]
         })
         .collect();
@@ -316,16 +351,12 @@ fn tipping<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Option<String> {
         return None;
     }
     let s = crate::stability::margin_of(&points, [cog.x, cog.z]);
-    let names = sys.wheel_channels(&s.edge);
-    (s.margin < 0.0).then(|| {
-        format!(
-            "the machine tips over: its centre of gravity at the design pose, x = {:.3} m, z = {:.3} m, lies {:.3} m outside the support polygon of its wheels, beyond the edge {}",
-            cog.x,
-            cog.z,
-            -s.margin,
-            names.join("–")
-        )
-    })
+    let edge = sys.wheel_channels(&s.edge).join("–");
+    Some((
+        s.margin,
+        format!("x = {:.3} m, z = {:.3} m", cog.x, cog.z),
+        edge,
+    ))
 }
 
 /// A failure to converge, with the wheels off the ground where it stopped.
@@ -343,12 +374,13 @@ fn name_wheels_off<M: Model<N>, const N: usize>(
         } => {
             let at = SVector::<f64, N>::from_iterator(q.iter().copied());
             let off_ground = sys.wheel_channels(&wheels_off_ground(sys, t, &at));
+            let tipping = tipping(sys, &at, !off_ground.is_empty());
             EquilibriumError::NotConverged {
                 iterations,
                 residual,
                 q,
                 off_ground,
-                tipping: tipping(sys),
+                tipping,
             }
         }
         e => e,

@@ -216,3 +216,28 @@ fn a_pose_whose_centre_of_gravity_is_behind_the_rear_axle_is_said_to_tip() {
         "{e}"
     );
 }
+
+#[test]
+fn a_pose_that_pitches_over_on_its_tyres_is_said_to_be_tipping() {
+    // Luffed to 2.2 rad the centre of gravity is still inside the wheels
+    // at the design pose, but the machine pitches back on its tyres until
+    // a front wheel lifts and no equilibrium is found.
+    let value = serde_json::json!({
+        "extends": "poses/front.json", "model": "boom_awp", "pose": {"luff": 2.2}
+    });
+    let dir = models_dir().join("boom_awp");
+    let input = awp_cli::scenario::input_from_json(value, &dir.join("(test).json")).unwrap();
+    let e = awp_cli::runner::find("boom_awp")
+        .unwrap()
+        .equilibrium(&input)
+        .unwrap_err()
+        .0;
+    assert!(
+        e.contains("wheels off the ground: F_fl")
+            && e.contains(
+                "the machine may be tipping over: where the search stopped its centre of gravity"
+            )
+            && e.contains("m inside the support polygon of its wheels, from the edge F_rr–F_rl"),
+        "{e}"
+    );
+}

@@ -15,6 +15,9 @@ use crate::plot::{encode_png, register_font};
 /// The prefix of the charts' file names.
 pub const CHART_PREFIX: &str = "envelope_";
 
+/// The components a pin channel's name ends with.
+const PIN_COMPONENTS: [&str; 6] = ["Fx", "Fy", "Fz", "Mx", "My", "Mz"];
+
 const HEIGHT: u32 = 720;
 /// Width per case (px), within [MIN_WIDTH, MAX_WIDTH].
 const CASE_WIDTH: u32 = 20;
@@ -53,7 +56,9 @@ pub fn envelope_charts(
     Ok(files)
 }
 
-/// The charts already in `dir` (none if it cannot be read).
+/// The charts of pin components (`envelope_<joint>_<Fx…Mz>.png`) already
+/// in `dir` (none if it cannot be read): an earlier run's, not a user's
+/// other files.
 pub fn existing(dir: &std::path::Path) -> Vec<String> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
@@ -61,7 +66,12 @@ pub fn existing(dir: &std::path::Path) -> Vec<String> {
     entries
         .flatten()
         .filter_map(|e| e.file_name().into_string().ok())
-        .filter(|n| n.starts_with(CHART_PREFIX) && n.ends_with(".png"))
+        .filter(|n| {
+            let stem = n
+                .strip_prefix(CHART_PREFIX)
+                .and_then(|n| n.strip_suffix(".png"));
+            stem.is_some_and(|s| PIN_COMPONENTS.iter().any(|c| s.ends_with(&format!("_{c}"))))
+        })
         .collect()
 }
 

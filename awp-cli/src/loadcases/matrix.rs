@@ -135,6 +135,8 @@ fn refuse_twins(all: &[(String, Vec<usize>)], origin: &str) -> Result<(), AppErr
 /// parameters from one with `extends`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prepared {
+    /// The JSON path it was written at (`matrix.pose.front`).
+    pub at: String,
     pub overrides: Value,
     /// The parameters and the origin naming them in messages (the file,
     /// and those it extends).
@@ -171,6 +173,7 @@ pub fn prepare(layer: &Value, at: &str, origin: &str, dir: &Path) -> Result<Prep
         overrides.remove("parameters");
     }
     Ok(Prepared {
+        at: at.to_string(),
         overrides: Value::Object(overrides),
         parameters,
     })

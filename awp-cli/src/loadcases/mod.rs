@@ -125,16 +125,28 @@ impl LoadCases {
     pub fn scenario(&self, k: usize) -> Result<Scenario, AppError> {
         let (name, layers) = &self.cases[k];
         let mut v = self.base.clone();
+        let case_origin = format!("{}: case `{}`", self.origin, abbreviated(name));
         let mut named = None;
+        // The last layer that changed parameter values: a later parameter
+        // file would replace them unseen.
+        let mut changed: Option<&str> = None;
         for &i in layers {
             let layer = self.layers[i].as_ref().map_err(Clone::clone)?;
             if let Some((p, origin)) = &layer.parameters {
+                if let Some(earlier) = changed {
+                    return Err(app_err!(
+                        "{case_origin}: at `{}`: its parameter file would replace the parameters `{earlier}` changes; put the factor that names parameter files before those that change their values",
+                        layer.at
+                    ));
+                }
                 v["parameters"] = p.clone();
                 named = Some(origin);
             }
+            if layer.overrides.get("parameters").is_some() {
+                changed = Some(&layer.at);
+            }
             overridden(&mut v, layer.overrides.clone());
         }
-        let case_origin = format!("{}: case `{}`", self.origin, abbreviated(name));
         let f = from_value::<ScenarioFile>(&v, &case_origin)?;
         let mut s =
             Scenario::new(&self.base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))?;
