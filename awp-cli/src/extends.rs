@@ -152,6 +152,9 @@ fn bases_of(value: &Value, origin: &str) -> Result<Vec<(String, String)>, AppErr
         "expected the path of the parameter file this one starts from, or a list of such paths";
     match value.get(EXTENDS) {
         None => Ok(Vec::new()),
+        Some(Value::String(p)) if p.is_empty() => Err(app_err!(
+            "{origin}: at `{EXTENDS}`: {EXPECTED}, found an empty string"
+        )),
         Some(Value::String(p)) => Ok(vec![(EXTENDS.to_string(), p.clone())]),
         Some(Value::Array(list)) if list.is_empty() => Err(app_err!(
             "{origin}: at `{EXTENDS}`: {EXPECTED}, found an empty list"
@@ -160,7 +163,7 @@ fn bases_of(value: &Value, origin: &str) -> Result<Vec<(String, String)>, AppErr
             .iter()
             .enumerate()
             .map(|(i, p)| match p {
-                Value::String(p) => Ok((format!("{EXTENDS}[{i}]"), p.clone())),
+                Value::String(p) if !p.is_empty() => Ok((format!("{EXTENDS}[{i}]"), p.clone())),
                 other => Err(app_err!(
                     "{origin}: at `{EXTENDS}[{i}]`: expected the path of a parameter file, found {}",
                     json_kind(other)
@@ -296,6 +299,7 @@ mod tests {
             (json!([]), "at `extends`: expected the path of the parameter file this one starts from, or a list of such paths, found an empty list"),
             (json!(["flex.json", 2]), "at `extends[1]`: expected the path of a parameter file, found a number"),
             (json!(null), "at `extends`: expected the path of the parameter file this one starts from, or a list of such paths, found null"),
+            (json!(""), "at `extends`: expected the path of the parameter file this one starts from, or a list of such paths, found an empty string"),
         ] {
             let e = resolve(json!({"extends": bad}), &me, &d).unwrap_err().0;
             assert!(e.contains(said), "{e}");

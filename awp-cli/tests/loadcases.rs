@@ -135,7 +135,7 @@ fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     .unwrap();
     assert_clean_error(
         &awp(&["loadcases", "list.json", "--out", "l"], &d),
-        &["list.json: every case failed; `a`: list.json: at `cases.a`: expected an object of overrides"],
+        &["list.json: every case failed; `a`: list.json: case `a`: at `cases.a`: expected an object of overrides, found an array"],
     );
 }
 
@@ -211,11 +211,11 @@ fn a_matrix_combines_levels_in_order_and_a_level_may_name_a_parameter_file() {
     std::fs::write(d.join("bad.json"), bad.to_string()).unwrap();
     assert_clean_error(
         &awp(&["loadcases", "bad.json", "--out", "b", "--no-plots"], &d),
-        &["bad.json: every case failed; `x`: bad.json: at `matrix.a.x`: expected an object of overrides"],
+        &["bad.json: every case failed; `x`: bad.json: case `x`: at `matrix.a.x`: expected an object of overrides, found a number"],
     );
     let csv = std::fs::read_to_string(d.join("b/cases.csv")).unwrap();
     assert!(
-        csv.contains("bad.json: at `matrix.a.y`: at `parameters`: cannot read"),
+        csv.contains("bad.json: case `y`: at `matrix.a.y`: at `parameters`: cannot read"),
         "{csv}"
     );
 }

@@ -167,7 +167,13 @@ pub fn prepare(layer: &Value, at: &str, origin: &str, dir: &Path) -> Result<Prep
             let e = extends::resolve(inline.clone(), &from, dir)?;
             Some((e.value, e.origin))
         }
-        _ => None,
+        Some(Value::Object(_)) | None => None,
+        Some(other) => {
+            return Err(app_err!(
+            "{from}: expected a parameter file's path or an object of parameter values, found {}",
+            crate::files::json_kind(other)
+        ))
+        }
     };
     if parameters.is_some() {
         overrides.remove("parameters");

@@ -131,7 +131,10 @@ impl LoadCases {
         // file would replace them unseen.
         let mut changed: Option<&str> = None;
         for &i in layers {
-            let layer = self.layers[i].as_ref().map_err(Clone::clone)?;
+            let layer = self.layers[i].as_ref().map_err(|e| {
+                let own = format!("{}: ", self.origin);
+                app_err!("{case_origin}: {}", e.0.strip_prefix(&own).unwrap_or(&e.0))
+            })?;
             if let Some((p, origin)) = &layer.parameters {
                 if let Some(earlier) = changed {
                     return Err(app_err!(
