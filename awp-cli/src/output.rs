@@ -469,6 +469,19 @@ fn write_error(target: &Path, e: &std::io::Error) -> AppError {
 }
 
 /// Writes `files` (name, contents) into `dir`, all or nothing; returns
+/// The names of the files in `dir` that `keep` accepts (none if `dir`
+/// cannot be read): an earlier run's figures, found to be replaced.
+pub fn file_names_in(dir: &Path, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    entries
+        .flatten()
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| keep(n))
+        .collect()
+}
+
 /// the paths written.
 pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>, AppError> {
     let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();

@@ -185,31 +185,34 @@ fn a_raised_boom_puts_the_platform_at_its_reach() {
     assert!((platform.inertia - Matrix3::from(p.platform.inertia)).norm() <= SAME * 1e3);
 }
 
-#[test]
-fn a_pose_whose_centre_of_gravity_is_behind_the_rear_axle_is_said_to_tip() {
-    // Luffed past the vertical, 2.5 rad: the platform hangs behind.
+/// The front pose luffed to `luff` (rad): its parameters, and why the
+/// command line finds no equilibrium for it.
+fn equilibrium_failure(luff: f64) -> (BoomAwpParams, String) {
     let value = serde_json::json!({
-        "extends": "poses/front.json", "model": "boom_awp", "pose": {"luff": 2.5}
+        "extends": "poses/front.json", "model": "boom_awp", "pose": {"luff": luff}
     });
     let dir = models_dir().join("boom_awp");
     let input = awp_cli::scenario::input_from_json(value, &dir.join("(test).json")).unwrap();
-    let q = SVector::<f64, 5>::zeros();
     let Input::Parameters { parameters, .. } = &input else {
         panic!("parameters");
     };
     let mut p = parameters.clone();
     p.as_object_mut().unwrap().remove("model");
-    let cog = in_ground_axes::<BoomAwp, 5>(&serde_json::from_value(p).unwrap(), &q)
+    let runner = awp_cli::runner::find("boom_awp").unwrap();
+    let e = runner.equilibrium(&input).unwrap_err().0;
+    (serde_json::from_value(p).unwrap(), e)
+}
+
+#[test]
+fn a_pose_whose_centre_of_gravity_is_behind_the_rear_axle_is_said_to_tip() {
+    // Luffed past the vertical, 2.5 rad: the platform hangs behind.
+    let (p, e) = equilibrium_failure(2.5);
+    let cog = in_ground_axes::<BoomAwp, 5>(&p, &SVector::zeros())
         .machine
         .cog;
     // The rear wheels' line is at the rear pivot's x.
-    let beyond = params("poses/front.json").ra.pivot[0] - cog.x;
+    let beyond = p.ra.pivot[0] - cog.x;
     assert!(beyond > 0.0, "{cog}");
-    let e = awp_cli::runner::find("boom_awp")
-        .unwrap()
-        .equilibrium(&input)
-        .unwrap_err()
-        .0;
     assert!(
         e.contains(&format!("lies {beyond:.3} m outside the support polygon"))
             && e.contains("F_rr–F_rl"),
@@ -222,16 +225,7 @@ fn a_pose_that_pitches_over_on_its_tyres_is_said_to_be_tipping() {
     // Luffed to 2.2 rad the centre of gravity is still inside the wheels
     // at the design pose, but the machine pitches back on its tyres until
     // a front wheel lifts and no equilibrium is found.
-    let value = serde_json::json!({
-        "extends": "poses/front.json", "model": "boom_awp", "pose": {"luff": 2.2}
-    });
-    let dir = models_dir().join("boom_awp");
-    let input = awp_cli::scenario::input_from_json(value, &dir.join("(test).json")).unwrap();
-    let e = awp_cli::runner::find("boom_awp")
-        .unwrap()
-        .equilibrium(&input)
-        .unwrap_err()
-        .0;
+    let (_, e) = equilibrium_failure(2.2);
     assert!(
         e.contains("wheels off the ground: F_fl")
             && e.contains(

@@ -49,14 +49,7 @@ fn file_stem(name: &str) -> String {
 
 /// The overlay figures already in `dir` (none if it cannot be read).
 pub fn existing(dir: &std::path::Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    entries
-        .flatten()
-        .filter_map(|e| e.file_name().into_string().ok())
-        .filter(|n| n.starts_with("overlay_") && n.ends_with(".png"))
-        .collect()
+    crate::output::file_names_in(dir, |n| n.starts_with("overlay_") && n.ends_with(".png"))
 }
 
 fn title(name: &str, c: &ChannelComparison) -> String {

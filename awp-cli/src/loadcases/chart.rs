@@ -60,19 +60,12 @@ pub fn envelope_charts(
 /// in `dir` (none if it cannot be read): an earlier run's, not a user's
 /// other files.
 pub fn existing(dir: &std::path::Path) -> Vec<String> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    entries
-        .flatten()
-        .filter_map(|e| e.file_name().into_string().ok())
-        .filter(|n| {
-            let stem = n
-                .strip_prefix(CHART_PREFIX)
-                .and_then(|n| n.strip_suffix(".png"));
-            stem.is_some_and(|s| PIN_COMPONENTS.iter().any(|c| s.ends_with(&format!("_{c}"))))
-        })
-        .collect()
+    crate::output::file_names_in(dir, |n| {
+        let stem = n
+            .strip_prefix(CHART_PREFIX)
+            .and_then(|n| n.strip_suffix(".png"));
+        stem.is_some_and(|s| PIN_COMPONENTS.iter().any(|c| s.ends_with(&format!("_{c}"))))
+    })
 }
 
 type Chart<'a, 'b> = ChartContext<
