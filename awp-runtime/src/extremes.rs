@@ -76,11 +76,18 @@ impl<const N: usize> Extreme<N> {
         !v.is_nan() && (self.value.is_nan() || self.sign * v > self.sign * self.value)
     }
 
+    /// A value `v` at `t` (s): kept if it beats the extreme. The steps
+    /// kept so far still hold it if it is at the same time (a channel
+    /// that jumps at a switch, its value with the new branches beating
+    /// the old): the step that ends there may hold the solution's extreme
+    /// just before.
     fn offer(&mut self, t: f64, v: f64) {
         if self.beaten_by(v) {
+            if (t - self.t).abs() > SPAN_TOL {
+                self.steps.clear();
+            }
             self.value = v;
             self.t = t;
-            self.steps.clear();
         }
     }
 }
@@ -331,6 +338,47 @@ mod tests {
         let k = |th: f64| -(th - 0.05f64).powi(2);
         let (t, v) = parabolic(1.0, &samples(&k), |th| Ok::<_, ()>((10.0 * th, k(th)))).unwrap();
         assert!((t - 0.5).abs() < 1e-2 && v > -1e-6, "{t} {v}");
+    }
+
+    #[test]
+    fn an_extreme_just_before_a_switch_is_found_when_the_new_branch_beats_the_old() {
+        // A channel (t − 0.8)² + 0.1 on the step [0, 1] (its minimum 0.1
+        // at 0.8, 0.14 at the step's end), which jumps at the switch at
+        // t = 1 to 0.12 + (t − 1) on the step [1, 2]: the rows' least value
+        // is the new branch's 0.12 at t = 1, the solution's 0.1 before it.
+        let step = |t: f64, branch: bool| StepCopy::<1> {
+            t,
+            h: 1.0,
+            dense: Dense::Hermite {
+                x0: State::zeros(),
+                x1: State::zeros(),
+                f0: State::zeros(),
+                f1: State::zeros(),
+                h: 1.0,
+            },
+            mode: vec![branch],
+        };
+        let value = |t: f64, branch: bool| match branch {
+            false => (t - 0.8).powi(2) + 0.1,
+            true => 0.12 + (t - 1.0),
+        };
+        let mut x = Extremes::<1>::new(2);
+        x.observe(&[0.0, value(0.0, false)]);
+        let a = step(0.0, false);
+        x.observe(&[1.0, value(1.0, false)]);
+        x.step(a.t, a.h, &a.dense, &a.mode);
+        let b = step(1.0, true);
+        x.observe(&[1.0, value(1.0, true)]);
+        x.observe(&[2.0, value(2.0, true)]);
+        x.step(b.t, b.h, &b.dense, &b.mode);
+        let s = x
+            .finish(|s, th| {
+                let t = s.t + th * s.h;
+                Ok::<_, ()>(vec![t, value(t, s.mode[0])])
+            })
+            .unwrap();
+        assert!((s[0].min - 0.1).abs() < 1e-9, "{:?}", s[0]);
+        assert!((s[0].t_min - 0.8).abs() < 1e-4, "{:?}", s[0]);
     }
 
     #[test]

@@ -364,10 +364,7 @@ impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
                 *deepest = (d, t);
             }
         }
-        let margin = self.row[self.row.len() - 1];
-        if margin < self.tightest.map_or(f64::INFINITY, |(_, s)| s.margin) {
-            self.tightest = self.sys.support(ws).map(|s| (t, s));
-        }
+        note_tightest(self.sys, ws, t, &self.row, &mut self.tightest);
         Ok(())
     }
 }
@@ -500,11 +497,17 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         mut pins,
         mut row,
         mut axial,
-        tightest,
+        mut tightest,
         unsupported_rows,
         ..
     } = rec;
-    let found = refine_extremes(sys, ws, extremes, &mut pins, &mut row, &mut axial)?;
+    let mut refined = Refined {
+        pins: &mut pins,
+        row: &mut row,
+        axial: &mut axial,
+        tightest: &mut tightest,
+    };
+    let found = refine_extremes(sys, ws, extremes, &mut refined)?;
     let extremes = names.into_iter().skip(1).zip(found).collect();
     Ok(Recorded {
         series,
@@ -519,16 +522,42 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     })
 }
 
+/// Keeps the support at the row just evaluated at `t` (s) in `ws` as
+/// `tightest` if its stability margin (the row's last value) is the
+/// least so far.
+fn note_tightest<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    row: &[f64],
+    tightest: &mut Option<(f64, Support)>,
+) {
+    let margin = row[row.len() - 1];
+    if margin < tightest.map_or(f64::INFINITY, |(_, s)| s.margin) {
+        *tightest = sys.support(ws).map(|s| (t, s));
+    }
+}
+
+/// What the extremes' refinement updates as it evaluates rows: the pin
+/// scratch and row buffers, the largest axial pin moment and the least
+/// stability margin met so far (when, and the support then).
+struct Refined<'r, const N: usize> {
+    pins: &'r mut PinScratch<N>,
+    row: &'r mut Vec<f64>,
+    axial: &'r mut f64,
+    tightest: &'r mut Option<(f64, Support)>,
+}
+
 /// Every channel's extremes refined inside the steps that hold them (see
-/// [`Extremes::finish`]), the largest axial pin moment met on the way into
-/// `axial`; the evaluations do not count as the run's.
+/// [`Extremes::finish`]); the largest axial pin moment and the least
+/// stability margin met on the way go into `out` (so the run's least
+/// margin is the solution's, as refined as the channel's minimum, not
+/// only the rows'); the evaluations do not count as the run's.
 fn refine_extremes<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     extremes: Extremes<N>,
-    pins: &mut PinScratch<N>,
-    row: &mut Vec<f64>,
-    axial: &mut f64,
+    out: &mut Refined<N>,
 ) -> Result<Vec<ChannelSummary>, DynamicsError> {
     let counted = ws.rhs_evaluations;
     // A point of a kept step that cannot be evaluated refines nothing.
@@ -536,11 +565,14 @@ fn refine_extremes<M: Model<N>, const N: usize>(
         let (t, x) = state_at(step, theta);
         // The road of the step's own side at its end.
         ws.segment_end = step.t + step.h;
-        match output_row(sys, ws, pins, t, &x, &step.mode, row) {
-            Ok(a) => *axial = axial.max(a),
-            Err(_) => row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
+        match output_row(sys, ws, out.pins, t, &x, &step.mode, out.row) {
+            Ok(a) => {
+                *out.axial = out.axial.max(a);
+                note_tightest(sys, ws, t, out.row, out.tightest);
+            }
+            Err(_) => out.row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
         }
-        Ok::<_, DynamicsError>(row.clone())
+        Ok::<_, DynamicsError>(out.row.clone())
     })?;
     ws.segment_end = f64::INFINITY;
     ws.rhs_evaluations = counted;
