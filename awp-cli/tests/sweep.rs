@@ -427,27 +427,39 @@ fn a_plot_is_checked_on_a_case_that_builds_and_a_closed_pipe_loses_no_file() {
 
 #[test]
 fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() {
-    // Issue 10's accuracy for sweeps: at the sweep's rtol 1e-5, with no
-    // output rows (the extremes from the steps and mid-step probes), every
-    // figure within 2e-3 of its scale of the same cases at rtol 1e-10 —
-    // the peaks the solution's, not samples'. A figure's scale is its
-    // channel's size: the largest |figure| of that channel over the cases
-    // (a tyre's minimum, 0 where it lifts off, is measured by its forces);
-    // for a time off the ground, the run's length.
+    // Issue 10's accuracy for sweeps: at the settings of the shipped
+    // sweep (`sweep_10k.json`: its integrator and its parameters, the
+    // whole curb run), with no output rows (the extremes from the steps
+    // and mid-step probes), every figure within 2e-3 of its scale of the
+    // same cases at rtol 1e-10 — the peaks the solution's, not samples'. A
+    // figure's scale is its channel's size: the largest |figure| of that
+    // channel over the cases (a tyre's minimum, 0 where it lifts off, is
+    // measured by its forces); for a time off the ground, the run's
+    // length.
     const LIMIT: f64 = 2e-3;
-    const T_END: f64 = 1.5;
+    const CASES: usize = 6;
     let d = dir("accuracy");
-    let sweep_at = |rtol: f64| {
-        let text = format!(
-            r#"{{"base": "curb.json", "integrator": {{"method": "dormand_prince", "rtol": {rtol:e}, "atol": {:e}}},
-                "vary": {{"parameters.tyre.k_t": {{"range": [4e5, 8e5]}}, "road.left.H": {{"range": [0.05, 0.15]}}, "speed": {{"range": [1.0, 2.0]}}}},
-                "design": {{"latin_hypercube": {{"samples": 4, "seed": 3}}}}}}"#,
-            rtol / 100.0
-        );
-        let p = write(&d, &format!("s{rtol:e}.json"), &text);
+    let m = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp");
+    std::fs::copy(m.join("curb.json"), d.join("curb_full.json")).unwrap();
+    let shipped: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(m.join("sweep_10k.json")).unwrap()).unwrap();
+    let curb: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(m.join("curb.json")).unwrap()).unwrap();
+    let t_end = curb["t_end"].as_f64().unwrap();
+    let sweep_at = |integrator: &serde_json::Value| {
+        let text = serde_json::json!({
+            "base": "curb_full.json",
+            "integrator": integrator,
+            "vary": shipped["vary"],
+            "design": {"latin_hypercube": {"samples": CASES, "seed": 1}},
+        });
+        let p = write(&d, "s.json", &text.to_string());
         sweep::load(&p).unwrap().run((0, 1), &|| {})
     };
-    let (loose, tight) = (sweep_at(1e-5), sweep_at(1e-10));
+    let tight_settings =
+        serde_json::json!({"method": "dormand_prince", "rtol": 1e-10, "atol": 1e-12});
+    let (loose, tight) = (sweep_at(&shipped["integrator"]), sweep_at(&tight_settings));
+    assert_eq!(loose.rows.len(), CASES);
     let names = tight.figure_names();
     let channel = |n: &str| {
         ["_min", "_max", "_absmax"]
@@ -459,7 +471,7 @@ fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() 
     for name in &names {
         let value = |r: &SweepResults, i: usize| r.rows[i].figures[name];
         let scale = if name.ends_with("_lift_off_s") {
-            T_END
+            t_end
         } else {
             let same: Vec<&String> = names
                 .iter()
@@ -478,7 +490,7 @@ fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() 
             let err = (value(&loose, i) - value(&tight, i)).abs() / scale;
             assert!(
                 err <= LIMIT,
-                "case {i}: {name} {} at rtol 1e-5 vs {} at 1e-10: {err:.2e} of its scale",
+                "case {i}: {name} {} at the sweep's settings vs {} at rtol 1e-10: {err:.2e} of its scale",
                 value(&loose, i),
                 value(&tight, i)
             );

@@ -18,7 +18,7 @@ use crate::State;
 
 /// Each kept step is sampled at this many equal intervals (every channel
 /// at once), which brackets each extreme within 2/SAMPLES of the step.
-const SAMPLES: usize = 8;
+const SAMPLES: usize = 4;
 /// Parabolic-interpolation iterations per extreme and kept step: on a
 /// smooth channel the error in θ falls superlinearly from the bracket's
 /// 1/8 of the step; the value's error goes as its square.
@@ -27,6 +27,12 @@ const PARABOLIC_ITERATIONS: usize = 6;
 /// its next sample, where an extreme next to the end is refined: the
 /// bracket shrinks to 1/8 · 0.618^12 ≈ 4e-4 of the step.
 const END_ITERATIONS: usize = 12;
+/// Where an extreme at a step's end is checked from, as a fraction of
+/// the interval to the next sample (1/[`SAMPLES`] of the step): when the
+/// end beats this point, the extreme is taken at the end. A smooth
+/// channel's extreme missed so lies within half of that of the end, and
+/// above it by at most ½·|f''|·(END_PROBE·h / (2·SAMPLES))² for a step h.
+const END_PROBE: f64 = 1e-3;
 /// 1/φ, the golden section.
 const INV_PHI: f64 = 0.618_033_988_749_894_9;
 /// A parabola's vertex this close to its best point (relative to the
@@ -98,6 +104,9 @@ impl<const N: usize> Extreme<N> {
 pub struct Extremes<const N: usize> {
     /// Per channel after `t`: (min, max).
     channels: Vec<[Extreme<N>; 2]>,
+    /// How many channels after `t` are the state (q, then q̇), refined
+    /// from the dense output alone.
+    from_state: usize,
 }
 
 impl<const N: usize> Extremes<N> {
@@ -107,7 +116,15 @@ impl<const N: usize> Extremes<N> {
             channels: (1..width)
                 .map(|_| [Extreme::new(-1.0), Extreme::new(1.0)])
                 .collect(),
+            from_state: 0,
         }
+    }
+
+    /// The 2·N channels after `t` are the state, q then q̇: their
+    /// extremes are refined on the dense output alone, without rows.
+    pub fn state_first(mut self) -> Self {
+        self.from_state = (2 * N).min(self.channels.len());
+        self
     }
 
     /// A row of values at time `row[0]` (s): an output, or a step's end.
@@ -172,7 +189,12 @@ impl<const N: usize> Extremes<N> {
                         .enumerate()
                         .map(|(j, r)| (j as f64 / SAMPLES as f64, r[0], r[c + 1]))
                         .collect();
+                    let from_state = c < self.from_state;
                     let (t, v) = parabolic(e.sign, &samples, |theta| {
+                        if from_state {
+                            let (t, x) = state_at(s, theta);
+                            return Ok((t, x.get(c)));
+                        }
                         let r = row(s, theta)?;
                         Ok((r[0], r[c + 1]))
                     })?;
@@ -217,16 +239,21 @@ fn parabolic<E>(
     };
     let mut found = (samples[best].1, samples[best].2);
     if best == 0 || best + 1 == samples.len() {
-        // At an end of the step: the extreme is there (a kink at a switch)
-        // or just inside, between the end and the next sample, where the
-        // neighbouring step (whose best sample is the same end) cannot
-        // look: a golden-section search of that interval.
+        // At an end of the step: the extreme is there (a kink at a switch,
+        // or the channel monotone into the end) or just inside, between
+        // the end and the next sample, where the neighbouring step (whose
+        // best sample is the same end) cannot look. A point just inside
+        // tells which: only if it beats the end, a golden-section search
+        // of that interval.
         let inner = if best == 0 { 1 } else { best - 1 };
-        let (a, b) = (
-            samples[best].0.min(samples[inner].0),
-            samples[best].0.max(samples[inner].0),
-        );
-        return golden(sign, a, b, found, f);
+        let (end, next) = (samples[best].0, samples[inner].0);
+        let (t, v) = f(end + END_PROBE * (next - end))?;
+        let inside_beats_end = sign * v > sign * found.1;
+        if !inside_beats_end {
+            return Ok(found);
+        }
+        found = (t, v);
+        return golden(sign, end.min(next), end.max(next), found, f);
     }
     let mut p = [samples[best - 1], samples[best], samples[best + 1]];
     for _ in 0..PARABOLIC_ITERATIONS {
@@ -379,6 +406,42 @@ mod tests {
             .unwrap();
         assert!((s[0].min - 0.1).abs() < 1e-9, "{:?}", s[0]);
         assert!((s[0].t_min - 0.8).abs() < 1e-4, "{:?}", s[0]);
+    }
+
+    #[test]
+    fn state_channels_are_refined_on_the_dense_output_without_rows() {
+        // One coordinate: q(θ) the cubic Hermite from q = 0, q̇ = 1 to
+        // q = 0.3, q̇ = −1 over the step [0, 1], its maximum inside and
+        // off the samples; rows are asked for only for the samples.
+        let st = |q: f64, qd: f64| State {
+            q: [q].into(),
+            qd: [qd].into(),
+        };
+        let dense = Dense::Hermite {
+            x0: st(0.0, 1.0),
+            x1: st(0.3, -1.0),
+            f0: st(1.0, 0.0),
+            f1: st(-1.0, 0.0),
+            h: 1.0,
+        };
+        let mut x = Extremes::<1>::new(3).state_first();
+        let end = dense.at(1.0);
+        x.observe(&[0.0, 0.0, 1.0]);
+        x.observe(&[1.0, end.q[0], end.qd[0]]);
+        x.step(0.0, 1.0, &dense, &[]);
+        let mut rows = 0;
+        let s = x
+            .finish(|s, th| {
+                rows += 1;
+                let (t, x) = state_at(s, th);
+                Ok::<_, ()>(vec![t, x.q[0], x.qd[0]])
+            })
+            .unwrap();
+        let best = (0..=100_000)
+            .map(|k| dense.at(k as f64 / 1e5).q[0])
+            .fold(f64::MIN, f64::max);
+        assert!((s[0].max - best).abs() < 1e-9, "{} vs {best}", s[0].max);
+        assert_eq!(rows, SAMPLES + 1);
     }
 
     #[test]

@@ -17,6 +17,7 @@ pub mod checks;
 mod cholesky;
 pub mod elements;
 pub mod equilibrium;
+mod evaluated;
 pub mod extremes;
 pub mod integrate;
 pub mod linear;

@@ -424,6 +424,8 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
                 message: e.to_string(),
             })?;
         let counted = ws.rhs_evaluations;
+        // The end first: the step's last stage left the workspace there.
+        self.evaluate(ws, step.t + step.h, step.x1, step.mode)?;
         if !self.last_mode.is_empty() && self.last_mode != step.mode {
             self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
         }
@@ -436,7 +438,6 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
                 self.evaluate(ws, t, &step.dense.at(theta), step.mode)?;
             }
         }
-        self.evaluate(ws, step.t + step.h, &step.dense.at(1.0), step.mode)?;
         ws.rhs_evaluations = counted;
         self.extremes.step(step.t, step.h, step.dense, step.mode);
         Ok(())
@@ -462,7 +463,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     })?;
     let mut rec = Recorder {
         sys,
-        extremes: Extremes::new(names.len()),
+        extremes: Extremes::new(names.len()).state_first(),
         row: Vec::with_capacity(names.len()),
         series: sink,
         rows: 0,

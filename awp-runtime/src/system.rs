@@ -6,6 +6,7 @@ use nalgebra::{SMatrix, SVector};
 use std::sync::Arc;
 
 use crate::elements::{tyre_deflection, Element, Evaluation, ForceJacobian, Kinematics, Tyre};
+use crate::evaluated::{At, Evaluated};
 use crate::machine::{Machine, Wheel};
 use crate::road::Road;
 use crate::{InvalidParameters, MarkerKinematics, Model, State};
@@ -99,6 +100,8 @@ pub struct Workspace<const N: usize> {
     /// limit), so that a step ending on a kink of the road sees the road
     /// of its own side, as its branches do. Infinite outside a run.
     pub segment_end: f64,
+    /// The point the markers, road inputs and evaluations belong to.
+    evaluated: Evaluated<N>,
 }
 
 /// A time this close (s) to [`Workspace::segment_end`] is at it.
@@ -209,6 +212,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             rhs_evaluations: 0,
             hull: Default::default(),
             segment_end: f64::INFINITY,
+            evaluated: Evaluated::default(),
         }
     }
 
@@ -231,17 +235,37 @@ impl<M: Model<N>, const N: usize> System<M, N> {
 
     /// The markers' kinematics (all of them, in one generated pass: cheaper
     /// than the used ones one by one) and the road inputs at (t, x).
+    /// (Nothing to do if they are those already: a step's end, where its
+    /// last stage left them, probed for switches.)
     fn update_kinematics(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
+        if ws.evaluated.kinematics_hold(&Self::point(ws, t, x)) {
+            return;
+        }
         M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
-        self.road_inputs(ws, t);
+        self.road_inputs(ws, t, x);
     }
 
     /// Every wheel's road height and rate at t into `ws.road`, from before
-    /// t at the end of the stretch being integrated.
-    fn road_inputs(&self, ws: &mut Workspace<N>, t: f64) {
-        let before = t >= ws.segment_end - SEGMENT_END_TOL;
+    /// t at the end of the stretch being integrated; the markers already
+    /// those at (t, x).
+    fn road_inputs(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
+        let at = Self::point(ws, t, x);
         for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
-            *slot = if before { w.eval_before(t) } else { w.eval(t) };
+            *slot = if at.before {
+                w.eval_before(t)
+            } else {
+                w.eval(t)
+            };
+        }
+        ws.evaluated.kinematics_at(at);
+    }
+
+    /// (t, x) as a point of evaluation in `ws`.
+    fn point(ws: &Workspace<N>, t: f64, x: &State<N>) -> At<N> {
+        At {
+            t,
+            x: *x,
+            before: t >= ws.segment_end - SEGMENT_END_TOL,
         }
     }
 
@@ -293,6 +317,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         x: &State<N>,
         mode: &[bool],
     ) -> Result<SVector<f64, N>, DynamicsError> {
+        ws.evaluated.forces_changed();
         let mut qf = SVector::<f64, N>::zeros();
         let k = kinematics(t, x, &ws.markers, &ws.road);
         for (i, (e, &o)) in self.elements.iter().zip(&self.offsets).enumerate() {
@@ -318,9 +343,13 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         x: &State<N>,
         mode: &[bool],
     ) -> Result<SVector<f64, N>, DynamicsError> {
+        let at = Self::point(ws, t, x);
+        if let Some(qdd) = ws.evaluated.acceleration(&at, mode) {
+            return Ok(qdd);
+        }
         ws.rhs_evaluations += 1;
         let (m, h) = M::dynamics(&self.params, &x.q, &x.qd, &mut ws.markers);
-        self.road_inputs(ws, t);
+        self.road_inputs(ws, t, x);
         let qf = self.forces(ws, t, x, mode)?;
         let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
             t,
@@ -341,6 +370,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
                 state: state_vec(x),
             });
         }
+        ws.evaluated.acceleration_at(at, mode, a);
         Ok(a)
     }
 

@@ -48,10 +48,12 @@ fn a_sink_that_keeps_no_rows_gets_none_computed() {
     let discarded = simulate_into(&sys, &settings(), Discard, &mut |_| {}).unwrap();
     assert_eq!(discarded.rows, 0);
     assert_eq!(discarded.statistics.steps, kept.statistics.steps);
-    // The 5001 rows' right-hand sides are not evaluated.
+    // The rows' right-hand sides are not evaluated: one per row but the
+    // last, at t_end, the last step's end, whose last stage the row
+    // reuses.
     assert_eq!(
         kept.statistics.rhs_evaluations - discarded.statistics.rhs_evaluations,
-        5001
+        5000
     );
     // The summary still has every channel's extremes, of the solution.
     assert_eq!(

@@ -221,6 +221,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
                 t,
                 h: h_event,
                 dense: &redo.dense,
+                x1: &redo.x1,
                 mode,
             };
             self.outputs.stepped(&span, self.ws)?;
@@ -274,6 +275,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             t,
             h: h_try,
             dense: &step.dense,
+            x1: &step.x1,
             mode,
         };
         self.outputs.stepped(&span, self.ws)?;

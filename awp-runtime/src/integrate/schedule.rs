@@ -17,6 +17,9 @@ pub struct StepSpan<'a, const N: usize> {
     pub t: f64,
     pub h: f64,
     pub dense: &'a Dense<N>,
+    /// The state at the step's end, exactly as the next step starts from
+    /// it (the dense output there may differ by rounding).
+    pub x1: &'a State<N>,
     pub mode: &'a [bool],
 }
 

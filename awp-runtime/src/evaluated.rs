@@ -1,0 +1,64 @@
+//! What a [`crate::system::Workspace`] was last evaluated at, so that an
+//! acceleration asked for again at the same point is not recomputed: a
+//! step's end, evaluated by the step (its last stage) and then again for
+//! the row there (its pin reactions, its extremes).
+
+use nalgebra::SVector;
+
+use crate::State;
+
+/// A point of evaluation: the time (s), the state, and whether the road
+/// was read from before t (the end of a stretch between breakpoints).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct At<const N: usize> {
+    pub t: f64,
+    pub x: State<N>,
+    pub before: bool,
+}
+
+/// The points the workspace's contents belong to. Bitwise equal points
+/// only: any difference, or a NaN, recomputes.
+#[derive(Clone, Debug, Default)]
+pub struct Evaluated<const N: usize> {
+    /// The markers' kinematics and the road inputs.
+    kinematics: Option<At<N>>,
+    /// The element evaluations and q̈, with the branches they were
+    /// computed for.
+    acceleration: Option<(At<N>, SVector<f64, N>)>,
+    mode: Vec<bool>,
+}
+
+impl<const N: usize> Evaluated<N> {
+    /// The markers and road inputs are now those at `at`.
+    pub fn kinematics_at(&mut self, at: At<N>) {
+        self.kinematics = Some(at);
+    }
+
+    /// Whether the markers and road inputs are those at `at`.
+    pub fn kinematics_hold(&self, at: &At<N>) -> bool {
+        self.kinematics
+            .as_ref()
+            .is_some_and(|k| k.t == at.t && k == at)
+    }
+
+    /// The element evaluations were overwritten (q̈ not known for them).
+    pub fn forces_changed(&mut self) {
+        self.acceleration = None;
+    }
+
+    /// The element evaluations and q̈ = `qdd` are now those at `at` with
+    /// the branches `mode`.
+    pub fn acceleration_at(&mut self, at: At<N>, mode: &[bool], qdd: SVector<f64, N>) {
+        self.acceleration = Some((at, qdd));
+        self.mode.clear();
+        self.mode.extend_from_slice(mode);
+    }
+
+    /// q̈ at `at` with the branches `mode` if the whole workspace (markers,
+    /// road, evaluations) holds that point.
+    pub fn acceleration(&self, at: &At<N>, mode: &[bool]) -> Option<SVector<f64, N>> {
+        let (a, qdd) = self.acceleration.as_ref()?;
+        // The time first: it differs for almost every other call.
+        (a.t == at.t && a == at && self.kinematics_hold(at) && self.mode == mode).then_some(*qdd)
+    }
+}
