@@ -12,6 +12,9 @@
 //! So the extremes do not depend on the output rate, to the integration
 //! accuracy.
 
+use std::cell::OnceCell;
+use std::rc::Rc;
+
 use crate::integrate::Dense;
 use crate::results::ChannelSummary;
 use crate::State;
@@ -63,7 +66,12 @@ struct Extreme<const N: usize> {
     /// +1 for a maximum, −1 for a minimum: `sign·value` is maximised.
     sign: f64,
     /// The steps that hold it (at most two: it may be on their boundary).
-    steps: Vec<StepCopy<N>>,
+    steps: Vec<Rc<StepCopy<N>>>,
+    /// The step whose own points predict the best value inside it (the
+    /// vertex of the parabola through its best point and their
+    /// neighbours), when that beat the extreme seen: a peak between the
+    /// points seen, above them, which the points alone would miss.
+    predicted: Option<(f64, Rc<StepCopy<N>>)>,
 }
 
 impl<const N: usize> Extreme<N> {
@@ -73,7 +81,32 @@ impl<const N: usize> Extreme<N> {
             t: 0.0,
             sign,
             steps: Vec::new(),
+            predicted: None,
         }
+    }
+
+    /// A step whose points predict the value `score` inside it.
+    fn predict(&mut self, score: f64, step: impl FnOnce() -> Rc<StepCopy<N>>) {
+        let better = match &self.predicted {
+            Some((p, _)) => self.sign * score > self.sign * *p,
+            None => true,
+        };
+        if better && self.beaten_by(score) {
+            self.predicted = Some((score, step()));
+        }
+    }
+
+    /// The steps to refine in: those that hold the extreme seen, and the
+    /// predicted one if it still beats it.
+    fn take_steps(&mut self) -> Vec<Rc<StepCopy<N>>> {
+        let mut steps = std::mem::take(&mut self.steps);
+        if let Some((score, step)) = self.predicted.take() {
+            let known = steps.iter().any(|s| s.t == step.t && s.h == step.h);
+            if self.beaten_by(score) && !known {
+                steps.push(step);
+            }
+        }
+        steps
     }
 
     /// Whether `v` beats the extreme so far (a NaN never does; anything
@@ -107,6 +140,10 @@ pub struct Extremes<const N: usize> {
     /// How many channels after `t` are the state (q, then q̇), refined
     /// from the dense output alone.
     from_state: usize,
+    /// The rows seen since the last step (time first, one after the
+    /// other), the last step's end row first.
+    points: Vec<f64>,
+    width: usize,
 }
 
 impl<const N: usize> Extremes<N> {
@@ -117,6 +154,8 @@ impl<const N: usize> Extremes<N> {
                 .map(|_| [Extreme::new(-1.0), Extreme::new(1.0)])
                 .collect(),
             from_state: 0,
+            points: Vec::new(),
+            width,
         }
     }
 
@@ -130,6 +169,7 @@ impl<const N: usize> Extremes<N> {
     /// A row of values at time `row[0]` (s): an output, or a step's end.
     pub fn observe(&mut self, row: &[f64]) {
         let t = row[0];
+        self.points.extend_from_slice(&row[..self.width]);
         for (pair, &v) in self.channels.iter_mut().zip(&row[1..]) {
             for e in pair {
                 e.offer(t, v);
@@ -139,20 +179,79 @@ impl<const N: usize> Extremes<N> {
 
     /// An accepted step from `t` (s) over `h` (s), after its outputs and
     /// its end were observed: kept (a copy of its dense output and
-    /// branches) for every extreme it holds.
+    /// branches) for every extreme it holds, and for every extreme whose
+    /// best value inside it, predicted from its points, beats it.
     pub fn step(&mut self, t: f64, h: f64, dense: &Dense<N>, mode: &[bool]) {
-        let mut copy: Option<StepCopy<N>> = None;
+        // One copy, made only if kept, shared by every extreme that keeps it.
+        let shared = OnceCell::new();
+        let copy = || {
+            let step = || StepCopy {
+                t,
+                h,
+                dense: dense.clone(),
+                mode: mode.to_vec(),
+            };
+            Rc::clone(shared.get_or_init(|| Rc::new(step())))
+        };
         for e in self.channels.iter_mut().flatten() {
             let holds = e.t >= t - SPAN_TOL && e.t <= t + h + SPAN_TOL;
             if holds && e.steps.len() < 2 {
-                let c = copy.get_or_insert_with(|| StepCopy {
-                    t,
-                    h,
-                    dense: dense.clone(),
-                    mode: mode.to_vec(),
-                });
-                e.steps.push(c.clone());
+                e.steps.push(copy());
             }
+        }
+        self.predict_peaks(&copy);
+    }
+
+    /// Offers each extreme the peak that the step's points predict, and
+    /// keeps the step's last point as the next step's first.
+    fn predict_peaks(&mut self, copy: &dyn Fn() -> Rc<StepCopy<N>>) {
+        let w = self.width;
+        let n = self.points.len() / w;
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| self.points[a * w].total_cmp(&self.points[b * w]));
+        // A row at the same time as an earlier one (the new branches at a
+        // switch) replaces it.
+        order.dedup_by(|later, earlier| {
+            let same = self.points[*later * w] == self.points[*earlier * w];
+            if same {
+                *earlier = (*earlier).max(*later);
+            }
+            same
+        });
+        if order.len() == 3 {
+            // The usual case (no output rows: the step's start, middle and
+            // end), where only a middle point beyond both ends can peak.
+            let points = &self.points;
+            let rows: [&[f64]; 3] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
+            for (c, pair) in self.channels.iter_mut().enumerate() {
+                let v = rows.map(|r| r[c + 1]);
+                let k = match v[1] {
+                    m if m > v[0] && m > v[2] => 1,
+                    m if m < v[0] && m < v[2] => 0,
+                    _ => continue,
+                };
+                let e = &mut pair[k];
+                let p = [0, 1, 2].map(|j| (rows[j][0], e.sign * v[j]));
+                if let Some(theta) = vertex(p) {
+                    e.predict(e.sign * parabola_at(p, theta), copy);
+                }
+            }
+        } else if order.len() > 3 {
+            for (c, pair) in self.channels.iter_mut().enumerate() {
+                let at = |k: usize| (self.points[order[k] * w], self.points[order[k] * w + c + 1]);
+                let [lo, hi] = pair;
+                let (min, max) = best_points(order.len(), at);
+                for (e, best) in [(lo, min), (hi, max)] {
+                    if let Some(score) = predicted_peak(e.sign, best, order.len(), at) {
+                        e.predict(score, copy);
+                    }
+                }
+            }
+        }
+        let last = order.last().map(|&k| k * w);
+        if let Some(k) = last {
+            self.points.copy_within(k..k + w, 0);
+            self.points.truncate(w);
         }
     }
 
@@ -170,7 +269,7 @@ impl<const N: usize> Extremes<N> {
         let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
         for (c, pair) in self.channels.iter_mut().enumerate() {
             for e in pair.iter_mut() {
-                let steps = std::mem::take(&mut e.steps);
+                let steps = e.take_steps();
                 for s in &steps {
                     let key = (s.t.to_bits(), s.h.to_bits());
                     let k = match sampled.iter().position(|(k, _)| *k == key) {
@@ -213,6 +312,50 @@ impl<const N: usize> Extremes<N> {
             })
             .collect())
     }
+}
+
+/// The indices of the least and the largest of `n` points (t, value)
+/// (`at(k)`), NaN values skipped (0 if all are NaN).
+fn best_points(n: usize, at: impl Fn(usize) -> (f64, f64)) -> (usize, usize) {
+    let (mut lo, mut hi) = (0, 0);
+    let (mut vlo, mut vhi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..n {
+        let v = at(k).1;
+        if v < vlo {
+            (lo, vlo) = (k, v);
+        }
+        if v > vhi {
+            (hi, vhi) = (k, v);
+        }
+    }
+    (lo, hi)
+}
+
+/// The largest `sign·f` that `n` points (t, value) of a step, in time
+/// order (`at(k)`), predict inside it from their best one, `best`: the
+/// vertex of the parabola through it and its two neighbours, when it has
+/// both. Bounded: for a best point between its neighbours the vertex lies
+/// at most 1/8 of the drop to them above it (equal spacing).
+fn predicted_peak(
+    sign: f64,
+    best: usize,
+    n: usize,
+    at: impl Fn(usize) -> (f64, f64),
+) -> Option<f64> {
+    if best == 0 || best + 1 >= n {
+        return None;
+    }
+    let p = [best - 1, best, best + 1].map(|k| (at(k).0, sign * at(k).1));
+    let theta = vertex(p)?;
+    Some(sign * parabola_at(p, theta))
+}
+
+/// The parabola through three points (x, y), at x.
+fn parabola_at(p: [(f64, f64); 3], x: f64) -> f64 {
+    let [(a, fa), (b, fb), (c, fc)] = p;
+    fa * (x - b) * (x - c) / ((a - b) * (a - c))
+        + fb * (x - a) * (x - c) / ((b - a) * (b - c))
+        + fc * (x - a) * (x - b) / ((c - a) * (c - b))
 }
 
 /// The largest `sign·f` of a channel inside a step, from its `samples`
@@ -442,6 +585,50 @@ mod tests {
             .fold(f64::MIN, f64::max);
         assert!((s[0].max - best).abs() < 1e-9, "{} vs {best}", s[0].max);
         assert_eq!(rows, SAMPLES + 1);
+    }
+
+    #[test]
+    fn a_peak_between_a_steps_points_below_another_steps_is_found() {
+        // Step A = [0, 1] holds a peak 1 at t = 0.35, seen only at its
+        // points t = 0, 0.5, 1 (0.57, 0.895, 0.26); step B = [1, 2] one of
+        // 0.9 at t = 1.5, seen there exactly. The points' best is B's;
+        // A's parabola predicts 0.92, more than it, so A is refined too.
+        let f = |t: f64| {
+            if t <= 1.0 {
+                0.2 + 0.8 * (-((t - 0.35) / 0.4).powi(2)).exp()
+            } else {
+                0.9 - 0.7 * (2.0 * (t - 1.5)).powi(2)
+            }
+        };
+        let step = |t: f64| StepCopy::<1> {
+            t,
+            h: 1.0,
+            dense: Dense::Hermite {
+                x0: State::zeros(),
+                x1: State::zeros(),
+                f0: State::zeros(),
+                f1: State::zeros(),
+                h: 1.0,
+            },
+            mode: vec![],
+        };
+        let mut x = Extremes::<1>::new(2);
+        x.observe(&[0.0, f(0.0)]);
+        for k in 0..2 {
+            let s = step(k as f64);
+            for t in [s.t + 0.5, s.t + 1.0] {
+                x.observe(&[t, f(t)]);
+            }
+            x.step(s.t, s.h, &s.dense, &s.mode);
+        }
+        let s = x
+            .finish(|s, th| {
+                let t = s.t + th * s.h;
+                Ok::<_, ()>(vec![t, f(t)])
+            })
+            .unwrap();
+        assert!((s[0].max - 1.0).abs() < 1e-6, "{:?}", s[0]);
+        assert!((s[0].t_max - 0.35).abs() < 1e-3, "{:?}", s[0]);
     }
 
     #[test]

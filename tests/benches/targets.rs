@@ -31,11 +31,14 @@ const ACCURACY: f64 = 1e-4;
 /// The Python pipeline's fastest settings that meet [`ACCURACY`], as its
 /// own search (`fast_pipeline.py --accuracy 1e-4`) found them.
 const PYTHON_SETTINGS: [&str; 6] = ["--method", "LSODA", "--rtol", "1e-5", "--atol", "1e-7"];
-/// The sweep's settings (`models/medium_awp/sweep_10k.json`).
-const SWEEP: Integrator = Integrator::DormandPrince {
-    rtol: 1e-5,
-    atol: 1e-7,
-};
+/// The shipped sweep's integrator settings, read from
+/// `models/medium_awp/sweep_10k.json` (their one home).
+fn sweep_settings() -> Integrator {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp/sweep_10k.json");
+    let text = std::fs::read_to_string(&path).expect("the shipped sweep");
+    let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
+    serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
+}
 
 /// Rows computed and counted, kept nowhere: the run's work without the
 /// CSV text (which the Python pipeline does not write either).
@@ -116,6 +119,7 @@ fn derivation_times() {
 fn targets(c: &mut Criterion) {
     let sys = tests::reference_system();
     let reference = tests::reference::reference();
+    let sweep = sweep_settings();
     let run = |integrator, sink: &mut dyn RowSink| {
         black_box(
             simulate_into(&sys, &settings(integrator), sink, &mut |_| {})
@@ -133,7 +137,7 @@ fn targets(c: &mut Criterion) {
     });
     // Target 2: one sweep case, no rows.
     let case = best_of(30, || {
-        run(SWEEP, &mut Discard);
+        run(sweep, &mut Discard);
     });
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let per_minute = 60.0 / case.as_secs_f64() * cores as f64;
@@ -176,8 +180,8 @@ fn targets(c: &mut Criterion) {
         "curb run, default settings, rows computed not written",
         |b| b.iter(|| run(Integrator::default(), &mut Count(0))),
     );
-    g.bench_function("sweep case (rtol 1e-5, no rows)", |b| {
-        b.iter(|| run(SWEEP, &mut Discard))
+    g.bench_function("sweep case (the shipped sweep's settings, no rows)", |b| {
+        b.iter(|| run(sweep, &mut Discard))
     });
     g.finish();
 }
