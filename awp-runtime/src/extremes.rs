@@ -6,7 +6,7 @@
 //! switch of a force law, where a channel can have a kink). For each
 //! extreme the steps whose closed span holds it are kept (its dense output
 //! and its branches); at the end the extreme is refined inside them: each
-//! kept step sampled at 9 points (for all channels at once), then
+//! kept step sampled at SAMPLES + 1 points (for all channels at once), then
 //! successive parabolic interpolation on the channel evaluated from the
 //! dense output.
 //! So the extremes do not depend on the output rate, to the integration
@@ -24,11 +24,11 @@ use crate::State;
 const SAMPLES: usize = 4;
 /// Parabolic-interpolation iterations per extreme and kept step: on a
 /// smooth channel the error in θ falls superlinearly from the bracket's
-/// 1/8 of the step; the value's error goes as its square.
+/// 2/SAMPLES of the step; the value's error goes as its square.
 const PARABOLIC_ITERATIONS: usize = 6;
 /// Golden-section iterations on the interval between a step's end and
 /// its next sample, where an extreme next to the end is refined: the
-/// bracket shrinks to 1/8 · 0.618^12 ≈ 4e-4 of the step.
+/// bracket shrinks to 1/SAMPLES · 0.618^12 ≈ 8e-4 of the step.
 const END_ITERATIONS: usize = 12;
 /// Where an extreme at a step's end is checked from, as a fraction of
 /// the interval to the next sample (1/[`SAMPLES`] of the step): when the
@@ -232,6 +232,9 @@ impl<const N: usize> Extremes<N> {
                 };
                 let e = &mut pair[k];
                 let p = [0, 1, 2].map(|j| (rows[j][0], e.sign * v[j]));
+                if !evenly_spread(&p) {
+                    continue;
+                }
                 if let Some(theta) = vertex(p) {
                     e.predict(e.sign * parabola_at(p, theta), copy);
                 }
@@ -346,8 +349,23 @@ fn predicted_peak(
         return None;
     }
     let p = [best - 1, best, best + 1].map(|k| (at(k).0, sign * at(k).1));
+    if !evenly_spread(&p) {
+        return None;
+    }
     let theta = vertex(p)?;
     Some(sign * parabola_at(p, theta))
+}
+
+/// Neither gap between three points' times is below this fraction of
+/// the other for a parabola through them to predict a peak: times a
+/// rounding apart (a row at a switch, an output at a step's end) would
+/// make its vertex shoot off.
+const EVEN_SPACING: f64 = 1e-3;
+
+/// Whether three points' times are spread evenly enough to predict from.
+fn evenly_spread(p: &[(f64, f64); 3]) -> bool {
+    let (d0, d1) = (p[1].0 - p[0].0, p[2].0 - p[1].0);
+    d0 > EVEN_SPACING * d1 && d1 > EVEN_SPACING * d0
 }
 
 /// The parabola through three points (x, y), at x.

@@ -330,7 +330,11 @@ struct Recorder<'a, M: Model<N>, S, const N: usize> {
     sink_time: Duration,
     extremes: Extremes<N>,
     pins: PinScratch<N>,
+    /// A row's length: the channels, the time first.
+    width: usize,
     row: Vec<f64>,
+    /// A step's end row, while its start is evaluated.
+    end_row: Vec<f64>,
     axial: f64,
     progress: &'a mut dyn FnMut(f64),
     /// The branches of the step before (empty before the first).
@@ -347,8 +351,23 @@ struct Recorder<'a, M: Model<N>, S, const N: usize> {
 }
 
 impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
-    /// The row at (t, x) with `mode` into `self.row`.
+    /// The row at (t, x) with `mode` into `self.row`, observed by the
+    /// extremes.
     fn evaluate(
+        &mut self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<(), DynamicsError> {
+        self.evaluate_unobserved(ws, t, x, mode)?;
+        self.extremes.observe(&self.row);
+        Ok(())
+    }
+
+    /// The row at (t, x) with `mode` into `self.row`, not yet observed by
+    /// the extremes (which see a step's rows in time order).
+    fn evaluate_unobserved(
         &mut self,
         ws: &mut Workspace<N>,
         t: f64,
@@ -357,7 +376,6 @@ impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
     ) -> Result<(), DynamicsError> {
         let axial = output_row(self.sys, ws, &mut self.pins, t, x, mode, &mut self.row)?;
         self.axial = self.axial.max(axial);
-        self.extremes.observe(&self.row);
         self.sys.tyre_deflections(ws, t, x, &mut self.deflections);
         for (deepest, &d) in self.deepest.iter_mut().zip(&self.deflections) {
             if d > deepest.0 {
@@ -374,7 +392,7 @@ impl<M: Model<N>, S: RowSink, const N: usize> Recorder<'_, M, S, N> {
     /// time of the row that failed.
     fn flush(&mut self) -> Result<(), DynamicsError> {
         let started = Instant::now();
-        let width = self.row.len().max(1);
+        let width = self.width.max(1);
         for row in self.pending.chunks(width) {
             self.series.row(row).map_err(|e| DynamicsError::Output {
                 t: row[0],
@@ -405,7 +423,7 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
         if self.row[self.row.len() - 1].is_nan() {
             self.unsupported_rows += 1;
         }
-        if self.pending.len() >= ROW_BLOCK * self.row.len() {
+        if self.pending.len() >= ROW_BLOCK * self.width {
             self.flush()?;
         }
         (self.progress)(t);
@@ -424,11 +442,16 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, 
                 message: e.to_string(),
             })?;
         let counted = ws.rhs_evaluations;
-        // The end first: the step's last stage left the workspace there.
-        self.evaluate(ws, step.t + step.h, step.x1, step.mode)?;
+        // The end evaluated first (the step's last stage left the
+        // workspace there), observed after the start: in time order, so
+        // that the new branches' row at a switch, at the time of the last
+        // step's end, comes before anything later.
+        self.evaluate_unobserved(ws, step.t + step.h, step.x1, step.mode)?;
+        std::mem::swap(&mut self.row, &mut self.end_row);
         if !self.last_mode.is_empty() && self.last_mode != step.mode {
             self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
         }
+        self.extremes.observe(&self.end_row);
         self.last_mode.clear();
         self.last_mode.extend_from_slice(step.mode);
         if !self.series.wants_rows() {
@@ -464,7 +487,9 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     let mut rec = Recorder {
         sys,
         extremes: Extremes::new(names.len()).state_first(),
+        width: names.len(),
         row: Vec::with_capacity(names.len()),
+        end_row: Vec::with_capacity(names.len()),
         series: sink,
         rows: 0,
         pending: Vec::new(),
@@ -503,6 +528,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         ..
     } = rec;
     let mut refined = Refined {
+        width: names.len(),
         pins: &mut pins,
         row: &mut row,
         axial: &mut axial,
@@ -543,6 +569,8 @@ fn note_tightest<M: Model<N>, const N: usize>(
 /// scratch and row buffers, the largest axial pin moment and the least
 /// stability margin met so far (when, and the support then).
 struct Refined<'r, const N: usize> {
+    /// A row's length, the time included.
+    width: usize,
     pins: &'r mut PinScratch<N>,
     row: &'r mut Vec<f64>,
     axial: &'r mut f64,
@@ -552,8 +580,9 @@ struct Refined<'r, const N: usize> {
 /// Every channel's extremes refined inside the steps that hold them (see
 /// [`Extremes::finish`]); the largest axial pin moment and the least
 /// stability margin met on the way go into `out` (so the run's least
-/// margin is the solution's, as refined as the channel's minimum, not
-/// only the rows'); the evaluations do not count as the run's.
+/// margin is over every row evaluated, the refinement's included, at
+/// most the `stability_margin` channel's refined minimum); the
+/// evaluations do not count as the run's.
 fn refine_extremes<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
@@ -571,7 +600,11 @@ fn refine_extremes<M: Model<N>, const N: usize>(
                 *out.axial = out.axial.max(a);
                 note_tightest(sys, ws, t, out.row, out.tightest);
             }
-            Err(_) => out.row.iter_mut().skip(1).for_each(|v| *v = f64::NAN),
+            Err(_) => {
+                // A row cut short by the error: every channel NaN.
+                out.row.truncate(1);
+                out.row.resize(out.width, f64::NAN);
+            }
         }
         Ok::<_, DynamicsError>(out.row.clone())
     })?;
