@@ -11,6 +11,11 @@ use super::stepper::{Attempt, Point, StepResult, Stepper};
 use crate::system::{state_vec, DynamicsError, System, Workspace};
 use crate::{Model, State};
 
+/// The step off a grazing point, as a fraction of the step the
+/// controller asks for: short, so that the indicators not looked at over
+/// it cannot go far on the wrong side.
+const GRAZING_STEP: f64 = 1e-3;
+
 /// Counters of one integration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Statistics {
@@ -46,6 +51,11 @@ pub struct Driver<'s, 'o, 'a, M: Model<N>, const N: usize> {
     span: f64,
     t_end: f64,
     chatter: Chatter,
+    /// The last switch: when (s) and which indicators.
+    last_switch: Option<(f64, Vec<usize>)>,
+    /// Indicators at a grazing point, not looked at for one short step
+    /// (see [`Driver::switch`]).
+    grazing: Vec<usize>,
     rhs_evaluations_before: usize,
     run: Run,
 }
@@ -94,6 +104,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             span: (t_end - t0).abs(),
             t_end,
             chatter: Chatter::default(),
+            last_switch: None,
+            grazing: Vec::new(),
             rhs_evaluations_before,
             run: Run::default(),
         })
@@ -125,7 +137,10 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let t = self.at.t;
         let stop = self.stops.after(t);
         self.ws.segment_end = stop;
-        let h_try = control::towards_stop(self.h, t, stop);
+        let mut h_try = control::towards_stop(self.h, t, stop);
+        if !self.grazing.is_empty() {
+            h_try *= GRAZING_STEP;
+        }
         if h_try < control::smallest_step(self.span, t) {
             return Err(DynamicsError::StepSizeUnderflow {
                 t,
@@ -136,7 +151,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let Some(step) = self.attempt(h_try)? else {
             return Ok(());
         };
-        match events::find(self.sys, self.ws, t, h_try, &step, &self.at.mode) {
+        let span = (t, h_try);
+        match events::find(self.sys, self.ws, span, &step, &self.at.mode, &self.grazing) {
             Some(switch) => self.switch(h_try, switch),
             None => self.accept(h_try, stop, step),
         }
@@ -204,6 +220,18 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     fn switch(&mut self, h_try: f64, switch: Switch) -> Result<(), DynamicsError> {
         let t = self.at.t;
         let t_event = t + switch.theta * h_try;
+        let flips_back = self.last_switch == Some((t, switch.which.clone()));
+        if t_event - t <= EVENT_TOL && flips_back && self.stepper.adapts() {
+            // The indicators that just switched here would switch back at
+            // once: a grazing point, where each branch carries the state
+            // across to the other (the law's two sides agree at the
+            // switch to within the state's rounding). A short step on
+            // the current branches, these indicators not looked at, moves
+            // off it; their sign then decides. (A fixed step that flips a
+            // law back and forth is the step's fault, and said so below.)
+            self.grazing = switch.which;
+            return Ok(());
+        }
         if t_event - t > EVENT_TOL {
             let h_event = t_event - t;
             let redo = match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
@@ -226,6 +254,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             };
             self.outputs.stepped(&span, self.ws)?;
             self.run.statistics.steps += 1;
+            self.grazing.clear();
             self.at.t = t_event;
             self.at.x = redo.x1;
         }
@@ -238,6 +267,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             &mut self.run.events,
         );
         self.run.switch_times.push(t);
+        self.last_switch = Some((t, switch.which.clone()));
         if let Some(burst) = self.chatter.record(t) {
             let (e, _) = self.sys.indicator_owner(switch.which[0]);
             let element = self.sys.elements[e].channel().to_string();
@@ -280,6 +310,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         };
         self.outputs.stepped(&span, self.ws)?;
         self.run.statistics.steps += 1;
+        self.grazing.clear();
         let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
         self.at.t = if reached_stop { stop } else { t + h_try };
         self.at.x = step.x1;

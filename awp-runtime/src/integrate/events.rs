@@ -89,21 +89,22 @@ struct Span<'a, const N: usize> {
 
 /// The earliest switch within the step of size `h` (s) from `t` (s) that
 /// gave `step`, with the branches `mode` frozen over it; `None` if no
-/// indicator changed sign.
+/// indicator changed sign. The indicators `ignored` (at a grazing point,
+/// see the driver) are not looked at.
 pub fn find<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
-    t: f64,
-    h: f64,
+    (t, h): (f64, f64),
     step: &StepResult<N>,
     mode: &[bool],
+    ignored: &[usize],
 ) -> Option<Switch> {
     let span = Span {
         t,
         h,
         dense: &step.dense,
     };
-    let (theta_hi, changed) = detect(sys, ws, &span, &step.x1, mode)?;
+    let (theta_hi, changed) = detect(sys, ws, &span, &step.x1, mode, ignored)?;
     Some(locate(sys, ws, &span, theta_hi, mode, &changed))
 }
 
@@ -114,6 +115,7 @@ fn detect<M: Model<N>, const N: usize>(
     span: &Span<N>,
     x1: &crate::State<N>,
     mode: &[bool],
+    ignored: &[usize],
 ) -> Option<(f64, Vec<usize>)> {
     if mode.is_empty() {
         return None;
@@ -126,7 +128,7 @@ fn detect<M: Model<N>, const N: usize>(
         };
         sys.indicators(ws, span.t + theta * span.h, &xs);
         let changed: Vec<usize> = (0..mode.len())
-            .filter(|&i| (ws.indicators[i] > 0.0) != mode[i])
+            .filter(|&i| (ws.indicators[i] > 0.0) != mode[i] && !ignored.contains(&i))
             .collect();
         if !changed.is_empty() {
             return Some((theta, changed));
