@@ -7,13 +7,24 @@ use nalgebra::SVector;
 
 use crate::State;
 
-/// A point of evaluation: the time (s), the state, and whether the road
-/// was read from before t (the end of a stretch between breakpoints).
+/// Which side of t the road is read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoadSide {
+    /// At t itself.
+    At,
+    /// Its left limit: the end of a stretch between breakpoints.
+    Before,
+    /// Its right limit: the start of a stretch, just past a breakpoint.
+    After,
+}
+
+/// A point of evaluation: the time (s), the state, and which side of t
+/// the road was read from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct At<const N: usize> {
     pub t: f64,
     pub x: State<N>,
-    pub before: bool,
+    pub side: RoadSide,
 }
 
 /// The points the workspace's contents belong to. Bitwise equal points

@@ -499,6 +499,23 @@ pub fn state_at<const N: usize>(step: &StepCopy<N>, theta: f64) -> (f64, State<N
 mod tests {
     use super::*;
 
+    /// A step [t, t + 1] of one coordinate with the branches `mode`, its
+    /// dense output zero (the tests' channels are functions of time).
+    fn unit_step(t: f64, mode: Vec<bool>) -> StepCopy<1> {
+        StepCopy {
+            t,
+            h: 1.0,
+            dense: Dense::Hermite {
+                x0: State::zeros(),
+                x1: State::zeros(),
+                f0: State::zeros(),
+                f1: State::zeros(),
+                h: 1.0,
+            },
+            mode,
+        }
+    }
+
     #[test]
     fn parabolic_interpolation_finds_an_interior_peak() {
         let samples = |f: &dyn Fn(f64) -> f64| {
@@ -534,18 +551,7 @@ mod tests {
         // at 0.8, 0.14 at the step's end), which jumps at the switch at
         // t = 1 to 0.12 + (t − 1) on the step [1, 2]: the rows' least value
         // is the new branch's 0.12 at t = 1, the solution's 0.1 before it.
-        let step = |t: f64, branch: bool| StepCopy::<1> {
-            t,
-            h: 1.0,
-            dense: Dense::Hermite {
-                x0: State::zeros(),
-                x1: State::zeros(),
-                f0: State::zeros(),
-                f1: State::zeros(),
-                h: 1.0,
-            },
-            mode: vec![branch],
-        };
+        let step = |t: f64, branch: bool| unit_step(t, vec![branch]);
         let value = |t: f64, branch: bool| match branch {
             false => (t - 0.8).powi(2) + 0.1,
             true => 0.12 + (t - 1.0),
@@ -618,18 +624,7 @@ mod tests {
                 0.9 - 0.7 * (2.0 * (t - 1.5)).powi(2)
             }
         };
-        let step = |t: f64| StepCopy::<1> {
-            t,
-            h: 1.0,
-            dense: Dense::Hermite {
-                x0: State::zeros(),
-                x1: State::zeros(),
-                f0: State::zeros(),
-                f1: State::zeros(),
-                h: 1.0,
-            },
-            mode: vec![],
-        };
+        let step = |t: f64| unit_step(t, vec![]);
         let mut x = Extremes::<1>::new(2);
         x.observe(&[0.0, f(0.0)]);
         for k in 0..2 {
@@ -653,18 +648,7 @@ mod tests {
     fn extremes_between_samples_are_found_in_the_kept_steps() {
         // One channel c(t) = sin(t) sampled at t = 0, 1, 2, 3 (step ends),
         // the steps' "dense output" the exact state q = t.
-        let step = |t: f64| StepCopy::<1> {
-            t,
-            h: 1.0,
-            dense: Dense::Hermite {
-                x0: State::zeros(),
-                x1: State::zeros(),
-                f0: State::zeros(),
-                f1: State::zeros(),
-                h: 1.0,
-            },
-            mode: vec![],
-        };
+        let step = |t: f64| unit_step(t, vec![]);
         let mut x = Extremes::<1>::new(2);
         x.observe(&[0.0, 0.0]);
         for k in 0..3 {

@@ -593,8 +593,8 @@ fn refine_extremes<M: Model<N>, const N: usize>(
     // A point of a kept step that cannot be evaluated refines nothing.
     let found = extremes.finish(|step, theta| {
         let (t, x) = state_at(step, theta);
-        // The road of the step's own side at its end.
-        ws.segment_end = step.t + step.h;
+        // The road of the step's own side at its ends.
+        (ws.segment_start, ws.segment_end) = (step.t, step.t + step.h);
         match output_row(sys, ws, out.pins, t, &x, &step.mode, out.row) {
             Ok(a) => {
                 *out.axial = out.axial.max(a);
@@ -608,7 +608,7 @@ fn refine_extremes<M: Model<N>, const N: usize>(
         }
         Ok::<_, DynamicsError>(out.row.clone())
     })?;
-    ws.segment_end = f64::INFINITY;
+    (ws.segment_start, ws.segment_end) = (f64::NEG_INFINITY, f64::INFINITY);
     ws.rhs_evaluations = counted;
     Ok(found)
 }

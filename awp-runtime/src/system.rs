@@ -6,7 +6,7 @@ use nalgebra::{SMatrix, SVector};
 use std::sync::Arc;
 
 use crate::elements::{tyre_deflection, Element, Evaluation, ForceJacobian, Kinematics, Tyre};
-use crate::evaluated::{At, Evaluated};
+use crate::evaluated::{At, Evaluated, RoadSide};
 use crate::machine::{Machine, Wheel};
 use crate::road::Road;
 use crate::{InvalidParameters, MarkerKinematics, Model, State};
@@ -100,11 +100,16 @@ pub struct Workspace<const N: usize> {
     /// limit), so that a step ending on a kink of the road sees the road
     /// of its own side, as its branches do. Infinite outside a run.
     pub segment_end: f64,
+    /// The start (s) of that stretch: at it the road is evaluated from
+    /// after (its right limit), the road distance of a breakpoint's time
+    /// rounding to either side of it. −∞ outside a run.
+    pub segment_start: f64,
     /// The point the markers, road inputs and evaluations belong to.
     evaluated: Evaluated<N>,
 }
 
-/// A time this close (s) to [`Workspace::segment_end`] is at it.
+/// A time this close (s) to [`Workspace::segment_end`] or
+/// [`Workspace::segment_start`] is at it.
 const SEGMENT_END_TOL: f64 = 1e-12;
 
 /// A machine ready to simulate.
@@ -212,6 +217,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             rhs_evaluations: 0,
             hull: Default::default(),
             segment_end: f64::INFINITY,
+            segment_start: f64::NEG_INFINITY,
             evaluated: Evaluated::default(),
         }
     }
@@ -246,15 +252,15 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     }
 
     /// Every wheel's road height and rate at t into `ws.road`, from before
-    /// t at the end of the stretch being integrated; the markers already
-    /// those at (t, x).
+    /// t at the end of the stretch being integrated and from after it at
+    /// its start; the markers already those at (t, x).
     fn road_inputs(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         let at = Self::point(ws, t, x);
         for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
-            *slot = if at.before {
-                w.eval_before(t)
-            } else {
-                w.eval(t)
+            *slot = match at.side {
+                RoadSide::At => w.eval(t),
+                RoadSide::Before => w.eval_before(t),
+                RoadSide::After => w.eval_after(t),
             };
         }
         ws.evaluated.kinematics_at(at);
@@ -265,7 +271,13 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         At {
             t,
             x: *x,
-            before: t >= ws.segment_end - SEGMENT_END_TOL,
+            side: if t >= ws.segment_end - SEGMENT_END_TOL {
+                RoadSide::Before
+            } else if t <= ws.segment_start + SEGMENT_END_TOL {
+                RoadSide::After
+            } else {
+                RoadSide::At
+            },
         }
     }
 

@@ -69,3 +69,56 @@ fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {
         f[k + 1]
     );
 }
+
+/// The summary's extremes against dense rows: within this fraction of
+/// each channel's range of the rows' own.
+const EXTREMES_NEAR_ROWS: f64 = 1e-2;
+
+#[test]
+fn a_step_starting_on_a_kink_sees_the_road_after_it() {
+    // A bump's end under the front left wheel at (2.75 + 0.05 − 1.2)/1.5
+    // ≈ 1.0333 s: the road's rate jumps there from −π·H/L·v to 0, and the
+    // tyre's clamp (on while the wheel could not follow the road down)
+    // comes off. The road distance of that time rounds to the bump's own
+    // side: the steps from it, their rows and the extremes' refinement
+    // read the road from after it, not the falling road before it (which
+    // gave a tyre −14.6 kN and pin_f_Fy's maximum 17 % of its range off).
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/medium_awp"));
+    let scenario = json!({
+        "model": "medium_awp",
+        "parameters": "medium_awp.json",
+        "speed": 1.5,
+        "road": {
+            "left": {"type": "bump", "H": 0.1, "L": 0.05, "xi_0": 2.75},
+            "right": {"type": "flat"}
+        },
+        "start": "static_equilibrium",
+        "t_end": 1.2,
+        "output_rate_hz": 20000,
+        "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7}
+    });
+    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
+    let mut rows = TimeSeries::new(Vec::new());
+    let run = awp_cli::runner::find("medium_awp")
+        .unwrap()
+        .simulate(&s, &mut rows, &mut |_| {})
+        .unwrap();
+    let summary = &run.summary.run;
+    assert!(
+        summary.channels["F_fl"].min > -1.0,
+        "{:?}",
+        summary.channels["F_fl"]
+    );
+    for (name, c) in &summary.channels {
+        let col = rows.column(name).unwrap();
+        let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = col.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let slack = EXTREMES_NEAR_ROWS * (hi - lo).max(f64::MIN_POSITIVE);
+        assert!(
+            c.min >= lo - slack && c.max <= hi + slack,
+            "{name}: summary [{}, {}], rows [{lo}, {hi}]",
+            c.min,
+            c.max
+        );
+    }
+}

@@ -82,6 +82,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         // The start of a stretch: the road from after t0, whatever an
         // earlier use of this workspace left.
         ws.segment_end = f64::INFINITY;
+        ws.segment_start = t0;
         let mode = sys.mode_at(ws, t0, &x0, false);
         let f = sys.derivative(ws, t0, &x0, &mode)?;
         let stops = Stops::new(sys.road.breakpoint_times(t0), t_end);
@@ -116,6 +117,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let advanced = self.advance_to_end();
         // Outside a run the road is read as at any time, error or not.
         self.ws.segment_end = f64::INFINITY;
+        self.ws.segment_start = f64::NEG_INFINITY;
         advanced?;
         let mut run = self.run;
         run.statistics.events = run.events.iter().filter(|e| e.is_switch()).count();
@@ -318,6 +320,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         if reached_stop && self.at.t < self.t_end {
             self.run.events.push(Event::road_breakpoint(self.at.t));
             // The next stretch: the road from after the breakpoint.
+            self.ws.segment_start = self.at.t;
             self.ws.segment_end = self.stops.after(self.at.t);
             self.restart()?;
         } else {

@@ -53,14 +53,27 @@ impl WheelInput {
     }
 
     /// The input at t (s) approached from before: its left limit where t is
-    /// a breakpoint, as (height (m), rate (m/s)) like [`WheelInput::eval`]. A profile is evaluated [`LEFT_LIMIT_NUDGE`] of road
-    /// before (the height then errs by at most that times the slope, the
-    /// slope by that times the curvature); other inputs have no
-    /// breakpoints.
+    /// a breakpoint, as (height (m), rate (m/s)) like [`WheelInput::eval`].
+    /// A profile is evaluated [`LIMIT_NUDGE`] of road before (the height
+    /// then errs by at most that times the slope, the slope by that times
+    /// the curvature); other inputs have no breakpoints.
     pub fn eval_before(&self, t: f64) -> (f64, f64) {
+        self.eval_nudged(t, -LIMIT_NUDGE)
+    }
+
+    /// The input at t (s) approached from after: its right limit where t
+    /// is a breakpoint (evaluated at t exactly, the road distance of a
+    /// breakpoint time may round to either side of it), as
+    /// [`WheelInput::eval_before`] from the other side.
+    pub fn eval_after(&self, t: f64) -> (f64, f64) {
+        self.eval_nudged(t, LIMIT_NUDGE)
+    }
+
+    /// A profile evaluated `nudge` (m) of road further along the travel.
+    fn eval_nudged(&self, t: f64, nudge: f64) -> (f64, f64) {
         match self {
             WheelInput::Profile { profile, x, speed } => {
-                let xi = x + speed * t - LEFT_LIMIT_NUDGE.copysign(*speed);
+                let xi = x + speed * t + nudge * speed.signum();
                 let (h, slope) = profile.eval(xi);
                 (h, speed * slope)
             }
@@ -81,8 +94,9 @@ impl WheelInput {
     }
 }
 
-/// How far before a point of the road (m) its left limit is evaluated.
-pub const LEFT_LIMIT_NUDGE: f64 = 1e-9;
+/// How far before or after a point of the road (m) its left or right
+/// limit is evaluated.
+pub const LIMIT_NUDGE: f64 = 1e-9;
 
 /// The road under every wheel, in the order of the machine's wheels.
 #[derive(Clone, Debug, Default)]
