@@ -53,6 +53,10 @@ pub struct Driver<'s, 'o, 'a, M: Model<N>, const N: usize> {
     chatter: Chatter,
     /// The last switch: when (s) and which indicators.
     last_switch: Option<(f64, Vec<usize>)>,
+    /// The controller's step (s) when the grazing began: the short step
+    /// is a fixed fraction of it (rejections do not compound), and the
+    /// step after it resumes from it.
+    resume_h: f64,
     /// Indicators at a grazing point, not looked at for one short step
     /// (see [`Driver::switch`]).
     grazing: Vec<usize>,
@@ -107,6 +111,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             chatter: Chatter::default(),
             last_switch: None,
             grazing: Vec::new(),
+            resume_h: 0.0,
             rhs_evaluations_before,
             run: Run::default(),
         })
@@ -140,8 +145,10 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let stop = self.stops.after(t);
         self.ws.segment_end = stop;
         let mut h_try = control::towards_stop(self.h, t, stop);
-        if !self.grazing.is_empty() {
-            h_try *= GRAZING_STEP;
+        let short = self.resume_h * GRAZING_STEP;
+        // Not below the smallest step (just before a stop: that step then).
+        if !self.grazing.is_empty() && short >= 2.0 * control::smallest_step(self.span, t) {
+            h_try = h_try.min(short);
         }
         if h_try < control::smallest_step(self.span, t) {
             return Err(DynamicsError::StepSizeUnderflow {
@@ -232,6 +239,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             // off it; their sign then decides. (A fixed step that flips a
             // law back and forth is the step's fault, and said so below.)
             self.grazing = switch.which;
+            self.resume_h = self.h;
             return Ok(());
         }
         if t_event - t > EVENT_TOL {
@@ -256,7 +264,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             };
             self.outputs.stepped(&span, self.ws)?;
             self.run.statistics.steps += 1;
-            self.grazing.clear();
+            self.end_grazing();
             self.at.t = t_event;
             self.at.x = redo.x1;
         }
@@ -312,11 +320,11 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         };
         self.outputs.stepped(&span, self.ws)?;
         self.run.statistics.steps += 1;
-        self.grazing.clear();
         let reached_stop = (t + h_try - stop).abs() <= EVENT_TOL;
         self.at.t = if reached_stop { stop } else { t + h_try };
         self.at.x = step.x1;
         self.h = self.stepper.next_step(h_try, step.err);
+        self.end_grazing();
         if reached_stop && self.at.t < self.t_end {
             self.run.events.push(Event::road_breakpoint(self.at.t));
             // The next stretch: the road from after the breakpoint.
@@ -327,6 +335,15 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             self.at.f = step.f1;
         }
         Ok(())
+    }
+
+    /// After the short step off a grazing point: its indicators looked at
+    /// again, the step size back to what it was before (at least).
+    fn end_grazing(&mut self) {
+        if !self.grazing.is_empty() {
+            self.grazing.clear();
+            self.h = self.h.max(self.resume_h);
+        }
     }
 
     /// The right-hand side changed at the current point (a switch, a road
