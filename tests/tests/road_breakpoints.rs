@@ -7,6 +7,7 @@
 
 use std::path::Path;
 
+use awp_cli::report::SimOutput;
 use awp_cli::scenario::scenario_from_json;
 use awp_runtime::results::TimeSeries;
 use serde_json::json;
@@ -15,9 +16,23 @@ use serde_json::json;
 /// two rows before it (N): the solution is smooth up to the kink.
 const SMOOTH_UP_TO_THE_KINK: f64 = 50.0;
 
+/// A scenario of `model`, its paths relative to the model's folder, run
+/// with its rows kept.
+fn simulate_in(model: &str, scenario: serde_json::Value) -> (TimeSeries, SimOutput) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models")
+        .join(model);
+    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
+    let mut rows = TimeSeries::new(Vec::new());
+    let run = awp_cli::runner::find(model)
+        .unwrap()
+        .simulate(&s, &mut rows, &mut |_| {})
+        .unwrap();
+    (rows, run)
+}
+
 #[test]
 fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/boom_awp"));
     // The rear axle (pivot x = −1.15 m) reaches the pothole at 2.75 m
     // after (2.75 + 1.15)/1.5 = 2.6 s: output row 2600 at 1 kHz.
     let scenario = json!({
@@ -32,12 +47,7 @@ fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {
         "t_end": 2.7,
         "output_rate_hz": 1000
     });
-    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
-    let mut rows = TimeSeries::new(Vec::new());
-    let run = awp_cli::runner::find("boom_awp")
-        .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {})
-        .unwrap();
+    let (rows, run) = simulate_in("boom_awp", scenario);
     let t = rows.column("t").unwrap();
     let k = t.iter().position(|&x| (x - 2.6).abs() < 1e-9).unwrap();
     // The rear wheel's breakpoint is that row's time, exactly enough.
@@ -83,7 +93,6 @@ fn a_step_starting_on_a_kink_sees_the_road_after_it() {
     // side: the steps from it, their rows and the extremes' refinement
     // read the road from after it, not the falling road before it (which
     // gave a tyre −14.6 kN and pin_f_Fy's maximum 17 % of its range off).
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models/medium_awp"));
     let scenario = json!({
         "model": "medium_awp",
         "parameters": "medium_awp.json",
@@ -97,12 +106,7 @@ fn a_step_starting_on_a_kink_sees_the_road_after_it() {
         "output_rate_hz": 20000,
         "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7}
     });
-    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
-    let mut rows = TimeSeries::new(Vec::new());
-    let run = awp_cli::runner::find("medium_awp")
-        .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {})
-        .unwrap();
+    let (rows, run) = simulate_in("medium_awp", scenario);
     let summary = &run.summary.run;
     assert!(
         summary.channels["F_fl"].min > -1.0,
