@@ -16,6 +16,7 @@ use awp_cli::saved::read_run;
 use awp_cli::scenario::{load_input, load_scenario, Input, StateFile};
 use awp_cli::traces::Traces;
 use awp_cli::{app_err, compare, fatigue, sweep, tables};
+use awp_runtime::background::BackgroundSink;
 use awp_runtime::results::CsvRows;
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -271,15 +272,18 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
     }
     let mut staging = Staging::new(&out, &targets)?;
     // The plots' traces only when there are plots to draw.
-    let mut rows = (
-        CsvRows::new(staging.create("timeseries.csv")?),
-        (!no_plots).then(Traces::default),
-    );
+    // The CSV text is written on a thread of its own, beside the run.
+    let csv = BackgroundSink::new(CsvRows::new(staging.create("timeseries.csv")?))
+        .map_err(|e| app_err!("cannot start the thread that writes timeseries.csv: {e}"))?;
+    let mut rows = (csv, (!no_plots).then(Traces::default));
     let progress = SimulationProgress::new(s.file.t_end);
     let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t));
     progress.finish();
     let sim = result?;
     let (csv, traces) = rows;
+    let csv = csv
+        .finish()
+        .map_err(|e| app_err!("{}: {e}", out.join("timeseries.csv").display()))?;
     staging.close(csv.into_inner())?;
     staging.write("summary.json", pretty(&sim.summary)?.as_bytes())?;
     let drawn: Vec<Figure> = if no_plots {

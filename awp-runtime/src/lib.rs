@@ -13,6 +13,7 @@
 //! * [`ParameterIssue`], [`InvalidParameters`] — refusals of non-physical
 //!   parameter values, naming the parameter ([`checks`]).
 
+pub mod background;
 pub mod checks;
 mod cholesky;
 pub mod elements;
