@@ -74,9 +74,15 @@ fn generated_functions(c: &mut Criterion) {
     let mut ws = sys.workspace();
     let x = State { q, qd };
     let mode = vec![true; sys.n_indicators()];
+    // Two points in turn: the workspace remembers the last point it was
+    // evaluated at, and the same point again would be a lookup.
+    let points = [(1.2, x), (1.3, State { q: -q, qd: -qd })];
+    let mut k = 0;
     g.bench_function("right-hand side (dynamics + forces + Cholesky)", |b| {
         b.iter(|| {
-            sys.derivative(&mut ws, black_box(1.2), black_box(&x), &mode)
+            k ^= 1;
+            let (t, x) = &points[k];
+            sys.derivative(&mut ws, black_box(*t), black_box(x), &mode)
                 .unwrap()
         })
     });
