@@ -1,59 +1,62 @@
-//! M·a = b for the symmetric positive definite mass matrix, by a Cholesky
-//! factorisation M = L·Lᵀ written for a fixed size: loops over the const
-//! `N` that the compiler unrolls, no pivoting, no allocation, so about a
-//! third of nalgebra's general decomposition and solve for N = 5.
+//! M·a = b for the symmetric positive definite mass matrix, by the
+//! square-root-free Cholesky factorisation M = L·D·Lᵀ (L unit lower
+//! triangular, D diagonal) written for a fixed size: loops over the const
+//! `N` that the compiler unrolls, no pivoting, no allocation. Without the
+//! square roots one division per row is left on the factorisation's
+//! critical path: about half the time of the L·Lᵀ form for N = 5.
 
-// The index loops mirror the textbook formulas L_ij = (M_ij − Σ_k L_ik·L_jk)/L_jj.
+// The index loops mirror the textbook formulas
+// L_ji·d_i = M_ji − Σ_k L_jk·d_k·L_ik and d_j = M_jj − Σ_k L_jk²·d_k.
 #![allow(clippy::needless_range_loop)]
 
 use nalgebra::{SMatrix, SVector};
 
-/// A Cholesky factor L of M = L·Lᵀ (lower triangle, by rows).
+/// The factors of M = L·D·Lᵀ: the strict lower triangle of L (its
+/// diagonal is 1) and 1/D.
 pub struct Factor<const N: usize> {
+    /// L_ij for j < i, by rows.
     l: [[f64; N]; N],
-    /// 1/L_ii: the substitutions multiply rather than divide.
-    inv_diag: [f64; N],
-    /// The smallest squared pivot L_ii², to judge how near to singular M
-    /// is.
+    /// 1/d_i: the solution multiplies rather than divides.
+    inv_d: [f64; N],
+    /// The smallest pivot d_i (the square of Cholesky's L_ii), to judge
+    /// how near to singular M is.
     pub smallest_pivot: f64,
 }
 
-/// The factor of M, or `None` when a pivot is not positive (M is not
+/// The factors of M, or `None` when a pivot is not positive (M is not
 /// positive definite, or not finite).
 pub fn factor<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<Factor<N>> {
     let mut l = [[0.0f64; N]; N];
-    let mut inv_diag = [0.0f64; N];
+    let mut inv_d = [0.0f64; N];
     let mut smallest = f64::INFINITY;
     for j in 0..N {
+        // w_i = L_ji·d_i, from the rows above.
+        let mut w = [0.0f64; N];
         let mut d = m[(j, j)];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
+        for i in 0..j {
+            let mut s = m[(j, i)];
+            for k in 0..i {
+                s -= w[k] * l[i][k];
+            }
+            w[i] = s;
+            l[j][i] = s * inv_d[i];
+            d -= s * l[j][i];
         }
         if d.is_nan() || d <= 0.0 {
             return None;
         }
         smallest = smallest.min(d);
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
-        let inv = 1.0 / ljj;
-        inv_diag[j] = inv;
-        for i in j + 1..N {
-            let mut s = m[(i, j)];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
-            l[i][j] = s * inv;
-        }
+        inv_d[j] = 1.0 / d;
     }
     Some(Factor {
         l,
-        inv_diag,
+        inv_d,
         smallest_pivot: smallest,
     })
 }
 
 impl<const N: usize> Factor<N> {
-    /// a with M·a = b: L·y = b, then Lᵀ·a = y.
+    /// a with M·a = b: L·y = b, then Lᵀ·a = D⁻¹·y.
     pub fn solve(&self, b: &SVector<f64, N>) -> SVector<f64, N> {
         let l = &self.l;
         let mut y = [0.0f64; N];
@@ -62,15 +65,15 @@ impl<const N: usize> Factor<N> {
             for k in 0..i {
                 s -= l[i][k] * y[k];
             }
-            y[i] = s * self.inv_diag[i];
+            y[i] = s;
         }
         let mut a = SVector::<f64, N>::zeros();
         for i in (0..N).rev() {
-            let mut s = y[i];
+            let mut s = y[i] * self.inv_d[i];
             for k in i + 1..N {
                 s -= l[k][i] * a[k];
             }
-            a[i] = s * self.inv_diag[i];
+            a[i] = s;
         }
         a
     }
