@@ -7,8 +7,9 @@
 //! 2. [`check`](check::check): resolve names, type-check expressions, lower
 //!    them into the symbolic graph; every mistake is reported at once, each
 //!    at its token;
-//! 3. [`derive`](mechanics::derive): kinematics, energies and Lagrange's
-//!    equations, symbolically, then [`jacobians`](jacobians::derive): their
+//! 3. [`derive`](mechanics::derive): kinematics, energies and the
+//!    equations of motion (each body's Newton–Euler equations projected
+//!    onto the coordinates), symbolically, then [`jacobians`](jacobians::derive): their
 //!    partial derivatives, for exact Jacobians at run time;
 //! 4. [`generate`](generate::generate): straight-line Rust (quote).
 //!
@@ -36,7 +37,7 @@ pub use awp_sym::FunctionOps;
 pub struct Report {
     /// Parsing and checking.
     pub check_time: Duration,
-    /// Kinematics, energies and Lagrange's equations.
+    /// Kinematics, energies and the equations of motion.
     pub derive_time: Duration,
     /// Scheduling and token generation.
     pub generate_time: Duration,

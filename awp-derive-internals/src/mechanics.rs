@@ -1,5 +1,5 @@
 //! The mechanics: kinematics of every body and marker, kinetic and
-//! potential energy, and Lagrange's equations, all symbolic.
+//! potential energy, and the equations of motion, all symbolic.
 //!
 //! For a body placed by a chain of elementary motions starting on a parent
 //! frame `(R, r, ω)`:
@@ -13,10 +13,14 @@
 //! Then
 //!
 //! * `T = Σ_b ½ m_b |v_b|² + ½ ω_bᵀ I_b ω_b`, `V = −Σ_b m_b g·r_b`;
-//! * `p_i = ∂T/∂q̇_i`, `M_ij = ∂p_i/∂q̇_j`,
-//!   `h_i = Σ_j ∂p_i/∂q_j · q̇_j − ∂T/∂q_i + ∂V/∂q_i`,
+//! * the equations of motion M·q̈ + h = Q from each body's Newton–Euler
+//!   equations projected onto the coordinates (Kane's form):
+//!   `M_ij = Σ_b m_b J_v,i·J_v,j + J_ω,i·I_b·J_ω,j`,
+//!   `h_i = Σ_b m_b J_v,i·(J̇_v·q̇ − g) + J_ω,i·(I_b·J̇_ω·q̇ + ω × I_b·ω)`.
 //!
-//! so that `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q = M·q̈ + h`.
+//! These equal Lagrange's `d/dt(∂T/∂q̇) − ∂T/∂q + ∂V/∂q = M·q̈ + h`
+//! ([`lagrange_equations`], which `tests/tests/formulations.rs` checks
+//! them against) at about two thirds of the operations.
 
 use awp_sym::{Graph, Id};
 
@@ -87,15 +91,11 @@ struct Symbols {
 /// Derives the equations of motion; a coordinate that moves no mass is an
 /// error at that coordinate.
 pub fn derive(model: &mut Model) -> syn::Result<Equations> {
-    let n = model.n();
-    let q: Vec<u32> = (0..n).map(|i| model.q_symbol(i)).collect();
-    let qd: Vec<u32> = (0..n).map(|i| model.qd_symbol(i)).collect();
-    let chain = (0..n).map(|i| (q[i], model.qd[i])).collect();
-    let syms = Symbols { q, qd, chain };
+    let syms = symbols(model);
     let frames = frames(model, &syms);
     let (bodies, kinetic, potential) = bodies(model, &frames, &syms);
     let g = &mut model.graph;
-    let (mass_matrix, bias) = lagrange(g, kinetic, potential, &syms);
+    let (mass_matrix, bias) = projected(g, &model.bodies, &bodies, &model.gravity);
     moving_mass(model, &mass_matrix)?;
     let g = &mut model.graph;
     let markers = model
@@ -230,6 +230,23 @@ fn bodies(model: &mut Model, frames: &[Frame], syms: &Symbols) -> (Vec<BodyEq>, 
     (bodies, kinetic, potential)
 }
 
+fn symbols(model: &Model) -> Symbols {
+    let n = model.n();
+    let q: Vec<u32> = (0..n).map(|i| model.q_symbol(i)).collect();
+    let qd: Vec<u32> = (0..n).map(|i| model.qd_symbol(i)).collect();
+    let chain = (0..n).map(|i| (q[i], model.qd[i])).collect();
+    Symbols { q, qd, chain }
+}
+
+/// The mass matrix and the bias by Lagrange's equations from the energies
+/// of `eq` — M_ij = ∂²T/∂q̇_i∂q̇_j, h_i = d/dt(∂T/∂q̇_i)|_(q̈=0) − ∂T/∂q_i
+/// + ∂V/∂q_i: the second formulation that the generated (projected) ones
+/// are checked against.
+pub fn lagrange_equations(model: &mut Model, eq: &Equations) -> (Vec<Vec<Id>>, Vec<Id>) {
+    let syms = symbols(model);
+    lagrange(&mut model.graph, eq.kinetic, eq.potential, &syms)
+}
+
 /// Lagrange's equations: the mass matrix (full, symmetric) and the bias.
 fn lagrange(g: &mut Graph, kinetic: Id, potential: Id, syms: &Symbols) -> (Vec<Vec<Id>>, Vec<Id>) {
     let n = syms.q.len();
@@ -254,6 +271,71 @@ fn lagrange(g: &mut Graph, kinetic: Id, potential: Id, syms: &Symbols) -> (Vec<V
         bias.push(h);
     }
     (mass_matrix, bias)
+}
+
+/// The equations of motion by projecting each body's Newton–Euler
+/// equations onto the coordinates (Kane's form, equal to Lagrange's for
+/// these holonomic systems):
+/// M_ij = Σ_b m·J_v,i·J_v,j + J_ω,i·I·J_ω,j and
+/// h_i = Σ_b m·J_v,i·(J̇_v·q̇ − g) + J_ω,i·(I·J̇_ω·q̇ + ω × I·ω),
+/// with ω, J_ω and I in body axes. Its terms are the bodies' kinematics,
+/// which the markers and the pin reactions share: for the reference
+/// machine the bias takes 490 operations instead of Lagrange's 783.
+fn projected(
+    g: &mut Graph,
+    parts: &[crate::resolved::Body],
+    bodies: &[BodyEq],
+    gravity: &Vec3,
+) -> (Vec<Vec<Id>>, Vec<Id>) {
+    let n = bodies.first().map_or(0, |b| b.jac_velocity.len());
+    let zero = g.zero();
+    let mut mass_terms = vec![vec![Vec::new(); n]; n];
+    let mut bias_terms = vec![Vec::new(); n];
+    for (part, b) in parts.iter().zip(bodies) {
+        // The body's inertial force per unit mass and its moment.
+        let linear = [0, 1, 2].map(|k| g.sub(b.acceleration_bias[k], gravity[k]));
+        let i_alpha = mat_vec(g, &part.inertia, &b.angular_acceleration_bias);
+        let i_omega = mat_vec(g, &part.inertia, &b.omega);
+        let gyro = cross(g, &b.omega, &i_omega);
+        let angular = add3(g, &i_alpha, &gyro);
+        let i_jw: Vec<Vec3> = b
+            .jac_omega
+            .iter()
+            .map(|w| mat_vec(g, &part.inertia, w))
+            .collect();
+        for i in 0..n {
+            let f = dot(g, &b.jac_velocity[i], &linear);
+            let fm = g.mul(part.mass, f);
+            let m = dot(g, &b.jac_omega[i], &angular);
+            bias_terms[i].extend([fm, m]);
+            for j in i..n {
+                let vv = dot(g, &b.jac_velocity[i], &b.jac_velocity[j]);
+                let mvv = g.mul(part.mass, vv);
+                let ww = dot(g, &b.jac_omega[i], &i_jw[j]);
+                mass_terms[i][j].extend([mvv, ww]);
+            }
+        }
+    }
+    let mut mass_matrix = vec![vec![zero; n]; n];
+    for i in 0..n {
+        for j in i..n {
+            let m = g.sum(std::mem::take(&mut mass_terms[i][j]));
+            mass_matrix[i][j] = m;
+            mass_matrix[j][i] = m;
+        }
+    }
+    let bias = bias_terms.into_iter().map(|t| g.sum(t)).collect();
+    (mass_matrix, bias)
+}
+
+/// a × b.
+fn cross(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
+    [0, 1, 2].map(|k| {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let p = g.mul(a[i], b[j]);
+        let m = g.mul(a[j], b[i]);
+        g.sub(p, m)
+    })
 }
 
 /// Refuses a coordinate that moves no mass (a zero on the diagonal of M).

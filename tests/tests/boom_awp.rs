@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use awp_cli::scenario::{load_input, load_scenario, Input};
+use awp_runtime::integrate::Integrator;
 use awp_runtime::mass::in_ground_axes;
 use awp_runtime::results::TimeSeries;
 use models::boom_awp::{BoomAwp, BoomAwpParams};
@@ -32,8 +33,16 @@ fn params(file: &str) -> BoomAwpParams {
     serde_json::from_value(parameters).unwrap()
 }
 
+/// A scenario's rows, integrated tightly enough that two equivalent
+/// machines differ by their models' rounding, not by the step sequences
+/// their rounding leads the adaptive integrator to (at the default rtol
+/// that alone is up to a few 1e-7 of a channel's range next to a switch).
 fn series(scenario: &str) -> TimeSeries {
-    let s = load_scenario(&models_dir().join(scenario)).unwrap();
+    let mut s = load_scenario(&models_dir().join(scenario)).unwrap();
+    s.file.integrator = Some(Integrator::DormandPrince {
+        rtol: 1e-10,
+        atol: 1e-12,
+    });
     let mut rows = TimeSeries::new(Vec::new());
     awp_cli::runner::find(&s.file.model)
         .unwrap()

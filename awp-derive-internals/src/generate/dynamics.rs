@@ -30,7 +30,7 @@ fn mass_matrix(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
         .map(|(i, j)| (format!("M[{i}][{j}]"), eq.mass_matrix[i][j]))
         .collect();
     let doc = doc_lines(&format!(
-        "Mass matrix M(q) (symmetric), from M_ij = ∂²T/∂q̇_i∂q̇_j.\n\n{}: {}\n\n```text\n{}```",
+        "Mass matrix M(q) (symmetric): M_ij = Σ_b m_b·J_v,i·J_v,j + J_ω,i·I_b·J_ω,j (= ∂²T/∂q̇_i∂q̇_j).\n\n{}: {}\n\n```text\n{}```",
         "Generated code",
         e.program.op_count(),
         equations::render(gen.model, Style::Text, &items)
@@ -53,7 +53,7 @@ fn bias(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
         .map(|i| (format!("h[{i}]"), eq.bias[i]))
         .collect();
     let doc = doc_lines(&format!(
-        "Bias vector h(q, q̇): h_i = Σ_j ∂p_i/∂q_j·q̇_j − ∂T/∂q_i + ∂V/∂q_i with p = ∂T/∂q̇,\nso that M(q)·q̈ + h(q, q̇) = Q.\n\nGenerated code: {}\n\n```text\n{}```",
+        "Bias vector h(q, q̇): each body's Newton–Euler equations projected onto the coordinates,\nh_i = Σ_b m_b·J_v,i·(J̇_v·q̇ − g) + J_ω,i·(I_b·J̇_ω·q̇ + ω × I_b·ω) (body axes for ω),\nequal to Lagrange's Σ_j ∂p_i/∂q_j·q̇_j − ∂T/∂q_i + ∂V/∂q_i, so that M(q)·q̈ + h(q, q̇) = Q.\n\nGenerated code: {}\n\n```text\n{}```",
         e.program.op_count(),
         equations::render(gen.model, Style::Text, &items)
     ));
