@@ -239,9 +239,9 @@ fn symbols(model: &Model) -> Symbols {
 }
 
 /// The mass matrix and the bias by Lagrange's equations from the energies
-/// of `eq` — M_ij = ∂²T/∂q̇_i∂q̇_j, h_i = d/dt(∂T/∂q̇_i)|_(q̈=0) − ∂T/∂q_i
-/// + ∂V/∂q_i: the second formulation that the generated (projected) ones
-/// are checked against.
+/// of `eq`, M_ij = ∂²T/∂q̇_i∂q̇_j and
+/// h_i = d/dt(∂T/∂q̇_i)|_(q̈=0) − ∂T/∂q_i + ∂V/∂q_i: the second formulation
+/// that the generated (projected) ones are checked against.
 pub fn lagrange_equations(model: &mut Model, eq: &Equations) -> (Vec<Vec<Id>>, Vec<Id>) {
     let syms = symbols(model);
     lagrange(&mut model.graph, eq.kinetic, eq.potential, &syms)
