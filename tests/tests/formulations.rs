@@ -47,27 +47,23 @@ fn projected_newton_euler_equals_lagrange_for_every_model() {
             let values: Vec<f64> = (0..symbols).map(|_| rng.gen_range(-1.5..1.5)).collect();
             let all = model.graph.eval_all(&values);
             let at = |id: awp_sym::Id| all[id.index()];
-            let scale = (0..n)
-                .flat_map(|i| [at(bias[i]), at(eq.bias[i])])
-                .chain(
-                    (0..n)
-                        .flat_map(|i| (0..n).map(move |j| (i, j)))
-                        .map(|(i, j)| at(mass[i][j])),
-                )
-                .fold(1.0f64, |s, v| s.max(v.abs()));
-            for i in 0..n {
-                let (lagrange, projected) = (at(bias[i]), at(eq.bias[i]));
+            // Pairs (Lagrange, projected): the bias, then M by rows.
+            let pairs: Vec<(String, f64, f64)> = (0..n)
+                .map(|i| (format!("h[{i}]"), at(bias[i]), at(eq.bias[i])))
+                .chain((0..n * n).map(|k| {
+                    let (i, j) = (k / n, k % n);
+                    let (l, p) = (at(mass[i][j]), at(eq.mass_matrix[i][j]));
+                    (format!("M[{i}][{j}]"), l, p)
+                }))
+                .collect();
+            let scale = pairs
+                .iter()
+                .fold(1.0f64, |s, (_, l, p)| s.max(l.abs()).max(p.abs()));
+            for (what, lagrange, projected) in &pairs {
                 assert!(
                     (lagrange - projected).abs() <= AGREEMENT * scale,
-                    "{name}: h[{i}] Lagrange {lagrange} vs projected {projected}"
+                    "{name}: {what} Lagrange {lagrange} vs projected {projected}"
                 );
-                for j in 0..n {
-                    let (lagrange, projected) = (at(mass[i][j]), at(eq.mass_matrix[i][j]));
-                    assert!(
-                        (lagrange - projected).abs() <= AGREEMENT * scale,
-                        "{name}: M[{i}][{j}] Lagrange {lagrange} vs projected {projected}"
-                    );
-                }
             }
         }
         checked += 1;
