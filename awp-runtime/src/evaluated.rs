@@ -29,14 +29,26 @@ pub struct At<const N: usize> {
 
 /// The points the workspace's contents belong to. Bitwise equal points
 /// only: any difference, or a NaN, recomputes.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Evaluated<const N: usize> {
     /// The markers' kinematics and the road inputs.
     kinematics: Option<At<N>>,
-    /// The element evaluations and q̈, with the branches they were
-    /// computed for.
-    acceleration: Option<(At<N>, SVector<f64, N>)>,
+    /// The point of the element evaluations and of q̈ (`qdd`), with the
+    /// branches (`mode`) they were computed for.
+    acceleration: Option<At<N>>,
+    qdd: SVector<f64, N>,
     mode: Vec<bool>,
+}
+
+impl<const N: usize> Default for Evaluated<N> {
+    fn default() -> Self {
+        Evaluated {
+            kinematics: None,
+            acceleration: None,
+            qdd: SVector::zeros(),
+            mode: Vec::new(),
+        }
+    }
 }
 
 impl<const N: usize> Evaluated<N> {
@@ -60,16 +72,21 @@ impl<const N: usize> Evaluated<N> {
     /// The element evaluations and q̈ = `qdd` are now those at `at` with
     /// the branches `mode`.
     pub fn acceleration_at(&mut self, at: At<N>, mode: &[bool], qdd: SVector<f64, N>) {
-        self.acceleration = Some((at, qdd));
-        self.mode.clear();
-        self.mode.extend_from_slice(mode);
+        self.acceleration = Some(at);
+        self.qdd = qdd;
+        // The branches rarely change from one evaluation to the next.
+        if self.mode != mode {
+            self.mode.clear();
+            self.mode.extend_from_slice(mode);
+        }
     }
 
     /// q̈ at `at` with the branches `mode` if the whole workspace (markers,
     /// road, evaluations) holds that point.
     pub fn acceleration(&self, at: &At<N>, mode: &[bool]) -> Option<SVector<f64, N>> {
-        let (a, qdd) = self.acceleration.as_ref()?;
+        let a = self.acceleration.as_ref()?;
         // The time first: it differs for almost every other call.
-        (a.t == at.t && a == at && self.kinematics_hold(at) && self.mode == mode).then_some(*qdd)
+        (a.t == at.t && a == at && self.kinematics_hold(at) && self.mode == mode)
+            .then_some(self.qdd)
     }
 }

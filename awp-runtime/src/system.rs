@@ -360,14 +360,17 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             return Ok(qdd);
         }
         ws.rhs_evaluations += 1;
-        let (m, h) = M::dynamics(&self.params, &x.q, &x.qd, &mut ws.markers);
+        // M and h used where they were returned: moved into locals of
+        // their own they would be copied (200 bytes of M).
+        let mh = M::dynamics(&self.params, &x.q, &x.qd, &mut ws.markers);
+        let m = &mh.0;
         self.road_inputs(ws, t, x);
         let qf = self.forces(ws, t, x, mode)?;
         let npd = || DynamicsError::MassMatrixNotPositiveDefinite {
             t,
             state: state_vec(x),
         };
-        let (a, smallest_pivot) = crate::cholesky::solve(&m, &(qf - h)).ok_or_else(npd)?;
+        let (a, smallest_pivot) = crate::cholesky::solve(m, &(qf - mh.1)).ok_or_else(npd)?;
         // Numerically singular: a Cholesky pivot² ≤ SINGULAR_PIVOT of the largest
         // diagonal entry here or in the design pose — a configuration
         // where a coordinate moves (almost) no mass.
