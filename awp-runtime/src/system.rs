@@ -3,6 +3,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
+use std::ops::Range;
 use std::sync::Arc;
 
 use crate::elements::{tyre_deflection, Element, Evaluation, ForceJacobian, Kinematics, Tyre};
@@ -121,8 +122,9 @@ pub struct System<M: Model<N>, const N: usize> {
     /// wheels, then the machine's other elements.
     pub elements: Vec<Element<N>>,
     pub road: Road,
-    /// Offset of each element's indicators in the indicator vector.
-    offsets: Vec<usize>,
+    /// Where each element's indicators are in the indicator vector (and
+    /// its branches in a mode).
+    spans: Vec<Range<usize>>,
     owners: Vec<(usize, usize)>,
     n_indicators: usize,
     /// Largest diagonal entry of M in the design pose q = 0.
@@ -136,7 +138,7 @@ impl<M: Model<N>, const N: usize> Clone for System<M, N> {
             wheels: self.wheels.clone(),
             elements: self.elements.clone(),
             road: self.road.clone(),
-            offsets: self.offsets.clone(),
+            spans: self.spans.clone(),
             owners: self.owners.clone(),
             n_indicators: self.n_indicators,
             mass_scale: self.mass_scale,
@@ -195,7 +197,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             wheels,
             elements,
             road,
-            offsets: layout.offsets,
+            spans: layout.spans,
             owners: layout.owners,
             n_indicators: layout.count,
         })
@@ -229,8 +231,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
 
     /// The slice of `mode` that belongs to element `e`.
     pub fn element_mode<'a>(&self, e: usize, mode: &'a [bool]) -> &'a [bool] {
-        let o = self.offsets[e];
-        &mode[o..o + self.elements[e].n_indicators()]
+        &mode[self.spans[e].clone()]
     }
 
     /// The element and its local indicator index that indicator `i`
@@ -286,8 +287,8 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         self.update_kinematics(ws, t, x);
         let mut out = std::mem::take(&mut ws.indicators);
         let k = kinematics(t, x, &ws.markers, &ws.road);
-        for (e, &o) in self.elements.iter().zip(&self.offsets) {
-            e.indicators(&k, &mut out[o..o + e.n_indicators()]);
+        for (e, span) in self.elements.iter().zip(&self.spans) {
+            e.indicators(&k, &mut out[span.clone()]);
         }
         ws.indicators = out;
     }
@@ -332,8 +333,8 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         ws.evaluated.forces_changed();
         let mut qf = SVector::<f64, N>::zeros();
         let k = kinematics(t, x, &ws.markers, &ws.road);
-        for (i, (e, &o)) in self.elements.iter().zip(&self.offsets).enumerate() {
-            let ev = e.apply(&k, &mode[o..o + e.n_indicators()], &mut qf);
+        for (i, (e, span)) in self.elements.iter().zip(&self.spans).enumerate() {
+            let ev = e.apply(&k, &mode[span.clone()], &mut qf);
             if !ev.value.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     t,
@@ -407,8 +408,8 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             marker_jacobians: &ws.marker_jacobians,
         };
         let k = kinematics(t, x, &ws.markers, &ws.road);
-        for (e, &o) in self.elements.iter().zip(&self.offsets) {
-            e.jacobian(&k, &mode[o..o + e.n_indicators()], &mut out);
+        for (e, span) in self.elements.iter().zip(&self.spans) {
+            e.jacobian(&k, &mode[span.clone()], &mut out);
         }
         (out.dq, out.dqd)
     }
@@ -606,8 +607,8 @@ fn check_references<M: Model<N>, const N: usize>(
 
 /// Where each element's indicators sit in the system's indicator vector.
 struct IndicatorLayout {
-    /// Offset of each element's first indicator.
-    offsets: Vec<usize>,
+    /// Each element's indicators.
+    spans: Vec<Range<usize>>,
     /// For each indicator, its element and its index within the element.
     owners: Vec<(usize, usize)>,
     count: usize,
@@ -616,14 +617,15 @@ struct IndicatorLayout {
 impl IndicatorLayout {
     fn of<const N: usize>(elements: &[Element<N>]) -> IndicatorLayout {
         let mut layout = IndicatorLayout {
-            offsets: Vec::with_capacity(elements.len()),
+            spans: Vec::with_capacity(elements.len()),
             owners: Vec::new(),
             count: 0,
         };
         for (i, e) in elements.iter().enumerate() {
-            layout.offsets.push(layout.count);
-            layout.owners.extend((0..e.n_indicators()).map(|k| (i, k)));
-            layout.count += e.n_indicators();
+            let n = e.n_indicators();
+            layout.spans.push(layout.count..layout.count + n);
+            layout.owners.extend((0..n).map(|k| (i, k)));
+            layout.count += n;
         }
         layout
     }
