@@ -334,15 +334,15 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         let mut qf = SVector::<f64, N>::zeros();
         let k = kinematics(t, x, &ws.markers, &ws.road);
         for (i, (e, span)) in self.elements.iter().zip(&self.spans).enumerate() {
-            let ev = e.apply(&k, &mode[span.clone()], &mut qf);
-            if !ev.value.is_finite() {
+            let slot = &mut ws.evaluations[i];
+            e.apply_into(&k, &mode[span.clone()], &mut qf, slot);
+            if !slot.value.is_finite() {
                 return Err(DynamicsError::NonFinite {
                     t,
                     what: format!("the output of element `{}`", e.channel()),
                     state: state_vec(x),
                 });
             }
-            ws.evaluations[i] = ev;
         }
         Ok(qf)
     }

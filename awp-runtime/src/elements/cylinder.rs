@@ -139,6 +139,7 @@ impl<const N: usize> ForceElement<N> for CylinderPair {
         Some(self.coordinate)
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let m = -self.stiffness * k.q[i] - self.damping * k.qd[i];
@@ -200,6 +201,7 @@ impl<const N: usize> ForceElement<N> for Cylinder {
         out[0] = self.geometry(k).0 - self.free_length;
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (l, ld, u) = self.geometry(k);
         let stiffness = if mode[0] {

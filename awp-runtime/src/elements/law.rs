@@ -99,6 +99,19 @@ pub trait ForceElement<const N: usize>: Debug + Send + Sync {
     /// frozen as `mode`.
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation;
 
+    /// [`ForceElement::apply`] into `out`. Called through `dyn`, this
+    /// writes the evaluation where it is kept: returned through the
+    /// stack, its copy would reload what the call has just stored.
+    fn apply_into(
+        &self,
+        k: &Kinematics<N>,
+        mode: &[bool],
+        q_force: &mut SVector<f64, N>,
+        out: &mut Evaluation,
+    ) {
+        *out = self.apply(k, mode, q_force);
+    }
+
     /// Adds the law's exact partial derivatives ∂Q/∂q and ∂Q/∂q̇ with the
     /// branches `mode` (those of the branch: a switch is not
     /// differentiated) to `out`, by [`ForceJacobian::marker_force`] and

@@ -38,6 +38,7 @@ impl<const N: usize> ForceElement<N> for Spring {
         vec![self.marker_a, self.marker_b]
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (l, ld, u) = line_between(&k.markers[self.marker_a], &k.markers[self.marker_b]);
         let f = -self.stiffness * (l - self.free_length) - self.damping * ld;
@@ -79,6 +80,7 @@ impl<const N: usize> ForceElement<N> for TorsionalSpring {
         Some(self.coordinate)
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let m = -self.stiffness * (k.q[i] - self.free_angle) - self.damping * k.qd[i];
@@ -126,6 +128,7 @@ impl<const N: usize> ForceElement<N> for ExternalForce {
         vec![self.marker]
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, _: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let f = (self.force)(k.t);
         apply_marker_force(k, self.marker, f, f.norm(), q_force)

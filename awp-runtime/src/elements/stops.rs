@@ -92,6 +92,7 @@ impl<const N: usize> ForceElement<N> for FreePlayStops {
         k != 2 || mode[0] || mode[1]
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let i = self.coordinate;
         let (d, r) = (k.q[i], k.qd[i]);

@@ -117,6 +117,7 @@ impl<const N: usize> ForceElement<N> for Tyre {
         k != Tyre::CLAMP || mode[Tyre::CONTACT]
     }
 
+    #[inline]
     fn apply(&self, k: &Kinematics<N>, mode: &[bool], q_force: &mut SVector<f64, N>) -> Evaluation {
         let (d, dd) = self.deflection(k);
         let f = if mode[Tyre::CONTACT] && mode[Tyre::CLAMP] {
