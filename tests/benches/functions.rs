@@ -8,7 +8,8 @@
 use std::hint::black_box;
 
 use awp_runtime::integrate::Integrator;
-use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
+use awp_runtime::pins::PinScratch;
+use awp_runtime::simulate::{output_row, simulate, Settings, Simulation, Start};
 use awp_runtime::{Model, State};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use models::MediumAwp;
@@ -84,6 +85,17 @@ fn generated_functions(c: &mut Criterion) {
             let (t, x) = &points[k];
             sys.derivative(&mut ws, black_box(*t), black_box(x), &mode)
                 .unwrap()
+        })
+    });
+    // An output row: the state, q̈, every element's force, the pin
+    // reactions and the support, at a new point each time.
+    let mut pins = PinScratch::default();
+    let mut row = Vec::new();
+    g.bench_function("output row (right-hand side, pins, support)", |b| {
+        b.iter(|| {
+            k ^= 1;
+            let (t, x) = &points[k];
+            output_row(&sys, &mut ws, &mut pins, black_box(*t), x, &mode, &mut row).unwrap()
         })
     });
     g.finish();
