@@ -143,6 +143,8 @@ pub struct Extremes<const N: usize> {
     /// The rows seen since the last step (time first, one after the
     /// other), the last step's end row first.
     points: Vec<f64>,
+    /// Scratch: the points of a step in time order.
+    order: Vec<usize>,
     width: usize,
 }
 
@@ -155,6 +157,7 @@ impl<const N: usize> Extremes<N> {
                 .collect(),
             from_state: 0,
             points: Vec::new(),
+            order: Vec::new(),
             width,
         }
     }
@@ -207,7 +210,10 @@ impl<const N: usize> Extremes<N> {
     fn predict_peaks(&mut self, copy: &dyn Fn() -> Rc<StepCopy<N>>) {
         let w = self.width;
         let n = self.points.len() / w;
-        let mut order: Vec<usize> = (0..n).collect();
+        // The buffer is kept: a step's few points need no allocation.
+        let mut order = std::mem::take(&mut self.order);
+        order.clear();
+        order.extend(0..n);
         order.sort_by(|&a, &b| self.points[a * w].total_cmp(&self.points[b * w]));
         // A row at the same time as an earlier one (the new branches at a
         // switch) replaces it.
@@ -256,6 +262,7 @@ impl<const N: usize> Extremes<N> {
             self.points.copy_within(k..k + w, 0);
             self.points.truncate(w);
         }
+        self.order = order;
     }
 
     /// Refines every extreme inside its steps, `row(step, θ)` giving the

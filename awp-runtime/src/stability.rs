@@ -47,8 +47,54 @@ pub fn convex_hull(points: &[[f64; 2]]) -> Vec<usize> {
     scratch.hull
 }
 
-/// [`convex_hull`] into `scratch.hull`.
+/// [`convex_hull`] into `scratch.hull`: the hull already there when it is
+/// still the hull of `points` (the wheels move little from one row to
+/// the next), else Andrew's monotone chain.
 fn hull_into(points: &[[f64; 2]], scratch: &mut HullScratch) {
+    if still_the_hull(points, &scratch.hull) {
+        start_at_lowest(points, &mut scratch.hull);
+        return;
+    }
+    monotone_chain(points, scratch);
+}
+
+/// Whether `hull` (indices into `points`, counter-clockwise) is the
+/// convex hull of `points` as the monotone chain gives it: a strictly
+/// convex polygon (no collinear vertex) with every other point strictly
+/// inside.
+fn still_the_hull(points: &[[f64; 2]], hull: &[usize]) -> bool {
+    let n = hull.len();
+    if n < 3 || hull.iter().any(|&i| i >= points.len()) {
+        return false;
+    }
+    let edge = |k: usize| (points[hull[k]], points[hull[(k + 1) % n]]);
+    let convex = (0..n).all(|k| {
+        let (a, b) = edge(k);
+        cross(a, b, points[hull[(k + 2) % n]]) > 0.0
+    });
+    let inside = |p: [f64; 2]| (0..n).all(|k| cross(edge(k).0, edge(k).1, p) > 0.0);
+    convex
+        && (points.len() == n
+            || (0..points.len())
+                .filter(|i| !hull.contains(i))
+                .all(|i| inside(points[i])))
+}
+
+/// Turns a counter-clockwise hull to start at its lowest point by (x, z),
+/// where the monotone chain starts it.
+fn start_at_lowest(points: &[[f64; 2]], hull: &mut [usize]) {
+    let lowest = (0..hull.len()).min_by(|&a, &b| {
+        let (p, q) = (points[hull[a]], points[hull[b]]);
+        p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1]))
+    });
+    if let Some(k) = lowest {
+        hull.rotate_left(k);
+    }
+}
+
+/// The convex hull of `points` into `scratch.hull` by Andrew's monotone
+/// chain.
+fn monotone_chain(points: &[[f64; 2]], scratch: &mut HullScratch) {
     let HullScratch { order, hull, .. } = scratch;
     order.clear();
     order.extend(0..points.len());
@@ -203,6 +249,38 @@ mod tests {
         // No load at all: undefined; a negative (numerical) force is none.
         assert_eq!(support(&RECTANGLE, &[0.0; 4]), None);
         assert_eq!(support(&RECTANGLE, &[-0.4, 0.0, 0.0, 0.0]), None);
+    }
+
+    #[test]
+    fn a_hull_kept_from_the_last_points_is_the_one_the_chain_gives() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut scratch = HullScratch::default();
+        let mut reused = 0;
+        for _ in 0..2000 {
+            // Four to six wheels, moving a little or a lot between rows,
+            // some of them into a line or inside the others.
+            let n = rng.gen_range(4..7);
+            let spread = if rng.gen_bool(0.5) { 1e-3 } else { 1.0 };
+            let points: Vec<[f64; 2]> = (0..n)
+                .map(|i| {
+                    let base = RECTANGLE[i % 4];
+                    let jitter = |r: &mut rand_chacha::ChaCha8Rng| spread * r.gen_range(-1.0..1.0);
+                    let p = [base[0] + jitter(&mut rng), base[1] + jitter(&mut rng)];
+                    if i >= 4 && rng.gen_bool(0.5) {
+                        [0.5 * p[0], 0.5 * p[1]]
+                    } else {
+                        p
+                    }
+                })
+                .collect();
+            reused += usize::from(still_the_hull(&points, &scratch.hull));
+            hull_into(&points, &mut scratch);
+            let mut fresh = HullScratch::default();
+            monotone_chain(&points, &mut fresh);
+            assert_eq!(scratch.hull, fresh.hull, "{points:?}");
+        }
+        assert!(reused > 100, "the kept hull was reused {reused} times");
     }
 
     #[test]
