@@ -175,7 +175,9 @@ fn awps_curb_run_against_the_reference_solution() {
 #[test]
 fn a_map_renames_and_scales_an_exports_columns() {
     let d = scratch("cmp-map");
-    curb_run(&d, "1");
+    // Past the curb's first contact (t ≈ 1.1 s): before it the machine is
+    // at rest and every channel constant, with no range to scale by.
+    curb_run(&d, "1.5");
     // An export in ms and kN, the force along the opposite axis.
     let text = std::fs::read_to_string(d.join("run/timeseries.csv")).unwrap();
     let mut lines = text.lines();
@@ -195,7 +197,7 @@ fn a_map_renames_and_scales_an_exports_columns() {
     let c = compared(&d, &["run", "adams.csv", "--map", "map.json"], "m");
     let f = &c["pin_f_Fy"];
     assert!(f["nrmse"].as_f64().unwrap() < 1e-12, "{f}");
-    assert_eq!(f["samples"], 1001);
+    assert_eq!(f["samples"], 1501);
     assert!(d.join("m/overlay_pin_f_Fy.png").is_file());
     // Without the map nothing matches, and the message says so.
     assert_clean_error(

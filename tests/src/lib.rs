@@ -152,3 +152,21 @@ pub fn assert_same_extremes(
         );
     }
 }
+
+/// A scenario of `model` given as JSON, its paths relative to the model's
+/// folder, run with its rows kept.
+pub fn simulate_in(
+    model: &str,
+    scenario: serde_json::Value,
+) -> (awp_runtime::results::TimeSeries, awp_cli::report::SimOutput) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models")
+        .join(model);
+    let s = awp_cli::scenario::scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
+    let mut rows = awp_runtime::results::TimeSeries::new(Vec::new());
+    let run = awp_cli::runner::find(model)
+        .unwrap()
+        .simulate(&s, &mut rows, &mut |_| {})
+        .unwrap();
+    (rows, run)
+}

@@ -5,31 +5,12 @@
 //! kink, the tyre force there jumped by c_t·Δḣ (about 2.8 kN) and went
 //! negative on a lightly loaded tyre.
 
-use std::path::Path;
-
-use awp_cli::report::SimOutput;
-use awp_cli::scenario::scenario_from_json;
-use awp_runtime::results::TimeSeries;
 use serde_json::json;
+use tests::simulate_in;
 
 /// Per wheel, the force at the kink against its extrapolation from the
 /// two rows before it (N): the solution is smooth up to the kink.
 const SMOOTH_UP_TO_THE_KINK: f64 = 50.0;
-
-/// A scenario of `model`, its paths relative to the model's folder, run
-/// with its rows kept.
-fn simulate_in(model: &str, scenario: serde_json::Value) -> (TimeSeries, SimOutput) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../models")
-        .join(model);
-    let s = scenario_from_json(scenario, &dir.join("(test).json")).unwrap();
-    let mut rows = TimeSeries::new(Vec::new());
-    let run = awp_cli::runner::find(model)
-        .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {})
-        .unwrap();
-    (rows, run)
-}
 
 #[test]
 fn the_row_on_a_pothole_edge_belongs_to_the_step_before_it() {

@@ -6,7 +6,7 @@
 //! `SAFETY · err^(−1/order)`, limited to [`FAC_MIN`, `FAC_MAX`], where `err`
 //! is the step's error estimate in the scaled RMS norm (1 = on tolerance).
 
-use super::stepper::Point;
+use super::stepper::{Point, Tolerances};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::Model;
 
@@ -49,14 +49,6 @@ const QUIET_FRACTION: f64 = 1e-3;
 const QUIET_MIN: f64 = 1e-6;
 /// The first step is at most this multiple of the first guess.
 const FIRST_GROWTH: f64 = 100.0;
-
-/// Relative and absolute tolerances of an adaptive method.
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct Tolerances {
-    pub rtol: f64,
-    /// In the units of each state component (m or rad, m/s or rad/s).
-    pub atol: f64,
-}
 
 /// The first step (s) of a method of order `order` from `at`.
 pub fn initial_step<M: Model<N>, const N: usize>(

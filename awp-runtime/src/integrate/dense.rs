@@ -7,6 +7,8 @@ use crate::State;
 pub enum Dense<const N: usize> {
     /// Dormand–Prince's 4th-order continuous extension.
     DormandPrince([State<N>; 5]),
+    /// A state at rest over the step: the same at every θ.
+    Rest(State<N>),
     /// Cubic Hermite through both ends' values and derivatives (3rd order).
     Hermite {
         x0: State<N>,
@@ -25,6 +27,7 @@ impl<const N: usize> Dense<N> {
                 let u = 1.0 - theta;
                 r[0] + (r[1] + (r[2] + (r[3] + r[4] * u) * theta) * u) * theta
             }
+            Dense::Rest(x) => *x,
             Dense::Hermite { x0, x1, f0, f1, h } => {
                 let t = theta;
                 let h00 = 2.0 * t * t * t - 3.0 * t * t + 1.0;

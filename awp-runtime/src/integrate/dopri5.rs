@@ -1,9 +1,9 @@
 //! Dormand–Prince 5(4): explicit, adaptive, FSAL, with 4th-order dense
 //! output (Hairer, Nørsett & Wanner, Solving ODEs I, §II.5–6).
 
-use super::control::{self, PiControl, Tolerances};
+use super::control::{self, PiControl};
 use super::dense::Dense;
-use super::stepper::{Attempt, Point, StepResult, Stepper};
+use super::stepper::{Attempt, Point, StepResult, Stepper, Tolerances};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::Model;
 
@@ -71,6 +71,10 @@ impl<M: Model<N>, const N: usize> Stepper<M, N> for DormandPrince {
 
     fn adapts(&self) -> bool {
         true
+    }
+
+    fn tolerances(&self) -> Option<Tolerances> {
+        Some(self.tol)
     }
 
     fn first_step(

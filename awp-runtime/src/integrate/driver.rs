@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::chatter::Chatter;
 use super::control::{self, FAC_MIN, MAX_ERROR, NEWTON_SHRINK, REDO_SHRINK};
+use super::dense::Dense;
 use super::events::{self, Event, Switch, EVENT_TOL};
 use super::schedule::{Outputs, StepSpan, Stops};
 use super::stepper::{Attempt, Point, StepResult, Stepper};
@@ -15,6 +16,10 @@ use crate::{Model, State};
 /// controller asks for: short, so that the indicators not looked at over
 /// it cannot go far on the wrong side.
 const GRAZING_STEP: f64 = 1e-3;
+/// A stretch at rest is one step when the motion it leaves out is at most
+/// this fraction of what a step's error may be: the equilibrium's
+/// residual, far below anything the tolerances let through.
+const REST_ERROR: f64 = 1e-3;
 
 /// Counters of one integration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -144,6 +149,9 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let t = self.at.t;
         let stop = self.stops.after(t);
         self.ws.segment_end = stop;
+        if let Some(rest) = self.rest_step(stop) {
+            return self.conclude(stop - t, stop, rest);
+        }
         let mut h_try = control::towards_stop(self.h, t, stop);
         let short = self.resume_h * GRAZING_STEP;
         // Not below the smallest step (just before a stop: that step then).
@@ -160,11 +168,50 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let Some(step) = self.attempt(h_try)? else {
             return Ok(());
         };
-        let span = (t, h_try);
+        self.conclude(h_try, stop, step)
+    }
+
+    /// A step of `h_try` (s) that met the tolerances: ended on the first
+    /// switch inside it, or accepted.
+    fn conclude(
+        &mut self,
+        h_try: f64,
+        stop: f64,
+        step: StepResult<N>,
+    ) -> Result<(), DynamicsError> {
+        let span = (self.at.t, h_try);
         match events::find(self.sys, self.ws, span, &step, &self.at.mode, &self.grazing) {
             Some(switch) => self.switch(h_try, switch),
             None => self.accept(h_try, stop, step),
         }
+    }
+
+    /// The stretch to `stop` (s) as one step when the solution stays at
+    /// rest over it: it starts at rest (q̇ = 0, as a static equilibrium
+    /// does) on a road that stays level up to `stop`, and the acceleration
+    /// left there (the equilibrium's residual) would move it by less than
+    /// [`REST_ERROR`] of the tolerances over the stretch. Explicit steps
+    /// would take the stretch at their stability limit, nothing moving.
+    fn rest_step(&self, stop: f64) -> Option<StepResult<N>> {
+        let tol = self.stepper.tolerances()?;
+        let (t, x) = (self.at.t, self.at.x);
+        let h = stop - t;
+        let at_rest = x.qd.iter().all(|&v| v == 0.0);
+        if !at_rest || !self.grazing.is_empty() || h <= 0.0 || !self.sys.road.level_after(t) {
+            return None;
+        }
+        let qdd = self.at.f.qd;
+        let drift = State {
+            q: qdd * (0.5 * h * h),
+            qd: qdd * h,
+        };
+        let err = drift.scaled_rms(&x, &x, tol.rtol, tol.atol);
+        (err <= REST_ERROR).then_some(StepResult {
+            x1: x,
+            f1: self.at.f,
+            err,
+            dense: Dense::Rest(x),
+        })
     }
 
     /// A step of `h_try` (s) whose result is finite and meets the

@@ -9,9 +9,9 @@
 use nalgebra::linalg::LU;
 use nalgebra::{DMatrix, DVector, Dyn};
 
-use super::control::{self, Tolerances};
+use super::control;
 use super::dense::Dense;
-use super::stepper::{Attempt, Point, StepResult, Stepper};
+use super::stepper::{Attempt, Point, StepResult, Stepper, Tolerances};
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
@@ -70,6 +70,10 @@ impl<M: Model<N>, const N: usize> Stepper<M, N> for Sdirk4 {
 
     fn adapts(&self) -> bool {
         true
+    }
+
+    fn tolerances(&self) -> Option<Tolerances> {
+        Some(self.tol)
     }
 
     fn first_step(

@@ -17,6 +17,14 @@ pub struct Point<const N: usize> {
     pub mode: Vec<bool>,
 }
 
+/// Relative and absolute tolerances of an adaptive method.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Tolerances {
+    pub rtol: f64,
+    /// In the units of each state component (m or rad, m/s or rad/s).
+    pub atol: f64,
+}
+
 /// One step's result.
 pub struct StepResult<const N: usize> {
     pub x1: State<N>,
@@ -44,6 +52,12 @@ pub trait Stepper<M: Model<N>, const N: usize> {
     /// Whether the step size adapts to the error estimate (otherwise every
     /// step has the method's fixed size, except where a stop cuts it).
     fn adapts(&self) -> bool;
+
+    /// The tolerances an adaptive method's steps meet (`None` for a fixed
+    /// step).
+    fn tolerances(&self) -> Option<Tolerances> {
+        None
+    }
 
     /// The first step size (s) to try from `at`.
     fn first_step(

@@ -81,6 +81,19 @@ impl WheelInput {
         }
     }
 
+    /// Whether the input stays constant from t (s) to this wheel's next
+    /// breakpoint: a profile level over the stretch just after t (or not
+    /// driven over), a level ground. A time history never is.
+    pub fn level_after(&self, t: f64) -> bool {
+        match self {
+            WheelInput::Profile { profile, x, speed } => {
+                *speed == 0.0 || profile.level_at(x + speed * t + LIMIT_NUDGE * speed.signum())
+            }
+            WheelInput::History(_) => false,
+            WheelInput::Level { .. } => true,
+        }
+    }
+
     /// Times at which this wheel's input is not smooth.
     pub fn breakpoint_times(&self) -> Vec<f64> {
         match self {
@@ -117,6 +130,12 @@ impl Road {
                 })
                 .collect(),
         }
+    }
+
+    /// Whether every wheel's input stays constant from t (s) to the next
+    /// breakpoint of any wheel (see [`WheelInput::level_after`]).
+    pub fn level_after(&self, t: f64) -> bool {
+        self.wheels.iter().all(|w| w.level_after(t))
     }
 
     /// Sorted breakpoint times of all wheels after `t0`.

@@ -413,6 +413,16 @@ impl Profile {
             Profile::Analytic(a) => a.breakpoints(),
         }
     }
+
+    /// Whether the profile is level (one constant height) over the whole
+    /// stretch between [`Profile::breakpoints`] that holds `xi` (m). A
+    /// sampled profile never is.
+    pub fn level_at(&self, xi: f64) -> bool {
+        match self {
+            Profile::Sampled(_) => false,
+            Profile::Analytic(a) => a.level_at(xi),
+        }
+    }
 }
 
 impl AnalyticProfile {
@@ -447,6 +457,22 @@ impl AnalyticProfile {
                     (H, 0.0)
                 }
             }
+        }
+    }
+
+    /// Whether the stretch between breakpoints that holds `xi` (m) is
+    /// level: before and after a feature, a curb's top, either side of a
+    /// step.
+    pub fn level_at(&self, xi: f64) -> bool {
+        let outside = |xi_0: f64, length: f64| xi < xi_0 || xi >= xi_0 + length;
+        match *self {
+            AnalyticProfile::Flat | AnalyticProfile::Step(_) => true,
+            AnalyticProfile::Curb(Curb { L, W, xi_0, .. }) => {
+                outside(xi_0, 2.0 * L + W) || (xi >= xi_0 + L && xi < xi_0 + L + W)
+            }
+            AnalyticProfile::Bump(Bump { L, xi_0, .. })
+            | AnalyticProfile::Pothole(Pothole { L, xi_0, .. })
+            | AnalyticProfile::Ramp(Ramp { L, xi_0, .. }) => outside(xi_0, L),
         }
     }
 

@@ -92,6 +92,70 @@ fn bump_pothole_step_ramp_against_formulas() {
     );
 }
 
+/// Level exactly where the formulas are constant: sampled over each
+/// stretch between breakpoints, a level stretch has one height and no
+/// slope, any other does not.
+#[test]
+fn level_stretches_are_those_of_constant_height() {
+    let spec = |a| analytic(ProfileSpec::Analytic(a));
+    let profiles = [
+        curb(),
+        spec(AnalyticProfile::Bump(Bump {
+            H: 0.05,
+            L: 0.4,
+            xi_0: 1.0,
+        })),
+        spec(AnalyticProfile::Pothole(Pothole {
+            D: 0.05,
+            L: 0.4,
+            xi_0: 1.0,
+        })),
+        spec(AnalyticProfile::Step(Step { H: -0.1, xi_0: 1.0 })),
+        spec(AnalyticProfile::Ramp(Ramp {
+            H: 0.2,
+            L: 2.0,
+            xi_0: 1.0,
+        })),
+        spec(AnalyticProfile::Flat),
+    ];
+    for p in &profiles {
+        let mut edges = vec![-10.0];
+        edges.extend(p.breakpoints());
+        edges.push(10.0);
+        for w in edges.windows(2) {
+            let inside = (1..20).map(|k| w[0] + (w[1] - w[0]) * k as f64 / 20.0);
+            let values: Vec<(f64, f64)> = inside.map(|xi| p.eval(xi)).collect();
+            let constant = values.iter().all(|v| v.1 == 0.0 && v.0 == values[0].0);
+            let middle = 0.5 * (w[0] + w[1]);
+            assert_eq!(p.level_at(middle), constant, "{p:?} on {w:?}");
+            // The stretch starts at its breakpoint.
+            assert_eq!(p.level_at(w[0]), constant, "{p:?} at {}", w[0]);
+        }
+    }
+    let sampled =
+        Profile::Sampled(spline::CubicSpline::new(vec![0.0, 1.0, 2.0], vec![0.0; 3]).unwrap());
+    assert!(
+        !sampled.level_at(1.0),
+        "a measured profile is never taken as level"
+    );
+    // A wheel not driven over its profile, or on level ground, stays put.
+    let parked = WheelInput::Profile {
+        profile: Arc::new(sampled),
+        x: 0.5,
+        speed: 0.0,
+    };
+    assert!(parked.level_after(3.0));
+    assert!(WheelInput::Level { height: 0.2 }.level_after(0.0));
+    // The front wheel at the curb's foot (t = 1 s): the stretch after it
+    // is the rising flank, the stretch before it level.
+    let w = WheelInput::Profile {
+        profile: Arc::new(curb()),
+        x: 1.25,
+        speed: 1.5,
+    };
+    assert!(w.level_after(0.999) && !w.level_after(1.0));
+}
+
 #[test]
 fn bad_profile_values_are_refused_by_name() {
     let e = ProfileSpec::Analytic(AnalyticProfile::Curb(Curb {
