@@ -229,6 +229,13 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         self.n_indicators
     }
 
+    /// Whether some force element reads the time itself (a prescribed
+    /// force), beside the road: then a machine at rest on a level road
+    /// need not stay at rest.
+    pub fn depends_on_time(&self) -> bool {
+        self.elements.iter().any(|e| e.depends_on_time())
+    }
+
     /// The slice of `mode` that belongs to element `e`.
     pub fn element_mode<'a>(&self, e: usize, mode: &'a [bool]) -> &'a [bool] {
         &mode[self.spans[e].clone()]

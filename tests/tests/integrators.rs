@@ -263,6 +263,47 @@ fn events_are_located_exactly() {
     }
 }
 
+/// A point mass at rest on a spring, pushed by a prescribed force
+/// F = t² (N), nothing at the start: a stretch at rest is not skipped over
+/// when a force reads the time itself (the driver would otherwise take
+/// the whole run, road level and start at rest, as one step).
+#[test]
+fn a_prescribed_force_moves_a_machine_at_rest() {
+    let spring = oscillator().elements[0].clone();
+    let push: Element<1> = Arc::new(ExternalForce {
+        channel: "P".into(),
+        marker: 0,
+        force: Arc::new(|t| Vector3::new(0.0, t * t, 0.0)),
+    });
+    let params = PointMassParams {
+        model: None,
+        m: 1.0,
+        g: 0.0,
+    };
+    let sys =
+        System::<PointMass, 1>::new(params, vec![], vec![spring, push], Road::default()).unwrap();
+    let mut ws = sys.workspace();
+    let mut moved: f64 = 0.0;
+    let mut obs = |_: f64, x: &State<1>, _: &[bool], _: &mut Workspace<1>| {
+        moved = moved.max(x.q[0].abs());
+        Ok(())
+    };
+    let times: Vec<f64> = (0..=100).map(|k| k as f64 * 0.01).collect();
+    integrate(
+        &sys,
+        &mut ws,
+        0.0,
+        State::zeros(),
+        1.0,
+        &times,
+        Integrator::default(),
+        &mut obs,
+    )
+    .unwrap();
+    // x = t²/ω² − 2·(1 − cos ωt)/ω⁴ with ω = 2π: 1/(4π²) ≈ 0.025 m at 1 s.
+    assert!(moved > 0.02, "moved {moved} m");
+}
+
 #[test]
 fn divergence_stops_with_time_and_state() {
     // A force that grows without bound as t → 1 s.

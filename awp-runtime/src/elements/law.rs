@@ -118,6 +118,13 @@ pub trait ForceElement<const N: usize>: Debug + Send + Sync {
     /// [`ForceJacobian::joint_moment`].
     fn jacobian(&self, k: &Kinematics<N>, mode: &[bool], out: &mut ForceJacobian<N>);
 
+    /// Whether the law reads the time itself, not only through the state
+    /// and the road (a prescribed force F(t)): such a law can move a
+    /// machine at rest, so a stretch at rest is not skipped over.
+    fn depends_on_time(&self) -> bool {
+        false
+    }
+
     /// How many indicators the law has.
     fn n_indicators(&self) -> usize {
         self.indicator_meanings().len()

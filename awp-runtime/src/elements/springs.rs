@@ -138,6 +138,10 @@ impl<const N: usize> ForceElement<N> for ExternalForce {
     fn jacobian(&self, k: &Kinematics<N>, _: &[bool], out: &mut ForceJacobian<N>) {
         out.marker_force(k, self.marker, &(self.force)(k.t), &[]);
     }
+
+    fn depends_on_time(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

@@ -188,7 +188,8 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
 
     /// The stretch to `stop` (s) as one step when the solution stays at
     /// rest over it: it starts at rest (q̇ = 0, as a static equilibrium
-    /// does) on a road that stays level up to `stop`, and the acceleration
+    /// does) on a road that stays level up to `stop`, no force reads the
+    /// time itself, and the acceleration
     /// left there (the equilibrium's residual) would move it by less than
     /// [`REST_ERROR`] of the tolerances over the stretch. Explicit steps
     /// would take the stretch at their stability limit, nothing moving.
@@ -196,8 +197,9 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let tol = self.stepper.tolerances()?;
         let (t, x) = (self.at.t, self.at.x);
         let h = stop - t;
-        let at_rest = x.qd.iter().all(|&v| v == 0.0);
-        if !at_rest || !self.grazing.is_empty() || h <= 0.0 || !self.sys.road.level_after(t) {
+        // At rest is the rare case: asked first, it spares the rest.
+        let at_rest = x.qd.iter().all(|&v| v == 0.0) && self.grazing.is_empty() && h > 0.0;
+        if !at_rest || !self.sys.road.level_after(t) || self.sys.depends_on_time() {
             return None;
         }
         let qdd = self.at.f.qd;
