@@ -18,6 +18,7 @@ use awp_cli::traces::Traces;
 use awp_cli::{app_err, compare, fatigue, sweep, tables};
 use awp_runtime::background::BackgroundSink;
 use awp_runtime::results::CsvRows;
+use awp_runtime::simulate::RowThread;
 use clap::{Parser, Subcommand, ValueEnum};
 
 /// Dynamic loads on aerial work platforms: models, equations, simulations.
@@ -277,7 +278,7 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         .map_err(|e| app_err!("cannot start the thread that writes timeseries.csv: {e}"))?;
     let mut rows = (csv, (!no_plots).then(Traces::default));
     let progress = SimulationProgress::new(s.file.t_end);
-    let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t));
+    let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t), RowThread::Auto);
     progress.finish();
     let sim = result?;
     let (csv, traces) = rows;

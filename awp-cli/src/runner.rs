@@ -8,7 +8,7 @@ use awp_runtime::equilibrium::static_equilibrium;
 use awp_runtime::linear::{linearize, mode_energy, modes};
 use awp_runtime::pins::{pin_channels, pin_reactions};
 use awp_runtime::results::{RowSink, Summary};
-use awp_runtime::simulate::{simulate_into, Settings, Start};
+use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
 use awp_runtime::{FunctionOps, Machine, Model, State, System, Workspace};
 use indexmap::IndexMap;
 use models::registry::{self, MachineVisitor};
@@ -64,12 +64,15 @@ impl ModelInfo {
 /// What the command line can do with a model.
 pub trait Runner: Send + Sync {
     fn info(&self) -> ModelInfo;
-    /// Runs a scenario, its rows going to `rows` as they are computed.
+    /// Runs a scenario, its rows going to `rows` as they are computed on
+    /// the thread `place` says (runs side by side, as a sweep's, keep
+    /// theirs on their own thread: [`RowThread::Same`]).
     fn simulate(
         &self,
         s: &Scenario,
         rows: &mut dyn RowSink,
         progress: &mut dyn FnMut(f64),
+        place: RowThread,
     ) -> Result<SimOutput, AppError>;
     /// The channel groups of a scenario's run, before running it (no
     /// lift-off intervals yet).
@@ -260,6 +263,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
         s: &Scenario,
         rows: &mut dyn RowSink,
         progress: &mut dyn FnMut(f64),
+        place: RowThread,
     ) -> Result<SimOutput, AppError> {
         let origin = s.path.display().to_string();
         let sys = scenario_system::<M, N>(s)?;
@@ -269,7 +273,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
             output_rate_hz: s.file.output_rate_hz,
             integrator: s.file.integrator.unwrap_or_default(),
         };
-        let sim = simulate_into(&sys, &settings, rows, progress)
+        let sim = simulate_into_with(&sys, &settings, rows, progress, place)
             .map_err(|e| app_err!("{origin}: {e}"))?;
         let summary = SimSummary {
             model: M::NAME.to_string(),

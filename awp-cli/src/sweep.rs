@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use awp_runtime::results::{ChannelSummary, Discard};
+use awp_runtime::simulate::RowThread;
 use indexmap::IndexMap;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -454,11 +455,11 @@ impl Sweep {
         let result = self.scenario(i).and_then(|s| {
             let runner = runner::find(&s.file.model)?;
             let Some(spec) = &self.file.fatigue else {
-                let out = runner.simulate(&s, &mut Discard, &mut |_| {})?;
+                let out = runner.simulate(&s, &mut Discard, &mut |_| {}, RowThread::Same)?;
                 return Ok(figures(&out));
             };
             let mut counting = StreamingSpectra::new(runner.layout(&s)?.pins);
-            let out = runner.simulate(&s, &mut counting, &mut |_| {})?;
+            let out = runner.simulate(&s, &mut counting, &mut |_| {}, RowThread::Same)?;
             let mut f = figures(&out);
             f.extend(counting.figures(&spec.m, spec.n_eq));
             Ok(f)

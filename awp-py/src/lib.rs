@@ -90,7 +90,12 @@ fn simulate(
     let expected_rows = (s.file.t_end * s.file.output_rate_hz).floor() + 1.0;
     let (result, mut columns) = py.detach(|| {
         let mut columns = Columns::new(expected_rows);
-        let result = runner.simulate(&s, &mut columns, &mut |_| {});
+        let result = runner.simulate(
+            &s,
+            &mut columns,
+            &mut |_| {},
+            awp_runtime::simulate::RowThread::Auto,
+        );
         (result, columns)
     });
     if let Some(interrupt) = columns.interrupted.take() {

@@ -13,7 +13,7 @@
 //! accuracy.
 
 use std::cell::OnceCell;
-use std::rc::Rc;
+use std::sync::Arc;
 
 use crate::integrate::Dense;
 use crate::results::ChannelSummary;
@@ -66,12 +66,12 @@ struct Extreme<const N: usize> {
     /// +1 for a maximum, −1 for a minimum: `sign·value` is maximised.
     sign: f64,
     /// The steps that hold it (at most two: it may be on their boundary).
-    steps: Vec<Rc<StepCopy<N>>>,
+    steps: Vec<Arc<StepCopy<N>>>,
     /// The step whose own points predict the best value inside it (the
     /// vertex of the parabola through its best point and their
     /// neighbours), when that beat the extreme seen: a peak between the
     /// points seen, above them, which the points alone would miss.
-    predicted: Option<(f64, Rc<StepCopy<N>>)>,
+    predicted: Option<(f64, Arc<StepCopy<N>>)>,
 }
 
 impl<const N: usize> Extreme<N> {
@@ -86,7 +86,7 @@ impl<const N: usize> Extreme<N> {
     }
 
     /// A step whose points predict the value `score` inside it.
-    fn predict(&mut self, score: f64, step: impl FnOnce() -> Rc<StepCopy<N>>) {
+    fn predict(&mut self, score: f64, step: impl FnOnce() -> Arc<StepCopy<N>>) {
         let better = match &self.predicted {
             Some((p, _)) => self.sign * score > self.sign * *p,
             None => true,
@@ -98,7 +98,7 @@ impl<const N: usize> Extreme<N> {
 
     /// The steps to refine in: those that hold the extreme seen, and the
     /// predicted one if it still beats it.
-    fn take_steps(&mut self) -> Vec<Rc<StepCopy<N>>> {
+    fn take_steps(&mut self) -> Vec<Arc<StepCopy<N>>> {
         let mut steps = std::mem::take(&mut self.steps);
         if let Some((score, step)) = self.predicted.take() {
             let known = steps.iter().any(|s| s.t == step.t && s.h == step.h);
@@ -194,7 +194,7 @@ impl<const N: usize> Extremes<N> {
                 dense: dense.clone(),
                 mode: mode.to_vec(),
             };
-            Rc::clone(shared.get_or_init(|| Rc::new(step())))
+            Arc::clone(shared.get_or_init(|| Arc::new(step())))
         };
         for e in self.channels.iter_mut().flatten() {
             let holds = e.t >= t - SPAN_TOL && e.t <= t + h + SPAN_TOL;
@@ -207,7 +207,7 @@ impl<const N: usize> Extremes<N> {
 
     /// Offers each extreme the peak that the step's points predict, and
     /// keeps the step's last point as the next step's first.
-    fn predict_peaks(&mut self, copy: &dyn Fn() -> Rc<StepCopy<N>>) {
+    fn predict_peaks(&mut self, copy: &dyn Fn() -> Arc<StepCopy<N>>) {
         let w = self.width;
         let n = self.points.len() / w;
         // The buffer is kept: a step's few points need no allocation.

@@ -28,6 +28,7 @@ mod model;
 pub mod pins;
 pub mod results;
 pub mod road;
+mod rows;
 pub mod simulate;
 pub mod stability;
 mod state;

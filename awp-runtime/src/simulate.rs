@@ -10,11 +10,11 @@ use crate::checks::count_text;
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::extremes::{state_at, Extremes};
-use crate::integrate::{
-    integrate, Event, Integrator, Monitor, OutputTimes, Run, Statistics, StepSpan,
-};
-use crate::pins::{pin_channels, update_pin_reactions, PinScratch};
+use crate::integrate::{integrate, Event, Integrator, OutputTimes, Run, Statistics};
+use crate::pins::{pin_channels, PinScratch};
 use crate::results::{ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
+use crate::rows::{note_tightest, record_rows, Delivery, Recorder, RowMaker};
+pub use crate::rows::{output_row, RowThread};
 use crate::stability::Support;
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -77,16 +77,6 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 /// them, but 1e8 rows are an 8-hour run at 3.5 kHz and about 50 GB of CSV
 /// for the reference machine (a row of its 27 channels is about 0.54 kB).
 pub const MAX_OUTPUT_ROWS: f64 = 1e8;
-
-/// Where inside each step (as fractions of it) a run without output rows
-/// evaluates a row for its extremes, beside the step's end: without them
-/// a peak between two step ends that both lie lower than another step end
-/// would not be found, the steps being long at loose tolerances.
-const INTERIOR_PROBES: [f64; 1] = [0.5];
-
-/// Rows handed to the sink at a time (about 55 kB for the reference
-/// machine's 27 channels).
-const ROW_BLOCK: usize = 256;
 
 /// The bytes of a CSV row per channel, about, for the estimate in the
 /// message that refuses too many rows.
@@ -161,35 +151,6 @@ pub fn channels<M: Model<N>, const N: usize>(sys: &System<M, N>) -> Vec<String> 
 /// no tyre carries load.
 pub const STABILITY_CHANNELS: [&str; 3] = ["cop_x", "cop_z", "stability_margin"];
 
-/// One output row at (t, x) with the branches `mode`; returns the largest
-/// |axial pin moment| too.
-pub fn output_row<M: Model<N>, const N: usize>(
-    sys: &System<M, N>,
-    ws: &mut Workspace<N>,
-    pins: &mut PinScratch<N>,
-    t: f64,
-    x: &State<N>,
-    mode: &[bool],
-    row: &mut Vec<f64>,
-) -> Result<f64, DynamicsError> {
-    row.clear();
-    row.push(t);
-    row.extend(x.q.iter());
-    row.extend(x.qd.iter());
-    update_pin_reactions(sys, ws, pins, t, x, mode)?;
-    row.extend(ws.evaluations.iter().map(|e| e.value));
-    let mut axial: f64 = 0.0;
-    for (j, r) in M::JOINTS.iter().zip(&pins.reactions) {
-        row.extend(r.components(j.axis).map(|(_, v)| v));
-        axial = axial.max(r.axial_moment(j.axis).abs());
-    }
-    match sys.support(ws) {
-        Some(s) => row.extend([s.cop[0], s.cop[1], s.margin]),
-        None => row.extend([f64::NAN; 3]),
-    }
-    Ok(axial)
-}
-
 /// Runs a simulation.
 pub fn simulate<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
@@ -210,12 +171,28 @@ pub fn simulate_with_progress<M: Model<N>, const N: usize>(
 /// Runs a simulation, each output row going to `sink` as soon as it is
 /// computed (the summary is kept on the fly), reporting the time reached
 /// at each output; the sink is returned in the result. A sink's write
-/// error stops the run with the time reached.
+/// error stops the run with the time reached. The output rows are
+/// computed on a worker thread beside the integration where that pays
+/// ([`RowThread::Auto`]).
 pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
     sys: &System<M, N>,
     settings: &Settings<N>,
     sink: S,
     progress: &mut dyn FnMut(f64),
+) -> Result<Simulation<N, S>, SimulationError> {
+    simulate_into_with(sys, settings, sink, progress, RowThread::Auto)
+}
+
+/// [`simulate_into`] with the output rows computed on the thread `rows`
+/// says: the results are the same, bit for bit, on either (but for the
+/// count of right-hand sides: a worker's rows cannot reuse the
+/// integration's last evaluation).
+pub fn simulate_into_with<M: Model<N>, S: RowSink, const N: usize>(
+    sys: &System<M, N>,
+    settings: &Settings<N>,
+    sink: S,
+    progress: &mut dyn FnMut(f64),
+    rows: RowThread,
 ) -> Result<Simulation<N, S>, SimulationError> {
     let wall = Instant::now();
     check_settings(sys, settings)?;
@@ -225,15 +202,16 @@ pub fn simulate_into<M: Model<N>, S: RowSink, const N: usize>(
         series,
         rows,
         sink_time,
+        row_rhs,
         deepest,
         run,
         extremes,
         axial,
         tightest,
         unsupported_rows,
-    } = record(sys, &mut ws, x0, settings, sink, progress)?;
+    } = record(sys, &mut ws, x0, settings, sink, progress, rows)?;
     let mut statistics = run.statistics;
-    statistics.rhs_evaluations = ws.rhs_evaluations;
+    statistics.rhs_evaluations = ws.rhs_evaluations + row_rhs;
     let initially_off = tyres_off_the_ground(sys, &mut ws, &x0);
     let tyres: Vec<String> = sys.wheels.iter().map(|w| w.channel.clone()).collect();
     let mut summary = Summary::new(
@@ -317,156 +295,6 @@ fn start_state<M: Model<N>, const N: usize>(
     })
 }
 
-/// What a run records as it goes: the output rows, the channels'
-/// extremes over outputs and step ends, the largest |axial pin moment|.
-struct Recorder<'a, M: Model<N>, S, const N: usize> {
-    sys: &'a System<M, N>,
-    series: S,
-    rows: usize,
-    /// Rows computed but not yet handed to `series`, row-major: they go
-    /// in blocks of [`ROW_BLOCK`], so that timing the sink costs little.
-    pending: Vec<f64>,
-    /// Time spent in `series` so far.
-    sink_time: Duration,
-    extremes: Extremes<N>,
-    pins: PinScratch<N>,
-    /// A row's length: the channels, the time first.
-    width: usize,
-    row: Vec<f64>,
-    /// A step's end row, while its start is evaluated.
-    end_row: Vec<f64>,
-    axial: f64,
-    progress: &'a mut dyn FnMut(f64),
-    /// The branches of the step before (empty before the first).
-    last_mode: Vec<bool>,
-    /// Per wheel, the largest tyre deflection (m) and its time (s) over
-    /// the rows evaluated.
-    deepest: Vec<(f64, f64)>,
-    deflections: Vec<f64>,
-    /// The least stability margin over the rows evaluated: when (s) and
-    /// the support then.
-    tightest: Option<(f64, Support)>,
-    /// Output rows without a centre of pressure (no tyre load).
-    unsupported_rows: usize,
-}
-
-impl<M: Model<N>, S, const N: usize> Recorder<'_, M, S, N> {
-    /// The row at (t, x) with `mode` into `self.row`, observed by the
-    /// extremes.
-    fn evaluate(
-        &mut self,
-        ws: &mut Workspace<N>,
-        t: f64,
-        x: &State<N>,
-        mode: &[bool],
-    ) -> Result<(), DynamicsError> {
-        self.evaluate_unobserved(ws, t, x, mode)?;
-        self.extremes.observe(&self.row);
-        Ok(())
-    }
-
-    /// The row at (t, x) with `mode` into `self.row`, not yet observed by
-    /// the extremes (which see a step's rows in time order).
-    fn evaluate_unobserved(
-        &mut self,
-        ws: &mut Workspace<N>,
-        t: f64,
-        x: &State<N>,
-        mode: &[bool],
-    ) -> Result<(), DynamicsError> {
-        let axial = output_row(self.sys, ws, &mut self.pins, t, x, mode, &mut self.row)?;
-        self.axial = self.axial.max(axial);
-        self.sys.tyre_deflections(ws, t, x, &mut self.deflections);
-        for (deepest, &d) in self.deepest.iter_mut().zip(&self.deflections) {
-            if d > deepest.0 {
-                *deepest = (d, t);
-            }
-        }
-        note_tightest(self.sys, ws, t, &self.row, &mut self.tightest);
-        Ok(())
-    }
-}
-
-impl<M: Model<N>, S: RowSink, const N: usize> Recorder<'_, M, S, N> {
-    /// Hands the pending rows to the sink, timed; a write error names the
-    /// time of the row that failed.
-    fn flush(&mut self) -> Result<(), DynamicsError> {
-        let started = Instant::now();
-        let width = self.width.max(1);
-        for row in self.pending.chunks(width) {
-            self.series.row(row).map_err(|e| DynamicsError::Output {
-                t: row[0],
-                message: e.to_string(),
-            })?;
-        }
-        self.pending.clear();
-        self.sink_time += started.elapsed();
-        Ok(())
-    }
-}
-
-impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Recorder<'_, M, S, N> {
-    fn output(
-        &mut self,
-        t: f64,
-        x: &State<N>,
-        mode: &[bool],
-        ws: &mut Workspace<N>,
-    ) -> Result<(), DynamicsError> {
-        if !self.series.wants_rows() {
-            (self.progress)(t);
-            return Ok(());
-        }
-        self.evaluate(ws, t, x, mode)?;
-        self.pending.extend_from_slice(&self.row);
-        self.rows += 1;
-        if self.row[self.row.len() - 1].is_nan() {
-            self.unsupported_rows += 1;
-        }
-        if self.pending.len() >= ROW_BLOCK * self.width {
-            self.flush()?;
-        }
-        (self.progress)(t);
-        Ok(())
-    }
-
-    /// The row at the step's end joins the extremes; where the branches
-    /// changed at its start (a switch), the row there with the new
-    /// branches too: a channel that jumps at a switch has both values.
-    /// (These rows are not counted as right-hand sides of the run.)
-    fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
-        self.series
-            .keep_going()
-            .map_err(|e| DynamicsError::Output {
-                t: step.t,
-                message: e.to_string(),
-            })?;
-        let counted = ws.rhs_evaluations;
-        // The end evaluated first (the step's last stage left the
-        // workspace there), observed after the start: in time order, so
-        // that the new branches' row at a switch, at the time of the last
-        // step's end, comes before anything later.
-        self.evaluate_unobserved(ws, step.t + step.h, step.x1, step.mode)?;
-        std::mem::swap(&mut self.row, &mut self.end_row);
-        if !self.last_mode.is_empty() && self.last_mode != step.mode {
-            self.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
-        }
-        self.extremes.observe(&self.end_row);
-        self.last_mode.clear();
-        self.last_mode.extend_from_slice(step.mode);
-        if !self.series.wants_rows() {
-            // No output rows to find the extremes' steps by: probe inside.
-            for theta in INTERIOR_PROBES {
-                let t = step.t + theta * step.h;
-                self.evaluate(ws, t, &step.dense.at(theta), step.mode)?;
-            }
-        }
-        ws.rhs_evaluations = counted;
-        self.extremes.step(step.t, step.h, step.dense, step.mode);
-        Ok(())
-    }
-}
-
 /// Integrates from `x0`, recording every output row; also the extremes of
 /// every channel over the solution (by name) and the largest |axial pin
 /// moment| over the rows evaluated.
@@ -477,6 +305,7 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     settings: &Settings<N>,
     mut sink: S,
     progress: &mut dyn FnMut(f64),
+    rows: RowThread,
 ) -> Result<Recorded<S>, SimulationError> {
     let times = OutputGrid::new(settings.t_end, settings.output_rate_hz);
     let names = channels(sys);
@@ -484,49 +313,33 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         t: 0.0,
         message: e.to_string(),
     })?;
-    let mut rec = Recorder {
-        sys,
-        extremes: Extremes::new(names.len()).state_first(),
-        width: names.len(),
-        row: Vec::with_capacity(names.len()),
-        end_row: Vec::with_capacity(names.len()),
+    let width = names.len();
+    let rec = Recorder::new(sys, width, sink.wants_rows());
+    let out = Delivery {
         series: sink,
-        rows: 0,
-        pending: Vec::new(),
         sink_time: Duration::ZERO,
-        pins: PinScratch::default(),
-        axial: 0.0,
-        progress,
-        last_mode: Vec::new(),
-        deepest: vec![(f64::NEG_INFINITY, 0.0); sys.wheels.len()],
-        deflections: Vec::new(),
-        tightest: None,
-        unsupported_rows: 0,
+        width,
     };
-    let run = integrate(
-        sys,
-        ws,
-        0.0,
-        x0,
-        settings.t_end,
-        &times,
-        settings.integrator,
-        &mut rec,
-    )?;
-    rec.flush()?;
+    let place = (rows, OutputTimes::count(&times));
+    let (run, rec, out, row_rhs) = record_rows(rec, out, progress, place, |monitor| {
+        let (t_end, integrator) = (settings.t_end, settings.integrator);
+        integrate(sys, ws, 0.0, x0, t_end, &times, integrator, monitor)
+    })?;
     let Recorder {
-        series,
         rows,
-        sink_time,
-        deepest,
         extremes,
+        unsupported_rows,
+        maker,
+        ..
+    } = rec;
+    let RowMaker {
+        deepest,
         mut pins,
         mut row,
         mut axial,
         mut tightest,
-        unsupported_rows,
         ..
-    } = rec;
+    } = maker;
     let mut refined = Refined {
         width: names.len(),
         pins: &mut pins,
@@ -537,9 +350,10 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
     let found = refine_extremes(sys, ws, extremes, &mut refined)?;
     let extremes = names.into_iter().skip(1).zip(found).collect();
     Ok(Recorded {
-        series,
+        series: out.series,
         rows,
-        sink_time,
+        sink_time: out.sink_time,
+        row_rhs,
         deepest,
         run,
         extremes,
@@ -547,22 +361,6 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         tightest,
         unsupported_rows,
     })
-}
-
-/// Keeps the support at the row just evaluated at `t` (s) in `ws` as
-/// `tightest` if its stability margin (the row's last value) is the
-/// least so far.
-fn note_tightest<M: Model<N>, const N: usize>(
-    sys: &System<M, N>,
-    ws: &mut Workspace<N>,
-    t: f64,
-    row: &[f64],
-    tightest: &mut Option<(f64, Support)>,
-) {
-    let margin = row[row.len() - 1];
-    if margin < tightest.map_or(f64::INFINITY, |(_, s)| s.margin) {
-        *tightest = sys.support(ws).map(|s| (t, s));
-    }
 }
 
 /// What the extremes' refinement updates as it evaluates rows: the pin
@@ -619,6 +417,8 @@ struct Recorded<S> {
     rows: usize,
     /// Time spent in the sink.
     sink_time: Duration,
+    /// The right-hand sides of the output rows computed on a worker.
+    row_rhs: usize,
     /// Per wheel, the largest tyre deflection (m) and its time (s).
     deepest: Vec<(f64, f64)>,
     run: Run,

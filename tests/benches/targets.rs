@@ -5,7 +5,9 @@
 //!    written), against the fastest honest Python pipeline's equilibrium +
 //!    integration + post-processing (`tests/benches/baseline/fast_pipeline.py`
 //!    at its fastest settings that keep every channel within the same
-//!    fraction of its range of the reference); target ≥ 100×;
+//!    fraction of its range of the reference); target ≥ 100×; the run's
+//!    rows on a worker thread (the default where there are cores) and all
+//!    on one thread, as the Python pipeline runs;
 //! 2. one sweep case (the curb at the sweep's settings, no rows: the
 //!    summary from the solution's steps), as cases per minute on the
 //!    machine's cores; target ≥ 100,000 a minute on 2 cores;
@@ -22,7 +24,7 @@ use std::time::{Duration, Instant};
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{Discard, RowSink, TimeSeries};
-use awp_runtime::simulate::{simulate_into, Settings, Start};
+use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 /// Every channel within this fraction of its range of the reference, on
@@ -120,13 +122,14 @@ fn targets(c: &mut Criterion) {
     let sys = tests::reference_system();
     let reference = tests::reference::reference();
     let sweep = sweep_settings();
-    let run = |integrator, sink: &mut dyn RowSink| {
+    let run_on = |integrator, sink: &mut dyn RowSink, rows: RowThread| {
         black_box(
-            simulate_into(&sys, &settings(integrator), sink, &mut |_| {})
+            simulate_into_with(&sys, &settings(integrator), sink, &mut |_| {}, rows)
                 .unwrap()
                 .rows,
         );
     };
+    let run = |integrator, sink: &mut dyn RowSink| run_on(integrator, sink, RowThread::Auto);
 
     // Target 1: accuracy first, then time.
     let mut series = TimeSeries::new(Vec::new());
@@ -134,6 +137,9 @@ fn targets(c: &mut Criterion) {
     let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
     let awp_run = best_of(30, || {
         run(Integrator::default(), &mut Count(0));
+    });
+    let one_thread = best_of(30, || {
+        run_on(Integrator::default(), &mut Count(0), RowThread::Same);
     });
     // Target 2: one sweep case, no rows.
     let case = best_of(30, || {
@@ -144,8 +150,9 @@ fn targets(c: &mut Criterion) {
 
     println!("\nissue 10 targets (accuracy: every channel within {ACCURACY:e} of its range of the reference)");
     println!(
-        "  awp default run: {:.2} ms, worst channel {channel} {awp_deviation:.2e} of range",
-        awp_run.as_secs_f64() * 1e3
+        "  awp default run: {:.2} ms (the rows on a worker thread beside the integration; {:.2} ms all on one thread), worst channel {channel} {awp_deviation:.2e} of range",
+        awp_run.as_secs_f64() * 1e3,
+        one_thread.as_secs_f64() * 1e3
     );
     match python() {
         Ok(p) => {
@@ -160,8 +167,9 @@ fn targets(c: &mut Criterion) {
                 p["worst_deviation"].as_f64().unwrap_or(f64::NAN)
             );
             println!(
-                "  target 1: awp is {:.1}x the Python pipeline (target 100x)",
-                total / awp_run.as_secs_f64()
+                "  target 1: awp is {:.1}x the Python pipeline ({:.1}x on one thread, as Python runs; target 100x)",
+                total / awp_run.as_secs_f64(),
+                total / one_thread.as_secs_f64()
             );
         }
         Err(why) => println!("  target 1: no ratio: {why}"),
@@ -179,6 +187,10 @@ fn targets(c: &mut Criterion) {
     g.bench_function(
         "curb run, default settings, rows computed not written",
         |b| b.iter(|| run(Integrator::default(), &mut Count(0))),
+    );
+    g.bench_function(
+        "curb run, default settings, rows computed not written, one thread",
+        |b| b.iter(|| run_on(Integrator::default(), &mut Count(0), RowThread::Same)),
     );
     g.bench_function("sweep case (the shipped sweep's settings, no rows)", |b| {
         b.iter(|| run(sweep, &mut Discard))

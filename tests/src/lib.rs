@@ -166,7 +166,12 @@ pub fn simulate_in(
     let mut rows = awp_runtime::results::TimeSeries::new(Vec::new());
     let run = awp_cli::runner::find(model)
         .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {})
+        .simulate(
+            &s,
+            &mut rows,
+            &mut |_| {},
+            awp_runtime::simulate::RowThread::Auto,
+        )
         .unwrap();
     (rows, run)
 }

@@ -46,7 +46,12 @@ fn series(scenario: &str) -> TimeSeries {
     let mut rows = TimeSeries::new(Vec::new());
     awp_cli::runner::find(&s.file.model)
         .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {})
+        .simulate(
+            &s,
+            &mut rows,
+            &mut |_| {},
+            awp_runtime::simulate::RowThread::Auto,
+        )
         .unwrap();
     rows
 }

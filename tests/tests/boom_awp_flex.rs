@@ -118,7 +118,12 @@ fn the_boom_rests_in_its_pose_and_absurd_frequencies_are_refused() {
 fn summary(s: &Scenario) -> Summary {
     awp_cli::runner::find(&s.file.model)
         .unwrap()
-        .simulate(s, &mut awp_runtime::results::Discard, &mut |_| {})
+        .simulate(
+            s,
+            &mut awp_runtime::results::Discard,
+            &mut |_| {},
+            awp_runtime::simulate::RowThread::Auto,
+        )
         .unwrap()
         .summary
         .run

@@ -4,7 +4,7 @@
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{Discard, RowSink};
-use awp_runtime::simulate::{simulate_into, Settings, Start};
+use awp_runtime::simulate::{simulate_into, simulate_into_with, RowThread, Settings, Start};
 
 fn settings() -> Settings<5> {
     Settings {
@@ -44,7 +44,9 @@ fn the_wall_time_splits_into_computing_and_writing_rows() {
 #[test]
 fn a_sink_that_keeps_no_rows_gets_none_computed() {
     let sys = tests::reference_system();
-    let kept = simulate_into(&sys, &settings(), Slow(0), &mut |_| {}).unwrap();
+    // On one thread, where a row at a step's end reuses its last stage.
+    let kept =
+        simulate_into_with(&sys, &settings(), Slow(0), &mut |_| {}, RowThread::Same).unwrap();
     let discarded = simulate_into(&sys, &settings(), Discard, &mut |_| {}).unwrap();
     assert_eq!(discarded.rows, 0);
     assert_eq!(discarded.statistics.steps, kept.statistics.steps);

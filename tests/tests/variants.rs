@@ -23,7 +23,12 @@ fn run(scenario: &str) -> Run {
     let mut series = TimeSeries::new(Vec::new());
     let SimOutput { summary } = runner::find(&s.file.model)
         .unwrap()
-        .simulate(&s, &mut series, &mut |_| {})
+        .simulate(
+            &s,
+            &mut series,
+            &mut |_| {},
+            awp_runtime::simulate::RowThread::Auto,
+        )
         .unwrap();
     Run { summary, series }
 }
@@ -111,7 +116,12 @@ fn the_default_settings_are_accurate_on_every_shipped_scenario() {
                 let mut series = TimeSeries::new(Vec::new());
                 let out = runner::find(&s.file.model)
                     .unwrap()
-                    .simulate(s, &mut series, &mut |_| {})
+                    .simulate(
+                        s,
+                        &mut series,
+                        &mut |_| {},
+                        awp_runtime::simulate::RowThread::Auto,
+                    )
                     .unwrap();
                 (series, out.summary.switch_times)
             };

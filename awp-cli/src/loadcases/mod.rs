@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use awp_runtime::results::{ChannelSummary, Discard};
+use awp_runtime::simulate::RowThread;
 use indexmap::IndexMap;
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -184,12 +185,12 @@ fn run_case(s: &Scenario, fatigue: Option<&FatigueSpec>) -> Result<Outcome, AppE
     let runner = runner::find(&s.file.model)?;
     let (out, dels) = match fatigue {
         None => (
-            runner.simulate(s, &mut Discard, &mut |_| {})?,
+            runner.simulate(s, &mut Discard, &mut |_| {}, RowThread::Same)?,
             IndexMap::new(),
         ),
         Some(spec) => {
             let mut counting = StreamingSpectra::new(runner.layout(s)?.pins);
-            let out = runner.simulate(s, &mut counting, &mut |_| {})?;
+            let out = runner.simulate(s, &mut counting, &mut |_| {}, RowThread::Same)?;
             (out, counting.figures(&spec.m, spec.n_eq))
         }
     };

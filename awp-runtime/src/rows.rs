@@ -1,0 +1,679 @@
+//! A run's output rows as the integration passes them, and what is kept
+//! from them on the way (extremes, deepest tyre deflections, the least
+//! stability margin): on the integration's thread, or on a worker thread
+//! beside it, the integration handing the worker the states and steps.
+//!
+//! Rows are independent of each other and of the integration, which only
+//! needs the states: on a machine with two cores the worker computes them
+//! while the integration goes on, and both ways give the same rows, bit
+//! for bit, in the same order (the worker replays the same calls with a
+//! workspace of its own).
+
+use std::mem;
+use std::ops::Range;
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
+use std::time::{Duration, Instant};
+
+use crate::extremes::Extremes;
+use crate::integrate::{Dense, Monitor, Run, StepSpan};
+use crate::pins::{update_pin_reactions, PinScratch};
+use crate::results::RowSink;
+use crate::stability::Support;
+use crate::system::{DynamicsError, System, Workspace};
+use crate::{Model, State};
+
+/// Where inside each step (as fractions of it) a run without output rows
+/// evaluates a row for its extremes, beside the step's end: without them
+/// a peak between two step ends that both lie lower than another step end
+/// would not be found, the steps being long at loose tolerances.
+const INTERIOR_PROBES: [f64; 1] = [0.5];
+
+/// Rows handed to the sink at a time (about 55 kB for the reference
+/// machine's 27 channels).
+const ROW_BLOCK: usize = 256;
+
+/// Integration calls (outputs and steps) handed to the row worker at a
+/// time: enough that the hand-over (a wake-up of the worker, some
+/// microseconds) costs little beside the rows, few enough that the worker
+/// starts early.
+const CALL_BATCH: usize = 128;
+
+/// Batches of calls the integration may be ahead of the row worker: it
+/// waits beyond, so the calls in flight stay a few hundred kB.
+const CALLS_AHEAD: usize = 8;
+
+/// Output rows below which a run computes them on its own thread: a
+/// worker's start (some tens of microseconds) would cost more than it
+/// saves.
+const MIN_ROWS_FOR_WORKER: usize = 500;
+
+/// Which thread computes a run's output rows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RowThread {
+    /// A worker beside the integration when the machine has more than one
+    /// core and the run has rows to keep, at least [`MIN_ROWS_FOR_WORKER`]
+    /// of them; the integration's thread otherwise.
+    #[default]
+    Auto,
+    /// The integration's own thread.
+    Same,
+    /// A worker thread beside the integration, whatever the machine.
+    Worker,
+}
+
+impl RowThread {
+    /// Whether a run of `rows` output rows into a sink that keeps them
+    /// (`wanted`) computes them on a worker.
+    pub fn uses_worker(self, rows: usize, wanted: bool) -> bool {
+        match self {
+            RowThread::Same => false,
+            RowThread::Worker => wanted,
+            RowThread::Auto => {
+                let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+                wanted && cores > 1 && rows >= MIN_ROWS_FOR_WORKER
+            }
+        }
+    }
+}
+
+/// One output row at (t, x) with the branches `mode`; returns the largest
+/// |axial pin moment| too.
+pub fn output_row<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    pins: &mut PinScratch<N>,
+    t: f64,
+    x: &State<N>,
+    mode: &[bool],
+    row: &mut Vec<f64>,
+) -> Result<f64, DynamicsError> {
+    row.clear();
+    row.push(t);
+    row.extend(x.q.iter());
+    row.extend(x.qd.iter());
+    update_pin_reactions(sys, ws, pins, t, x, mode)?;
+    row.extend(ws.evaluations.iter().map(|e| e.value));
+    let mut axial: f64 = 0.0;
+    for (j, r) in M::JOINTS.iter().zip(&pins.reactions) {
+        row.extend(r.components(j.axis).map(|(_, v)| v));
+        axial = axial.max(r.axial_moment(j.axis).abs());
+    }
+    match sys.support(ws) {
+        Some(s) => row.extend([s.cop[0], s.cop[1], s.margin]),
+        None => row.extend([f64::NAN; 3]),
+    }
+    Ok(axial)
+}
+
+/// Whether `value` at `t` (s) beats `best` at `t_best`: a smaller value,
+/// or the same one earlier — whatever order the rows come in (on a row
+/// worker, the steps' rows and the outputs' are kept apart). NaN never
+/// does.
+fn less_or_earlier(value: f64, t: f64, best: f64, t_best: f64) -> bool {
+    value < best || (value == best && t < t_best)
+}
+
+/// Keeps the support at the row just evaluated at `t` (s) in `ws` as
+/// `tightest` if its stability margin (the row's last value) is the
+/// least so far (the earliest of equal ones).
+pub(crate) fn note_tightest<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    t: f64,
+    row: &[f64],
+    tightest: &mut Option<(f64, Support)>,
+) {
+    let margin = row[row.len() - 1];
+    let (best, t_best) = tightest.map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
+    if less_or_earlier(margin, t, best, t_best) {
+        *tightest = sys.support(ws).map(|s| (t, s));
+    }
+}
+
+/// Evaluates rows, keeping what each row evaluated tells beyond its
+/// values: the largest |axial pin moment|, each wheel's deepest tyre
+/// deflection, the least stability margin.
+pub(crate) struct RowMaker<'a, M: Model<N>, const N: usize> {
+    pub sys: &'a System<M, N>,
+    pub pins: PinScratch<N>,
+    /// The last row evaluated.
+    pub row: Vec<f64>,
+    pub axial: f64,
+    /// Per wheel, the largest tyre deflection (m) and its time (s).
+    pub deepest: Vec<(f64, f64)>,
+    deflections: Vec<f64>,
+    /// The least stability margin: when (s) and the support then.
+    pub tightest: Option<(f64, Support)>,
+}
+
+impl<'a, M: Model<N>, const N: usize> RowMaker<'a, M, N> {
+    pub fn new(sys: &'a System<M, N>, width: usize) -> Self {
+        RowMaker {
+            sys,
+            pins: PinScratch::default(),
+            row: Vec::with_capacity(width),
+            axial: 0.0,
+            deepest: vec![(f64::NEG_INFINITY, 0.0); sys.wheels.len()],
+            deflections: Vec::new(),
+            tightest: None,
+        }
+    }
+
+    /// The row at (t, x) with `mode` into `self.row`.
+    fn evaluate(
+        &mut self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<(), DynamicsError> {
+        let axial = output_row(self.sys, ws, &mut self.pins, t, x, mode, &mut self.row)?;
+        self.axial = self.axial.max(axial);
+        self.sys.tyre_deflections(ws, t, x, &mut self.deflections);
+        for (deepest, &d) in self.deepest.iter_mut().zip(&self.deflections) {
+            if less_or_earlier(-d, t, -deepest.0, deepest.1) {
+                *deepest = (d, t);
+            }
+        }
+        note_tightest(self.sys, ws, t, &self.row, &mut self.tightest);
+        Ok(())
+    }
+
+    /// What `other` kept joins this one's, as if one maker had evaluated
+    /// both's rows (of equal values the earlier is kept).
+    fn merge(&mut self, other: &RowMaker<M, N>) {
+        self.axial = self.axial.max(other.axial);
+        for (mine, &(d, t)) in self.deepest.iter_mut().zip(&other.deepest) {
+            if less_or_earlier(-d, t, -mine.0, mine.1) {
+                *mine = (d, t);
+            }
+        }
+        if let Some((t, s)) = other.tightest {
+            let (best, t_best) = self
+                .tightest
+                .map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
+            if less_or_earlier(s.margin, t, best, t_best) {
+                self.tightest = Some((t, s));
+            }
+        }
+    }
+}
+
+/// The rows at a step's end, into `end`, and, where the branches changed
+/// at its start (a switch, `last_mode` the branches of the step before),
+/// at its start with the new branches, into `maker.row`; returns whether
+/// they changed. A channel that jumps at a switch so has both values.
+fn step_rows<M: Model<N>, const N: usize>(
+    maker: &mut RowMaker<M, N>,
+    last_mode: &mut Vec<bool>,
+    step: &StepSpan<N>,
+    ws: &mut Workspace<N>,
+    end: &mut Vec<f64>,
+) -> Result<bool, DynamicsError> {
+    // The step's last stage left the workspace at its end.
+    maker.evaluate(ws, step.t + step.h, step.x1, step.mode)?;
+    mem::swap(&mut maker.row, end);
+    let switched = !last_mode.is_empty() && last_mode != step.mode;
+    if switched {
+        maker.evaluate(ws, step.t, &step.dense.at(0.0), step.mode)?;
+    }
+    last_mode.clear();
+    last_mode.extend_from_slice(step.mode);
+    Ok(switched)
+}
+
+/// What a run records as it goes: the output rows, the channels'
+/// extremes over outputs and step ends, what the rows evaluated tell.
+pub(crate) struct Recorder<'a, M: Model<N>, const N: usize> {
+    pub maker: RowMaker<'a, M, N>,
+    /// Whether the sink keeps rows: without, none is computed at the
+    /// outputs, and the steps are probed inside instead.
+    pub wants_rows: bool,
+    pub rows: usize,
+    /// Rows computed but not yet handed to the sink, row-major.
+    pub pending: Vec<f64>,
+    pub extremes: Extremes<N>,
+    /// A row's length: the channels, the time first.
+    pub width: usize,
+    /// A step's end row, while its start is evaluated.
+    end_row: Vec<f64>,
+    /// The branches of the step before (empty before the first).
+    last_mode: Vec<bool>,
+    /// Output rows without a centre of pressure (no tyre load).
+    pub unsupported_rows: usize,
+}
+
+impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
+    /// For rows of `width` channels (the time first), `wants_rows` as the
+    /// sink says.
+    pub fn new(sys: &'a System<M, N>, width: usize, wants_rows: bool) -> Self {
+        Recorder {
+            maker: RowMaker::new(sys, width),
+            wants_rows,
+            rows: 0,
+            pending: Vec::new(),
+            extremes: Extremes::new(width).state_first(),
+            width,
+            end_row: Vec::with_capacity(width),
+            last_mode: Vec::new(),
+            unsupported_rows: 0,
+        }
+    }
+
+    /// Whether a block of rows is pending, ready for the sink.
+    fn block_ready(&self) -> bool {
+        self.pending.len() >= ROW_BLOCK * self.width
+    }
+
+    /// The output row at `t` (s), observed by the extremes and pending for
+    /// the sink (none when the sink keeps no rows).
+    pub fn output(
+        &mut self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+    ) -> Result<(), DynamicsError> {
+        if !self.wants_rows {
+            return Ok(());
+        }
+        self.maker.evaluate(ws, t, x, mode)?;
+        let row = &self.maker.row;
+        self.extremes.observe(row);
+        self.pending.extend_from_slice(row);
+        self.rows += 1;
+        if row[row.len() - 1].is_nan() {
+            self.unsupported_rows += 1;
+        }
+        Ok(())
+    }
+
+    /// The rows of a step's end (and start, at a switch: [`step_rows`])
+    /// join the extremes, then the step itself; without output rows, rows
+    /// inside it too. (These rows are not counted as right-hand sides of
+    /// the run.)
+    pub fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        let counted = ws.rhs_evaluations;
+        let m = &mut self.maker;
+        let switched = step_rows(m, &mut self.last_mode, step, ws, &mut self.end_row)?;
+        if switched {
+            self.extremes.observe(&m.row);
+        }
+        self.extremes.observe(&self.end_row);
+        if !self.wants_rows {
+            // No output rows to find the extremes' steps by: probe inside.
+            for theta in INTERIOR_PROBES {
+                let t = step.t + theta * step.h;
+                self.maker
+                    .evaluate(ws, t, &step.dense.at(theta), step.mode)?;
+                self.extremes.observe(&self.maker.row);
+            }
+        }
+        ws.rhs_evaluations = counted;
+        self.extremes.step(step.t, step.h, step.dense, step.mode);
+        Ok(())
+    }
+}
+
+/// A run's sink, and the time spent in it.
+pub(crate) struct Delivery<S> {
+    pub series: S,
+    pub sink_time: Duration,
+    /// A row's length, the time included.
+    pub width: usize,
+}
+
+impl<S: RowSink> Delivery<S> {
+    /// Hands rows (row-major) to the sink, timed; a write error names the
+    /// time of the row that failed.
+    fn deliver(&mut self, rows: &[f64]) -> Result<(), DynamicsError> {
+        let started = Instant::now();
+        for row in rows.chunks(self.width.max(1)) {
+            self.series.row(row).map_err(|e| DynamicsError::Output {
+                t: row[0],
+                message: e.to_string(),
+            })?;
+        }
+        self.sink_time += started.elapsed();
+        Ok(())
+    }
+
+    /// Whether the sink lets the run go on past the step from `t` (s).
+    fn keep_going(&mut self, t: f64) -> Result<(), DynamicsError> {
+        self.series.keep_going().map_err(|e| DynamicsError::Output {
+            t,
+            message: e.to_string(),
+        })
+    }
+}
+
+/// What a run recorded: the recorder, the sink, and the right-hand sides
+/// its output rows took (on a worker, not in the integration's count).
+pub(crate) type Recorded<'a, M, S, const N: usize> = (Run, Recorder<'a, M, N>, Delivery<S>, usize);
+
+/// Integrates with `integrate` (given the monitor to call), recording
+/// every output row into `out` on the thread that `place`, a
+/// [`RowThread`] and the run's number of output rows, picks.
+pub(crate) fn record_rows<'a, M: Model<N>, S: RowSink, const N: usize>(
+    rec: Recorder<'a, M, N>,
+    out: Delivery<S>,
+    progress: &mut dyn FnMut(f64),
+    place: (RowThread, usize),
+    integrate: impl FnOnce(&mut dyn Monitor<N>) -> Result<Run, DynamicsError>,
+) -> Result<Recorded<'a, M, S, N>, DynamicsError> {
+    if place.0.uses_worker(place.1, rec.wants_rows) {
+        return on_a_worker(rec, out, progress, integrate);
+    }
+    let mut here = Here { rec, out, progress };
+    let run = integrate(&mut here)?;
+    let Here {
+        mut rec, mut out, ..
+    } = here;
+    out.deliver(&mem::take(&mut rec.pending))?;
+    Ok((run, rec, out, 0))
+}
+
+/// Rows on the integration's thread.
+struct Here<'r, 'a, M: Model<N>, S, const N: usize> {
+    rec: Recorder<'a, M, N>,
+    out: Delivery<S>,
+    progress: &'r mut dyn FnMut(f64),
+}
+
+impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Here<'_, '_, M, S, N> {
+    fn output(
+        &mut self,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        self.rec.output(ws, t, x, mode)?;
+        if self.rec.block_ready() {
+            self.out.deliver(&self.rec.pending)?;
+            self.rec.pending.clear();
+        }
+        (self.progress)(t);
+        Ok(())
+    }
+
+    fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        self.out.keep_going(step.t)?;
+        self.rec.step(step, ws)
+    }
+}
+
+/// A monitor call, kept for the row worker: the branches are a range of
+/// the batch's `modes`, the rows a range of its `values`.
+enum Call<const N: usize> {
+    /// An output: the worker evaluates its row, the road's side
+    /// (`segment`, see [`Workspace::segment_start`]) as the integration
+    /// had it.
+    Output {
+        t: f64,
+        x: State<N>,
+        mode: Range<usize>,
+        segment: (f64, f64),
+    },
+    /// A step, its rows evaluated already (on the integration's thread,
+    /// where the step's last stage makes its end row cheap).
+    Step {
+        t: f64,
+        h: f64,
+        /// The step's interpolant, in the batch's `denses`.
+        dense: usize,
+        mode: Range<usize>,
+        end_row: Range<usize>,
+        /// At a switch, the start's row with the new branches.
+        switch_row: Option<Range<usize>>,
+    },
+}
+
+/// Calls handed to the row worker together.
+struct Batch<const N: usize> {
+    calls: Vec<Call<N>>,
+    modes: Vec<bool>,
+    denses: Vec<Dense<N>>,
+    values: Vec<f64>,
+}
+
+impl<const N: usize> Batch<N> {
+    fn new() -> Self {
+        Batch {
+            calls: Vec::with_capacity(CALL_BATCH),
+            modes: Vec::new(),
+            denses: Vec::new(),
+            values: Vec::new(),
+        }
+    }
+
+    /// `mode` kept, as a range of `modes`.
+    fn keep_mode(&mut self, mode: &[bool]) -> Range<usize> {
+        let start = self.modes.len();
+        self.modes.extend_from_slice(mode);
+        start..self.modes.len()
+    }
+
+    /// `row` kept, as a range of `values`.
+    fn keep_row(&mut self, row: &[f64]) -> Range<usize> {
+        let start = self.values.len();
+        self.values.extend_from_slice(row);
+        start..self.values.len()
+    }
+}
+
+/// The integration's side of a run whose output rows a worker computes:
+/// the calls go to the worker in batches, its row blocks come back to the
+/// sink here (the sink, its interrupt check included, stays on the
+/// integration's thread), and the steps' rows are evaluated here.
+struct Forwarder<'r, 'a, M: Model<N>, S, const N: usize> {
+    batch: Batch<N>,
+    calls: SyncSender<Batch<N>>,
+    blocks: Receiver<Vec<f64>>,
+    out: Delivery<S>,
+    progress: &'r mut dyn FnMut(f64),
+    /// The steps' rows.
+    maker: RowMaker<'a, M, N>,
+    /// A step's end row, while its start is evaluated.
+    end_row: Vec<f64>,
+    /// The branches of the step before (empty before the first).
+    last_mode: Vec<bool>,
+    /// The time (s) of the last call.
+    last_t: f64,
+}
+
+impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
+    /// The batch so far to the worker, the rows it has finished to the
+    /// sink.
+    fn hand_over(&mut self) -> Result<(), DynamicsError> {
+        if !self.batch.calls.is_empty() {
+            let batch = mem::replace(&mut self.batch, Batch::new());
+            let t = self.last_t;
+            self.calls.send(batch).map_err(|_| worker_stopped(t))?;
+        }
+        while let Ok(block) = self.blocks.try_recv() {
+            self.out.deliver(&block)?;
+        }
+        Ok(())
+    }
+
+    fn queue(&mut self, t: f64, call: Call<N>) -> Result<(), DynamicsError> {
+        self.batch.calls.push(call);
+        self.last_t = t;
+        match self.batch.calls.len() >= CALL_BATCH {
+            true => self.hand_over(),
+            false => Ok(()),
+        }
+    }
+}
+
+/// The error of a run whose row worker stopped (its own error is the
+/// one reported).
+fn worker_stopped(t: f64) -> DynamicsError {
+    DynamicsError::Output {
+        t,
+        message: "the output rows' worker thread stopped".into(),
+    }
+}
+
+impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Forwarder<'_, '_, M, S, N> {
+    fn output(
+        &mut self,
+        t: f64,
+        x: &State<N>,
+        mode: &[bool],
+        ws: &mut Workspace<N>,
+    ) -> Result<(), DynamicsError> {
+        let call = Call::Output {
+            t,
+            x: *x,
+            mode: self.batch.keep_mode(mode),
+            segment: (ws.segment_start, ws.segment_end),
+        };
+        self.queue(t, call)?;
+        (self.progress)(t);
+        Ok(())
+    }
+
+    fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
+        self.out.keep_going(step.t)?;
+        let counted = ws.rhs_evaluations;
+        let m = &mut self.maker;
+        let switched = step_rows(m, &mut self.last_mode, step, ws, &mut self.end_row)?;
+        ws.rhs_evaluations = counted;
+        let b = &mut self.batch;
+        let switch_row = switched.then(|| b.keep_row(&m.row));
+        b.denses.push(step.dense.clone());
+        let call = Call::Step {
+            t: step.t,
+            h: step.h,
+            dense: b.denses.len() - 1,
+            mode: b.keep_mode(step.mode),
+            end_row: b.keep_row(&self.end_row),
+            switch_row,
+        };
+        self.queue(step.t, call)
+    }
+}
+
+/// How the row worker ended: with its recorder and the right-hand sides
+/// of its rows, or with an error of its own (`Some`), or because the
+/// integration's side hung up (`None`: its error is the run's).
+type WorkerEnd<'a, M, const N: usize> = Result<(Recorder<'a, M, N>, usize), Option<DynamicsError>>;
+
+/// The row worker: replays the integration's calls on `rec` with a
+/// workspace of its own, sending each block of rows back.
+fn work<'a, M: Model<N>, const N: usize>(
+    mut rec: Recorder<'a, M, N>,
+    calls: Receiver<Batch<N>>,
+    blocks: Sender<Vec<f64>>,
+) -> WorkerEnd<'a, M, N> {
+    let mut ws = rec.maker.sys.workspace();
+    for batch in calls {
+        for call in &batch.calls {
+            replay(&mut rec, &mut ws, &batch, call).map_err(Some)?;
+            if rec.block_ready() {
+                blocks.send(mem::take(&mut rec.pending)).map_err(|_| None)?;
+            }
+        }
+    }
+    blocks.send(mem::take(&mut rec.pending)).map_err(|_| None)?;
+    Ok((rec, ws.rhs_evaluations))
+}
+
+/// One call replayed on the recorder, in the order [`Recorder::output`]
+/// and [`Recorder::step`] take them.
+fn replay<M: Model<N>, const N: usize>(
+    rec: &mut Recorder<M, N>,
+    ws: &mut Workspace<N>,
+    batch: &Batch<N>,
+    call: &Call<N>,
+) -> Result<(), DynamicsError> {
+    match call {
+        Call::Output {
+            t,
+            x,
+            mode,
+            segment,
+        } => {
+            (ws.segment_start, ws.segment_end) = *segment;
+            rec.output(ws, *t, x, &batch.modes[mode.clone()])
+        }
+        Call::Step {
+            t,
+            h,
+            dense,
+            mode,
+            end_row,
+            switch_row,
+        } => {
+            if let Some(r) = switch_row {
+                rec.extremes.observe(&batch.values[r.clone()]);
+            }
+            rec.extremes.observe(&batch.values[end_row.clone()]);
+            let mode = &batch.modes[mode.clone()];
+            rec.extremes.step(*t, *h, &batch.denses[*dense], mode);
+            Ok(())
+        }
+    }
+}
+
+/// [`record_rows`] with the output rows on a worker thread.
+fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
+    rec: Recorder<'a, M, N>,
+    out: Delivery<S>,
+    progress: &mut dyn FnMut(f64),
+    integrate: impl FnOnce(&mut dyn Monitor<N>) -> Result<Run, DynamicsError>,
+) -> Result<Recorded<'a, M, S, N>, DynamicsError> {
+    let sys = rec.maker.sys;
+    let width = rec.width;
+    std::thread::scope(|scope| {
+        let (calls, calls_in) = sync_channel(CALLS_AHEAD);
+        let (blocks_out, blocks) = channel();
+        let worker = scope.spawn(move || work(rec, calls_in, blocks_out));
+        let mut fwd = Forwarder {
+            batch: Batch::new(),
+            calls,
+            blocks,
+            out,
+            progress,
+            maker: RowMaker::new(sys, width),
+            end_row: Vec::with_capacity(width),
+            last_mode: Vec::new(),
+            last_t: 0.0,
+        };
+        let run = integrate(&mut fwd).and_then(|run| {
+            fwd.hand_over()?;
+            Ok(run)
+        });
+        let Forwarder {
+            calls,
+            blocks,
+            mut out,
+            maker,
+            ..
+        } = fwd;
+        drop(calls);
+        let delivered = match run.is_ok() {
+            true => blocks.iter().try_for_each(|b| out.deliver(&b)),
+            false => Ok(()),
+        };
+        drop(blocks);
+        let ended = worker
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        match ended {
+            Err(Some(e)) => Err(e),
+            Err(None) => Err(run
+                .err()
+                .or(delivered.err())
+                .unwrap_or_else(|| worker_stopped(0.0))),
+            Ok((mut rec, rhs)) => {
+                let run = run?;
+                delivered?;
+                rec.maker.merge(&maker);
+                Ok((run, rec, out, rhs))
+            }
+        }
+    })
+}
