@@ -77,6 +77,25 @@ fn best_of(n: usize, mut f: impl FnMut()) -> Duration {
         .unwrap()
 }
 
+/// `a` and `b` timed `n` times each, one after the other (so that both
+/// meet the same load of a shared machine): the best of each, and the
+/// median of the ratios b / a.
+fn paired(n: usize, mut a: impl FnMut(), mut b: impl FnMut()) -> (Duration, Duration, f64) {
+    let time = |f: &mut dyn FnMut()| {
+        let t0 = Instant::now();
+        f();
+        t0.elapsed()
+    };
+    let pairs: Vec<(Duration, Duration)> = (0..n).map(|_| (time(&mut a), time(&mut b))).collect();
+    let mut ratios: Vec<f64> = pairs
+        .iter()
+        .map(|(x, y)| y.as_secs_f64() / x.as_secs_f64())
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    let best = |pick: fn(&(Duration, Duration)) -> Duration| pairs.iter().map(pick).min().unwrap();
+    (best(|p| p.0), best(|p| p.1), ratios[n / 2])
+}
+
 /// The Python pipeline's JSON report, or why there is none.
 fn python() -> Result<serde_json::Value, String> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/baseline");
@@ -135,12 +154,11 @@ fn targets(c: &mut Criterion) {
     let mut series = TimeSeries::new(Vec::new());
     run(Integrator::default(), &mut series);
     let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
-    let awp_run = best_of(30, || {
-        run(Integrator::default(), &mut Count(0));
-    });
-    let one_thread = best_of(30, || {
-        run_on(Integrator::default(), &mut Count(0), RowThread::Same);
-    });
+    let (awp_run, one_thread, worker_gain) = paired(
+        40,
+        || run(Integrator::default(), &mut Count(0)),
+        || run_on(Integrator::default(), &mut Count(0), RowThread::Same),
+    );
     // Target 2: one sweep case, no rows.
     let case = best_of(30, || {
         run(sweep, &mut Discard);
@@ -150,7 +168,7 @@ fn targets(c: &mut Criterion) {
 
     println!("\nissue 10 targets (accuracy: every channel within {ACCURACY:e} of its range of the reference)");
     println!(
-        "  awp default run: {:.2} ms (the rows on a worker thread beside the integration; {:.2} ms all on one thread), worst channel {channel} {awp_deviation:.2e} of range",
+        "  awp default run: {:.2} ms (the rows on a worker thread beside the integration; {:.2} ms all on one thread; run by run, one thread takes {worker_gain:.2}x as long), worst channel {channel} {awp_deviation:.2e} of range",
         awp_run.as_secs_f64() * 1e3,
         one_thread.as_secs_f64() * 1e3
     );
