@@ -49,8 +49,10 @@ fn assert_same_rows(a: &TimeSeries, b: &TimeSeries, label: &str) {
 #[test]
 fn the_reference_curb_gives_the_same_rows_and_summary_on_a_worker() {
     let sys = tests::reference_system();
-    // 1 kHz (rows between the steps) and 20 Hz (fewer rows than steps).
-    for rate in [1000.0, 20.0] {
+    // 1 kHz (rows between the steps), 20 Hz and 1 Hz (fewer rows than
+    // steps: what the rows tell, as the least stability margin, comes
+    // mostly from the steps' rows, on the integration's thread).
+    for rate in [1000.0, 20.0, 1.0] {
         let run = |place| {
             let mut times = Vec::new();
             let sim = simulate_into_with(
@@ -126,6 +128,40 @@ fn the_other_machines_give_the_same_rows_and_summary_on_a_worker() {
         );
         assert_eq!(one.summary.output_rows, two.summary.output_rows);
     }
+}
+
+#[test]
+fn what_the_steps_rows_tell_joins_the_outputs_on_a_worker() {
+    // A curb of 0.8 m at 1 Hz output: the front left tyre deflects by more
+    // than its radius (a warning that names the deepest deflection and its
+    // time) between the outputs, so that the steps' rows, evaluated on the
+    // integration's thread, hold it, not the worker's output rows.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp");
+    let text = std::fs::read_to_string(dir.join("curb.json")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    json["road"]["left"]["H"] = 0.8.into();
+    json["output_rate_hz"] = 1.0.into();
+    let s = awp_cli::scenario::scenario_from_json(json, &dir.join("(test).json")).unwrap();
+    let run = |place| {
+        let mut rows = TimeSeries::new(Vec::new());
+        let out = awp_cli::runner::find("medium_awp")
+            .unwrap()
+            .simulate(&s, &mut rows, &mut |_| {}, place)
+            .unwrap();
+        (rows, out)
+    };
+    let ((rows_one, one), (rows_two, two)) = (run(RowThread::Same), run(RowThread::Worker));
+    assert!(
+        one.summary
+            .run
+            .warnings
+            .iter()
+            .any(|w| w.contains("more than its unloaded radius")),
+        "{:?}",
+        one.summary.run.warnings
+    );
+    assert_same_rows(&rows_one, &rows_two, "1 Hz");
+    assert_eq!(comparable(&one.summary.run), comparable(&two.summary.run));
 }
 
 /// A sink that fails on its `n`-th row, or stops the run at its `n`-th
