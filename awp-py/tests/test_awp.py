@@ -254,34 +254,15 @@ def test_a_run_too_large_for_memory_is_refused_before_it_starts(curb):
 def test_ctrl_c_stops_a_long_run(curb):
     import os
     import signal
-    import warnings
 
     scenario = json.loads(curb.read_text())
     scenario.update(t_end=10.0, integrator={"method": "rk4", "step": 1e-6})
-    stopped = threading.Event()
-    sent = []
-
-    def press_ctrl_c():
-        # Once at 0.3 s, and again should the run still go on 0.5 s later
-        # (once, in one CI run, the first was not seen; never since, in
-        # 50 runs here, loaded or not): a lost Ctrl-C is reported below.
-        for wait in (0.3, 0.5):
-            if stopped.wait(wait):
-                return
-            sent.append(time.perf_counter())
-            os.kill(os.getpid(), signal.SIGINT)
-
-    timer = threading.Thread(target=press_ctrl_c)
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
     started = time.perf_counter()
     timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            awp.simulate(scenario, base_dir=curb.parent)
-    finally:
-        stopped.set()
-        timer.join()
-    if len(sent) > 1:
-        warnings.warn("the first Ctrl-C did not stop the run; the second did")
+    with pytest.raises(KeyboardInterrupt):
+        awp.simulate(scenario, base_dir=curb.parent)
+    timer.join()
     # 10⁷ steps would take half a minute: stopped within a second of the
     # interrupt.
     assert time.perf_counter() - started < 1.5
