@@ -4,10 +4,11 @@
 //! beside it, the integration handing the worker the states and steps.
 //!
 //! Rows are independent of each other and of the integration, which only
-//! needs the states: on a machine with two cores the worker computes them
-//! while the integration goes on, and both ways give the same rows, bit
-//! for bit, in the same order (the worker replays the same calls with a
-//! workspace of its own).
+//! needs the states: on a machine with two cores the worker computes the
+//! output rows and keeps the extremes while the integration goes on, the
+//! integration's thread evaluating the rows at the steps' ends (where the
+//! step's last stage makes them cheap) and keeping the sink. Both ways
+//! give the same rows, bit for bit, in the same order.
 
 use std::mem;
 use std::ops::Range;
