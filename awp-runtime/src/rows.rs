@@ -69,12 +69,16 @@ impl RowThread {
         match self {
             RowThread::Same => false,
             RowThread::Worker => wanted,
-            RowThread::Auto => {
-                let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-                wanted && cores > 1 && rows >= MIN_ROWS_FOR_WORKER
-            }
+            RowThread::Auto => wanted && rows >= MIN_ROWS_FOR_WORKER && cores() > 1,
         }
     }
+}
+
+/// The machine's cores, asked once per process (the standard library
+/// reads the cgroup quota files each time).
+fn cores() -> usize {
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 /// One output row at (t, x) with the branches `mode`; returns the largest

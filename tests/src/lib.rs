@@ -159,6 +159,15 @@ pub fn simulate_in(
     model: &str,
     scenario: serde_json::Value,
 ) -> (awp_runtime::results::TimeSeries, awp_cli::report::SimOutput) {
+    simulate_in_on(model, scenario, awp_runtime::simulate::RowThread::Auto)
+}
+
+/// As [`simulate_in`], the rows computed on the thread `place` says.
+pub fn simulate_in_on(
+    model: &str,
+    scenario: serde_json::Value,
+    place: awp_runtime::simulate::RowThread,
+) -> (awp_runtime::results::TimeSeries, awp_cli::report::SimOutput) {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../models")
         .join(model);
@@ -166,12 +175,7 @@ pub fn simulate_in(
     let mut rows = awp_runtime::results::TimeSeries::new(Vec::new());
     let run = awp_cli::runner::find(model)
         .unwrap()
-        .simulate(
-            &s,
-            &mut rows,
-            &mut |_| {},
-            awp_runtime::simulate::RowThread::Auto,
-        )
+        .simulate(&s, &mut rows, &mut |_| {}, place)
         .unwrap();
     (rows, run)
 }

@@ -6,7 +6,6 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use awp_cli::report::SimOutput;
 use awp_runtime::elements::{Element, ExternalForce};
 use awp_runtime::results::{RowSink, Summary, TimeSeries};
 use awp_runtime::road::Road;
@@ -93,20 +92,13 @@ fn the_reference_curb_gives_the_same_rows_and_summary_on_a_worker() {
     }
 }
 
-/// A shipped scenario of `model` run through the command line's runner
-/// with its rows on `place`.
-fn shipped(model: &str, scenario: &str, place: RowThread) -> (TimeSeries, SimOutput) {
+/// A shipped scenario of `model`, as JSON.
+fn shipped(model: &str, scenario: &str) -> serde_json::Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../models")
         .join(model)
         .join(scenario);
-    let s = awp_cli::scenario::load_scenario(&path).unwrap();
-    let mut rows = TimeSeries::new(Vec::new());
-    let out = awp_cli::runner::find(model)
-        .unwrap()
-        .simulate(&s, &mut rows, &mut |_| {}, place)
-        .unwrap();
-    (rows, out)
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
 #[test]
@@ -118,8 +110,9 @@ fn the_other_machines_give_the_same_rows_and_summary_on_a_worker() {
         ("boom_awp", "curb.json"),
         ("luffing_awp", "curb.json"),
     ] {
-        let (rows_one, one) = shipped(model, scenario, RowThread::Same);
-        let (rows_two, two) = shipped(model, scenario, RowThread::Worker);
+        let json = shipped(model, scenario);
+        let (rows_one, one) = tests::simulate_in_on(model, json.clone(), RowThread::Same);
+        let (rows_two, two) = tests::simulate_in_on(model, json, RowThread::Worker);
         assert_same_rows(&rows_one, &rows_two, model);
         assert_eq!(
             comparable(&one.summary.run),
@@ -136,20 +129,10 @@ fn what_the_steps_rows_tell_joins_the_outputs_on_a_worker() {
     // than its radius (a warning that names the deepest deflection and its
     // time) between the outputs, so that the steps' rows, evaluated on the
     // integration's thread, hold it, not the worker's output rows.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp");
-    let text = std::fs::read_to_string(dir.join("curb.json")).unwrap();
-    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut json = shipped("medium_awp", "curb.json");
     json["road"]["left"]["H"] = 0.8.into();
     json["output_rate_hz"] = 1.0.into();
-    let s = awp_cli::scenario::scenario_from_json(json, &dir.join("(test).json")).unwrap();
-    let run = |place| {
-        let mut rows = TimeSeries::new(Vec::new());
-        let out = awp_cli::runner::find("medium_awp")
-            .unwrap()
-            .simulate(&s, &mut rows, &mut |_| {}, place)
-            .unwrap();
-        (rows, out)
-    };
+    let run = |place| tests::simulate_in_on("medium_awp", json.clone(), place);
     let ((rows_one, one), (rows_two, two)) = (run(RowThread::Same), run(RowThread::Worker));
     assert!(
         one.summary
