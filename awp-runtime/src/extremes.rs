@@ -58,85 +58,89 @@ pub struct StepCopy<const N: usize> {
     pub mode: Vec<bool>,
 }
 
-/// One extreme of one channel so far.
+/// What an extreme keeps beside its value and time: the steps to refine
+/// it in.
 #[derive(Clone, Debug)]
-struct Extreme<const N: usize> {
-    value: f64,
-    t: f64,
-    /// +1 for a maximum, −1 for a minimum: `sign·value` is maximised.
-    sign: f64,
+struct Kept<const N: usize> {
     /// The steps that hold it (at most two: it may be on their boundary).
     steps: Vec<Arc<StepCopy<N>>>,
-    /// The step whose own points predict the best value inside it (the
-    /// vertex of the parabola through its best point and their
+    /// The step (or the two steps) whose points predict the best value
+    /// inside (the vertex of the parabola through their best point and its
     /// neighbours), when that beat the extreme seen: a peak between the
     /// points seen, above them, which the points alone would miss.
-    predicted: Option<(f64, Arc<StepCopy<N>>)>,
+    predicted: Option<(f64, Vec<Arc<StepCopy<N>>>)>,
 }
 
-impl<const N: usize> Extreme<N> {
-    fn new(sign: f64) -> Self {
-        Extreme {
-            value: f64::NAN,
-            t: 0.0,
-            sign,
-            steps: Vec::new(),
-            predicted: None,
-        }
-    }
+/// Makes the kept copies of the steps a prediction points at.
+type Steps<'a, const N: usize> = &'a dyn Fn() -> Vec<Arc<StepCopy<N>>>;
 
-    /// A step whose points predict the value `score` inside it.
-    fn predict(&mut self, score: f64, step: impl FnOnce() -> Arc<StepCopy<N>>) {
+impl<const N: usize> Kept<N> {
+    const NONE: Kept<N> = Kept {
+        steps: Vec::new(),
+        predicted: None,
+    };
+
+    /// Steps whose points predict the value `score` inside them, for an
+    /// extreme of `sign` whose value is `best`.
+    fn predict(&mut self, sign: f64, best: f64, score: f64, steps: Steps<N>) {
         let better = match &self.predicted {
-            Some((p, _)) => self.sign * score > self.sign * *p,
+            Some((p, _)) => sign * score > sign * *p,
             None => true,
         };
-        if better && self.beaten_by(score) {
-            self.predicted = Some((score, step()));
+        if better && beats(sign, score, best) {
+            self.predicted = Some((score, steps()));
         }
     }
 
-    /// The steps to refine in: those that hold the extreme seen, and the
-    /// predicted one if it still beats it.
-    fn take_steps(&mut self) -> Vec<Arc<StepCopy<N>>> {
+    /// The steps to refine in: those that hold the extreme seen (of
+    /// `sign`, value `best`), and the predicted ones if they still beat
+    /// it.
+    fn take_steps(&mut self, sign: f64, best: f64) -> Vec<Arc<StepCopy<N>>> {
         let mut steps = std::mem::take(&mut self.steps);
-        if let Some((score, step)) = self.predicted.take() {
-            let known = steps.iter().any(|s| s.t == step.t && s.h == step.h);
-            if self.beaten_by(score) && !known {
-                steps.push(step);
+        let Some((score, predicted)) = self.predicted.take() else {
+            return steps;
+        };
+        if beats(sign, score, best) {
+            for step in predicted {
+                if !steps.iter().any(|s| s.t == step.t && s.h == step.h) {
+                    steps.push(step);
+                }
             }
         }
         steps
     }
+}
 
-    /// Whether `v` beats the extreme so far (a NaN never does; anything
-    /// beats a start at NaN).
-    fn beaten_by(&self, v: f64) -> bool {
-        !v.is_nan() && (self.value.is_nan() || self.sign * v > self.sign * self.value)
+/// The sign of extreme `i`: channel i / 2's minimum (−1, i even) or
+/// maximum (+1, i odd); `sign·value` is maximised.
+fn sign_of(i: usize) -> f64 {
+    if i % 2 == 1 {
+        1.0
+    } else {
+        -1.0
     }
+}
 
-    /// A value `v` at `t` (s): kept if it beats the extreme. The steps
-    /// kept so far still hold it if it is at the same time (a channel
-    /// that jumps at a switch, its value with the new branches beating
-    /// the old): the step that ends there may hold the solution's extreme
-    /// just before.
-    fn offer(&mut self, t: f64, v: f64) {
-        if self.beaten_by(v) {
-            if (t - self.t).abs() > SPAN_TOL {
-                self.steps.clear();
-            }
-            self.value = v;
-            self.t = t;
-        }
-    }
+/// Whether `v` beats `best` for an extreme of `sign` (a NaN never does;
+/// anything beats a start at NaN).
+fn beats(sign: f64, v: f64, best: f64) -> bool {
+    !v.is_nan() && (best.is_nan() || sign * v > sign * best)
 }
 
 /// The running extremes of the channels of a row (all but the first, the
 /// time).
+///
+/// Extreme i is channel i / 2's minimum (i even) or maximum (i odd); its
+/// value and time sit in arrays of their own, apart from the steps kept
+/// for it, so that the loops run at every row and step read two arrays.
 #[derive(Clone, Debug)]
 pub struct Extremes<const N: usize> {
-    /// Per channel after `t`: (min, max).
-    channels: Vec<[Extreme<N>; 2]>,
+    /// Per extreme: the best value so far (NaN before any).
+    value: Vec<f64>,
+    /// Per extreme: the time (s) of its value.
+    t: Vec<f64>,
+    /// Per extreme: the steps to refine it in.
+    kept: Vec<Kept<N>>,
     /// How many channels after `t` are the state (q, then q̇), refined
     /// from the dense output alone.
     from_state: usize,
@@ -145,38 +149,82 @@ pub struct Extremes<const N: usize> {
     points: Vec<f64>,
     /// Scratch: the points of a step in time order.
     order: Vec<usize>,
+    /// Scratch: per channel, the least and the largest of a step's points
+    /// (their index in `order`, their value).
+    best: Vec<[(usize, f64); 2]>,
     width: usize,
+    /// Whether only the steps' ends are observed (a run without output
+    /// rows): peaks are then predicted across two steps.
+    steps_only: bool,
+    /// The step before, in a run of steps only.
+    previous: Option<Arc<StepCopy<N>>>,
 }
 
 impl<const N: usize> Extremes<N> {
     /// For rows of `width` values (the time first).
     pub fn new(width: usize) -> Self {
+        let extremes = 2 * width.saturating_sub(1);
         Extremes {
-            channels: (1..width)
-                .map(|_| [Extreme::new(-1.0), Extreme::new(1.0)])
-                .collect(),
+            value: vec![f64::NAN; extremes],
+            t: vec![0.0; extremes],
+            kept: vec![Kept::NONE; extremes],
             from_state: 0,
             points: Vec::new(),
             order: Vec::new(),
+            best: Vec::new(),
             width,
+            steps_only: false,
+            previous: None,
         }
+    }
+
+    /// The channels after `t`.
+    fn channels(&self) -> usize {
+        self.value.len() / 2
+    }
+
+    /// Only the steps' ends (and at a switch their starts) will be
+    /// observed, no rows inside: the peaks between them are predicted
+    /// across two steps ([`Self::step`]).
+    pub fn steps_only(mut self) -> Self {
+        self.steps_only = true;
+        self
     }
 
     /// The 2·N channels after `t` are the state, q then q̇: their
     /// extremes are refined on the dense output alone, without rows.
     pub fn state_first(mut self) -> Self {
-        self.from_state = (2 * N).min(self.channels.len());
+        self.from_state = (2 * N).min(self.channels());
         self
+    }
+
+    /// A value `v` at `t` (s) for extreme `i`: kept if it beats it. The
+    /// steps kept so far still hold it if it is at the same time (a
+    /// channel that jumps at a switch, its value with the new branches
+    /// beating the old): the step that ends there may hold the solution's
+    /// extreme just before.
+    fn offer(&mut self, i: usize, t: f64, v: f64) {
+        if beats(sign_of(i), v, self.value[i]) {
+            if (t - self.t[i]).abs() > SPAN_TOL {
+                self.kept[i].steps.clear();
+            }
+            self.value[i] = v;
+            self.t[i] = t;
+        }
     }
 
     /// A row of values at time `row[0]` (s): an output, or a step's end.
     pub fn observe(&mut self, row: &[f64]) {
         let t = row[0];
         self.points.extend_from_slice(&row[..self.width]);
-        for (pair, &v) in self.channels.iter_mut().zip(&row[1..]) {
-            for e in pair {
-                e.offer(t, v);
+        for (c, &v) in row[1..].iter().enumerate().take(self.channels()) {
+            // Most rows beat neither extreme: a NaN value, or an extreme
+            // still NaN, fails this and gets the exact test.
+            if v >= self.value[2 * c] && v <= self.value[2 * c + 1] {
+                continue;
             }
+            self.offer(2 * c, t, v);
+            self.offer(2 * c + 1, t, v);
         }
     }
 
@@ -196,27 +244,28 @@ impl<const N: usize> Extremes<N> {
             };
             Arc::clone(shared.get_or_init(|| Arc::new(step())))
         };
-        for e in self.channels.iter_mut().flatten() {
-            let holds = e.t >= t - SPAN_TOL && e.t <= t + h + SPAN_TOL;
-            if holds && e.steps.len() < 2 {
-                e.steps.push(copy());
+        for (&te, kept) in self.t.iter().zip(&mut self.kept) {
+            let holds = te >= t - SPAN_TOL && te <= t + h + SPAN_TOL;
+            if holds && kept.steps.len() < 2 {
+                kept.steps.push(copy());
             }
         }
-        self.predict_peaks(&copy);
+        match self.steps_only {
+            true => self.predict_across_steps(copy()),
+            false => self.predict_peaks(&|| vec![copy()]),
+        }
     }
 
-    /// Offers each extreme the peak that the step's points predict, and
-    /// keeps the step's last point as the next step's first.
-    fn predict_peaks(&mut self, copy: &dyn Fn() -> Arc<StepCopy<N>>) {
+    /// The points seen since the last step in time order, as indices: of
+    /// rows at the same time (the new branches at a switch) the later
+    /// one.
+    fn time_order(&mut self) -> Vec<usize> {
         let w = self.width;
-        let n = self.points.len() / w;
         // The buffer is kept: a step's few points need no allocation.
         let mut order = std::mem::take(&mut self.order);
         order.clear();
-        order.extend(0..n);
+        order.extend(0..self.points.len() / w);
         order.sort_by(|&a, &b| self.points[a * w].total_cmp(&self.points[b * w]));
-        // A row at the same time as an earlier one (the new branches at a
-        // switch) replaces it.
         order.dedup_by(|later, earlier| {
             let same = self.points[*later * w] == self.points[*earlier * w];
             if same {
@@ -224,45 +273,120 @@ impl<const N: usize> Extremes<N> {
             }
             same
         });
+        order
+    }
+
+    /// Keeps the last `keep` points of `order` (in time order, their
+    /// indices increasing) as the first of the next step's, and the
+    /// buffer `order`.
+    fn keep_last(&mut self, order: Vec<usize>, keep: usize) {
+        let w = self.width;
+        let tail = &order[order.len().saturating_sub(keep)..];
+        for (to, &from) in tail.iter().enumerate() {
+            self.points.copy_within(from * w..(from + 1) * w, to * w);
+        }
+        self.points.truncate(tail.len() * w);
+        self.order = order;
+    }
+
+    /// Offers each extreme the peak that the step's points predict, and
+    /// keeps the step's last point as the next step's first.
+    fn predict_peaks(&mut self, steps: Steps<N>) {
+        let order = self.time_order();
         if order.len() == 3 {
-            // The usual case (no output rows: the step's start, middle and
-            // end), where only a middle point beyond both ends can peak.
-            let points = &self.points;
-            let rows: [&[f64]; 3] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
-            for (c, pair) in self.channels.iter_mut().enumerate() {
-                let v = rows.map(|r| r[c + 1]);
-                let k = match v[1] {
-                    m if m > v[0] && m > v[2] => 1,
-                    m if m < v[0] && m < v[2] => 0,
-                    _ => continue,
-                };
-                let e = &mut pair[k];
-                let p = [0, 1, 2].map(|j| (rows[j][0], e.sign * v[j]));
-                if !evenly_spread(&p) {
+            self.predict_from_three(&order, steps);
+        } else if order.len() > 3 {
+            self.predict_from_many(&order, steps);
+        }
+        self.keep_last(order, 1);
+    }
+
+    /// [`Self::predict_peaks`] of a run without output rows, whose steps
+    /// have only their ends for points: each extreme is offered the peak
+    /// that the last three step ends predict, inside the two steps
+    /// between them (this one, `current`, and the one before). A peak
+    /// inside one step shows so: one of its ends is the best of the three.
+    /// (At a switch between the steps, where a channel may kink or jump,
+    /// the prediction may be off; it only picks the steps to refine in,
+    /// whose rows are exact.)
+    fn predict_across_steps(&mut self, current: Arc<StepCopy<N>>) {
+        let order = self.time_order();
+        if let Some(before) = self.previous.replace(Arc::clone(&current)) {
+            if order.len() == 3 {
+                let steps = || vec![Arc::clone(&before), Arc::clone(&current)];
+                self.predict_from_three(&order, &steps);
+            }
+        }
+        self.keep_last(order, 2);
+    }
+
+    /// [`Self::predict_peaks`] of three points in time order, where only a
+    /// middle point beyond both ends can peak.
+    fn predict_from_three(&mut self, order: &[usize], steps: Steps<N>) {
+        let w = self.width;
+        let Extremes {
+            value,
+            kept,
+            points,
+            ..
+        } = self;
+        let rows: [&[f64]; 3] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
+        for c in 0..value.len() / 2 {
+            let v = rows.map(|r| r[c + 1]);
+            let i = match v[1] {
+                m if m > v[0] && m > v[2] => 2 * c + 1,
+                m if m < v[0] && m < v[2] => 2 * c,
+                _ => continue,
+            };
+            let sign = sign_of(i);
+            let p = [0, 1, 2].map(|j| (rows[j][0], sign * v[j]));
+            if !evenly_spread(&p) {
+                continue;
+            }
+            if let Some(theta) = vertex(p) {
+                kept[i].predict(sign, value[i], sign * parabola_at(p, theta), steps);
+            }
+        }
+    }
+
+    /// [`Self::predict_peaks`] of a step with more than three points, in
+    /// time order `order`: each channel's least and largest point found
+    /// in one pass over the points, the peak predicted only where that
+    /// point lies inside the step.
+    fn predict_from_many(&mut self, order: &[usize], steps: Steps<N>) {
+        let w = self.width;
+        let Extremes {
+            value,
+            kept,
+            points,
+            best,
+            ..
+        } = self;
+        let channels = value.len() / 2;
+        best.clear();
+        best.resize(channels, [(0, f64::INFINITY), (0, f64::NEG_INFINITY)]);
+        for (k, &j) in order.iter().enumerate() {
+            for (b, &v) in best.iter_mut().zip(&points[j * w + 1..(j + 1) * w]) {
+                if v < b[0].1 {
+                    b[0] = (k, v);
+                }
+                if v > b[1].1 {
+                    b[1] = (k, v);
+                }
+            }
+        }
+        let m = order.len();
+        for (c, b) in best.iter().enumerate() {
+            let at = |k: usize| (points[order[k] * w], points[order[k] * w + c + 1]);
+            for (i, (k, _)) in [(2 * c, b[0]), (2 * c + 1, b[1])] {
+                if k == 0 || k + 1 >= m {
                     continue;
                 }
-                if let Some(theta) = vertex(p) {
-                    e.predict(e.sign * parabola_at(p, theta), copy);
-                }
-            }
-        } else if order.len() > 3 {
-            for (c, pair) in self.channels.iter_mut().enumerate() {
-                let at = |k: usize| (self.points[order[k] * w], self.points[order[k] * w + c + 1]);
-                let [lo, hi] = pair;
-                let (min, max) = best_points(order.len(), at);
-                for (e, best) in [(lo, min), (hi, max)] {
-                    if let Some(score) = predicted_peak(e.sign, best, order.len(), at) {
-                        e.predict(score, copy);
-                    }
+                if let Some(score) = predicted_peak(sign_of(i), k, m, at) {
+                    kept[i].predict(sign_of(i), value[i], score, steps);
                 }
             }
         }
-        let last = order.last().map(|&k| k * w);
-        if let Some(k) = last {
-            self.points.copy_within(k..k + w, 0);
-            self.points.truncate(w);
-        }
-        self.order = order;
     }
 
     /// Refines every extreme inside its steps, `row(step, θ)` giving the
@@ -277,68 +401,47 @@ impl<const N: usize> Extremes<N> {
         mut row: impl FnMut(&StepCopy<N>, f64) -> Result<Vec<f64>, E>,
     ) -> Result<Vec<ChannelSummary>, E> {
         let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
-        for (c, pair) in self.channels.iter_mut().enumerate() {
-            for e in pair.iter_mut() {
-                let steps = e.take_steps();
-                for s in &steps {
-                    let key = (s.t.to_bits(), s.h.to_bits());
-                    let k = match sampled.iter().position(|(k, _)| *k == key) {
-                        Some(k) => k,
-                        None => {
-                            let rows = (0..=SAMPLES)
-                                .map(|j| row(s, j as f64 / SAMPLES as f64))
-                                .collect::<Result<Vec<_>, E>>()?;
-                            sampled.push((key, rows));
-                            sampled.len() - 1
-                        }
-                    };
-                    let samples: Vec<(f64, f64, f64)> = sampled[k]
-                        .1
-                        .iter()
-                        .enumerate()
-                        .map(|(j, r)| (j as f64 / SAMPLES as f64, r[0], r[c + 1]))
-                        .collect();
-                    let from_state = c < self.from_state;
-                    let (t, v) = parabolic(e.sign, &samples, |theta| {
-                        if from_state {
-                            let (t, x) = state_at(s, theta);
-                            return Ok((t, x.get(c)));
-                        }
-                        let r = row(s, theta)?;
-                        Ok((r[0], r[c + 1]))
-                    })?;
-                    e.offer(t, v);
-                }
+        for i in 0..self.value.len() {
+            let (c, sign) = (i / 2, sign_of(i));
+            let from_state = c < self.from_state;
+            for s in &self.kept[i].take_steps(sign, self.value[i]) {
+                let key = (s.t.to_bits(), s.h.to_bits());
+                let k = match sampled.iter().position(|(k, _)| *k == key) {
+                    Some(k) => k,
+                    None => {
+                        let rows = (0..=SAMPLES)
+                            .map(|j| row(s, j as f64 / SAMPLES as f64))
+                            .collect::<Result<Vec<_>, E>>()?;
+                        sampled.push((key, rows));
+                        sampled.len() - 1
+                    }
+                };
+                let samples: Vec<(f64, f64, f64)> = sampled[k]
+                    .1
+                    .iter()
+                    .enumerate()
+                    .map(|(j, r)| (j as f64 / SAMPLES as f64, r[0], r[c + 1]))
+                    .collect();
+                let (t, v) = parabolic(sign, &samples, |theta| {
+                    if from_state {
+                        let (t, x) = state_at(s, theta);
+                        return Ok((t, x.get(c)));
+                    }
+                    let r = row(s, theta)?;
+                    Ok((r[0], r[c + 1]))
+                })?;
+                self.offer(i, t, v);
             }
         }
-        Ok(self
-            .channels
-            .iter()
-            .map(|[lo, hi]| ChannelSummary {
-                min: lo.value,
-                t_min: lo.t,
-                max: hi.value,
-                t_max: hi.t,
+        Ok((0..self.channels())
+            .map(|c| ChannelSummary {
+                min: self.value[2 * c],
+                t_min: self.t[2 * c],
+                max: self.value[2 * c + 1],
+                t_max: self.t[2 * c + 1],
             })
             .collect())
     }
-}
-
-/// The indices of the least and the largest of `n` points (t, value)
-/// (`at(k)`), NaN values skipped (0 if all are NaN).
-fn best_points(n: usize, at: impl Fn(usize) -> (f64, f64)) -> (usize, usize) {
-    let (mut lo, mut hi) = (0, 0);
-    let (mut vlo, mut vhi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for k in 0..n {
-        let v = at(k).1;
-        if v < vlo {
-            (lo, vlo) = (k, v);
-        }
-        if v > vhi {
-            (hi, vhi) = (k, v);
-        }
-    }
-    (lo, hi)
 }
 
 /// The largest `sign·f` that `n` points (t, value) of a step, in time
@@ -649,6 +752,45 @@ mod tests {
             .unwrap();
         assert!((s[0].max - 1.0).abs() < 1e-6, "{:?}", s[0]);
         assert!((s[0].t_max - 0.35).abs() < 1e-3, "{:?}", s[0]);
+    }
+
+    #[test]
+    fn with_only_step_ends_a_peak_inside_a_step_below_another_end_is_found() {
+        // Steps of 1 s from 0 to 4; a channel with a peak 1 at t = 1.4,
+        // inside the step [1, 2] whose ends (0.92, 0.82) lie below the
+        // value 0.95 seen at the end t = 3 of another step. The three ends
+        // at 0, 1, 2 predict the peak; the steps beside the middle one are
+        // refined.
+        let f = |t: f64| {
+            let first = 1.0 - 0.5 * (t - 1.4).powi(2);
+            let second = 0.95 - 0.5 * (t - 3.0).powi(2);
+            first.max(second)
+        };
+        let run = |steps_only: bool| {
+            let mut x = Extremes::<1>::new(2);
+            if steps_only {
+                x = x.steps_only();
+            }
+            x.observe(&[0.0, f(0.0)]);
+            for k in 0..4 {
+                let s = unit_step(k as f64, vec![]);
+                x.observe(&[s.t + 1.0, f(s.t + 1.0)]);
+                x.step(s.t, s.h, &s.dense, &s.mode);
+            }
+            x.finish(|s, th| {
+                let t = s.t + th * s.h;
+                Ok::<_, ()>(vec![t, f(t)])
+            })
+            .unwrap()
+            .remove(0)
+        };
+        let found = run(true);
+        assert!((found.max - 1.0).abs() < 1e-9, "{found:?}");
+        assert!((found.t_max - 1.4).abs() < 1e-4, "{found:?}");
+        // Without the prediction across steps only the end's 0.95 and the
+        // steps beside it would be looked into.
+        let missed = run(false);
+        assert!(missed.max < 0.96, "{missed:?}");
     }
 
     #[test]

@@ -23,12 +23,6 @@ use crate::stability::Support;
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
 
-/// Where inside each step (as fractions of it) a run without output rows
-/// evaluates a row for its extremes, beside the step's end: without them
-/// a peak between two step ends that both lie lower than another step end
-/// would not be found, the steps being long at loose tolerances.
-const INTERIOR_PROBES: [f64; 1] = [0.5];
-
 /// Rows handed to the sink at a time (about 55 kB for the reference
 /// machine's 27 channels).
 const ROW_BLOCK: usize = 256;
@@ -257,7 +251,12 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
             wants_rows,
             rows: 0,
             pending: Vec::new(),
-            extremes: Extremes::new(width).state_first(),
+            extremes: match wants_rows {
+                true => Extremes::new(width).state_first(),
+                // No output rows between the steps' ends: the extremes
+                // predict the peaks between them from the ends alone.
+                false => Extremes::new(width).state_first().steps_only(),
+            },
             width,
             end_row: Vec::with_capacity(width),
             last_mode: Vec::new(),
@@ -294,9 +293,8 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
     }
 
     /// The rows of a step's end (and start, at a switch: [`step_rows`])
-    /// join the extremes, then the step itself; without output rows, rows
-    /// inside it too. (These rows are not counted as right-hand sides of
-    /// the run.)
+    /// join the extremes, then the step itself. (These rows are not
+    /// counted as right-hand sides of the run.)
     pub fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
         let counted = ws.rhs_evaluations;
         let m = &mut self.maker;
@@ -305,15 +303,6 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
             self.extremes.observe(&m.row);
         }
         self.extremes.observe(&self.end_row);
-        if !self.wants_rows {
-            // No output rows to find the extremes' steps by: probe inside.
-            for theta in INTERIOR_PROBES {
-                let t = step.t + theta * step.h;
-                self.maker
-                    .evaluate(ws, t, &step.dense.at(theta), step.mode)?;
-                self.extremes.observe(&self.maker.row);
-            }
-        }
         ws.rhs_evaluations = counted;
         self.extremes.step(step.t, step.h, step.dense, step.mode);
         Ok(())
