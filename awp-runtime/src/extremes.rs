@@ -71,6 +71,16 @@ struct Kept<const N: usize> {
     predicted: Option<(f64, Vec<Arc<StepCopy<N>>>)>,
 }
 
+/// An accepted step as [`Extremes::step`] is given it: from `t` (s) over
+/// `h` (s), its dense output and branches.
+#[derive(Clone, Copy)]
+struct StepSpanRef<'a, const N: usize> {
+    t: f64,
+    h: f64,
+    dense: &'a Dense<N>,
+    mode: &'a [bool],
+}
+
 /// Makes the kept copies of the steps a prediction points at.
 type Steps<'a, const N: usize> = &'a dyn Fn() -> Vec<Arc<StepCopy<N>>>;
 
@@ -157,7 +167,7 @@ pub struct Extremes<const N: usize> {
     /// rows): peaks are then predicted across two steps.
     steps_only: bool,
     /// The step before, in a run of steps only.
-    previous: Option<Arc<StepCopy<N>>>,
+    previous: Option<StepCopy<N>>,
 }
 
 impl<const N: usize> Extremes<N> {
@@ -251,7 +261,7 @@ impl<const N: usize> Extremes<N> {
             }
         }
         match self.steps_only {
-            true => self.predict_across_steps(copy()),
+            true => self.predict_across_steps(StepSpanRef { t, h, dense, mode }, &copy),
             false => self.predict_peaks(&|| vec![copy()]),
         }
     }
@@ -309,14 +319,31 @@ impl<const N: usize> Extremes<N> {
     /// (At a switch between the steps, where a channel may kink or jump,
     /// the prediction may be off; it only picks the steps to refine in,
     /// whose rows are exact.)
-    fn predict_across_steps(&mut self, current: Arc<StepCopy<N>>) {
+    fn predict_across_steps(
+        &mut self,
+        current: StepSpanRef<N>,
+        copy: &dyn Fn() -> Arc<StepCopy<N>>,
+    ) {
         let order = self.time_order();
-        if let Some(before) = self.previous.replace(Arc::clone(&current)) {
-            if order.len() == 3 {
-                let steps = || vec![Arc::clone(&before), Arc::clone(&current)];
-                self.predict_from_three(&order, &steps);
-            }
+        let mut before = self.previous.take();
+        if let (Some(b), 3) = (&before, order.len()) {
+            // Copied only if a prediction keeps it, once for all.
+            let kept = OnceCell::new();
+            let steps = || vec![Arc::clone(kept.get_or_init(|| Arc::new(b.clone()))), copy()];
+            self.predict_from_three(&order, &steps);
         }
+        // This step is the next one's step before, in the same buffers.
+        let b = before.get_or_insert_with(|| StepCopy {
+            t: 0.0,
+            h: 0.0,
+            dense: current.dense.clone(),
+            mode: Vec::new(),
+        });
+        (b.t, b.h) = (current.t, current.h);
+        b.dense.clone_from(current.dense);
+        b.mode.clear();
+        b.mode.extend_from_slice(current.mode);
+        self.previous = before;
         self.keep_last(order, 2);
     }
 
