@@ -75,7 +75,7 @@ pub const LOOSE_RTOL: f64 = 1e-3;
 /// shipped scenario within 1.2e-4 of its own rtol-1e-11 run (the worst,
 /// compact_awp's stop moment M_f at a stop impact, whose timing error is
 /// proportional to rtol: 1.3e-2 at rtol 3e-6). Loosen it per scenario
-/// where speed matters more (a sweep's rtol 1e-5).
+/// where speed matters more (the shipped sweep's rtol 1e-4).
 pub const DEFAULT_RTOL: f64 = 1e-7;
 /// The default absolute tolerance (in the units of each state component):
 /// rtol/100.
