@@ -5,14 +5,15 @@
 //!
 //! Rows are independent of each other and of the integration, which only
 //! needs the states: on a machine with two cores the worker computes the
-//! output rows and keeps the extremes while the integration goes on, the
-//! integration's thread evaluating the rows at the steps' ends (where the
-//! step's last stage makes them cheap) and keeping the sink. Both ways
-//! give the same rows, bit for bit, in the same order.
+//! output rows and the rows at the steps' ends and keeps the extremes while
+//! the integration goes on, the integration's thread keeping the sink and
+//! evaluating output rows itself whenever the worker falls behind (its
+//! queue full) instead of waiting. Both ways give the same rows, bit for
+//! bit, in the same order.
 
 use std::mem;
 use std::ops::Range;
-use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender};
+use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender, TrySendError};
 use std::time::{Duration, Instant};
 
 use crate::extremes::Extremes;
@@ -209,7 +210,8 @@ fn step_rows<M: Model<N>, const N: usize>(
     ws: &mut Workspace<N>,
     end: &mut Vec<f64>,
 ) -> Result<bool, DynamicsError> {
-    // The step's last stage left the workspace at its end.
+    // On the integration's thread the step's last stage left the
+    // workspace at its end: the row reuses it.
     maker.evaluate(ws, step.t + step.h, step.x1, step.mode)?;
     mem::swap(&mut maker.row, end);
     let switched = !last_mode.is_empty() && last_mode != step.mode;
@@ -282,14 +284,21 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
             return Ok(());
         }
         self.maker.evaluate(ws, t, x, mode)?;
-        let row = &self.maker.row;
+        let row = mem::take(&mut self.maker.row);
+        self.keep(&row);
+        self.maker.row = row;
+        Ok(())
+    }
+
+    /// An output row evaluated: observed by the extremes and pending for
+    /// the sink.
+    fn keep(&mut self, row: &[f64]) {
         self.extremes.observe(row);
         self.pending.extend_from_slice(row);
         self.rows += 1;
         if row[row.len() - 1].is_nan() {
             self.unsupported_rows += 1;
         }
-        Ok(())
     }
 
     /// The rows of a step's end (and start, at a switch: [`step_rows`])
@@ -409,17 +418,19 @@ enum Call<const N: usize> {
         mode: Range<usize>,
         segment: (f64, f64),
     },
-    /// A step, its rows evaluated already (on the integration's thread,
-    /// where the step's last stage makes its end row cheap).
+    /// An output whose row the integration's thread evaluated, in the
+    /// batch's `values`: it does while the worker is behind.
+    Row(Range<usize>),
+    /// A step: the worker evaluates its rows ([`Recorder::step`]), the
+    /// road's side as the integration had it.
     Step {
         t: f64,
         h: f64,
         /// The step's interpolant, in the batch's `denses`.
         dense: usize,
         mode: Range<usize>,
-        end_row: Range<usize>,
-        /// At a switch, the start's row with the new branches.
-        switch_row: Option<Range<usize>>,
+        x1: State<N>,
+        segment: (f64, f64),
     },
 }
 
@@ -429,6 +440,8 @@ struct Batch<const N: usize> {
     modes: Vec<bool>,
     denses: Vec<Dense<N>>,
     values: Vec<f64>,
+    /// The calls before this one need no help.
+    helped: usize,
 }
 
 impl<const N: usize> Batch<N> {
@@ -438,6 +451,7 @@ impl<const N: usize> Batch<N> {
             modes: Vec::new(),
             denses: Vec::new(),
             values: Vec::new(),
+            helped: 0,
         }
     }
 
@@ -459,19 +473,19 @@ impl<const N: usize> Batch<N> {
 /// The integration's side of a run whose output rows a worker computes:
 /// the calls go to the worker in batches, its row blocks come back to the
 /// sink here (the sink, its interrupt check included, stays on the
-/// integration's thread), and the steps' rows are evaluated here.
+/// integration's thread); output rows are evaluated here while the
+/// worker is behind.
 struct Forwarder<'r, 'a, M: Model<N>, S, const N: usize> {
     batch: Batch<N>,
     calls: SyncSender<Batch<N>>,
     blocks: Receiver<Vec<f64>>,
     out: Delivery<S>,
     progress: &'r mut dyn FnMut(f64),
-    /// The steps' rows.
+    /// The output rows evaluated here.
     maker: RowMaker<'a, M, N>,
-    /// A step's end row, while its start is evaluated.
-    end_row: Vec<f64>,
-    /// The branches of the step before (empty before the first).
-    last_mode: Vec<bool>,
+    /// The workspace of the output rows evaluated here (the
+    /// integration's own stays as the integration left it).
+    ws: Workspace<N>,
     /// The time (s) of the last call.
     last_t: f64,
 }
@@ -481,14 +495,52 @@ impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
     /// sink.
     fn hand_over(&mut self) -> Result<(), DynamicsError> {
         if !self.batch.calls.is_empty() {
-            let batch = mem::replace(&mut self.batch, Batch::new());
+            let mut batch = mem::replace(&mut self.batch, Batch::new());
             let t = self.last_t;
-            self.calls.send(batch).map_err(|_| worker_stopped(t))?;
+            // While the worker is behind (its queue full), evaluate the
+            // batch's output rows here, one at a time, instead of waiting.
+            loop {
+                batch = match self.calls.try_send(batch) {
+                    Ok(()) => break,
+                    Err(TrySendError::Disconnected(_)) => return Err(worker_stopped(t)),
+                    Err(TrySendError::Full(b)) => b,
+                };
+                if !self.help(&mut batch)? {
+                    self.calls.send(batch).map_err(|_| worker_stopped(t))?;
+                    break;
+                }
+            }
         }
         while let Ok(block) = self.blocks.try_recv() {
             self.out.deliver(&block)?;
         }
         Ok(())
+    }
+
+    /// Evaluates the row of the batch's first output not yet evaluated,
+    /// which becomes a [`Call::Row`]; false if there is none.
+    fn help(&mut self, batch: &mut Batch<N>) -> Result<bool, DynamicsError> {
+        let Some(k) = (batch.helped..batch.calls.len())
+            .find(|&k| matches!(batch.calls[k], Call::Output { .. }))
+        else {
+            batch.helped = batch.calls.len();
+            return Ok(false);
+        };
+        batch.helped = k + 1;
+        let Call::Output {
+            t,
+            x,
+            ref mode,
+            segment,
+        } = batch.calls[k]
+        else {
+            unreachable!("found as an output");
+        };
+        (self.ws.segment_start, self.ws.segment_end) = segment;
+        let mode = &batch.modes[mode.clone()];
+        self.maker.evaluate(&mut self.ws, t, &x, mode)?;
+        batch.calls[k] = Call::Row(batch.keep_row(&self.maker.row));
+        Ok(true)
     }
 
     fn queue(&mut self, t: f64, call: Call<N>) -> Result<(), DynamicsError> {
@@ -531,20 +583,15 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Forwarder<'_, '_, M
 
     fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
         self.out.keep_going(step.t)?;
-        let counted = ws.rhs_evaluations;
-        let m = &mut self.maker;
-        let switched = step_rows(m, &mut self.last_mode, step, ws, &mut self.end_row)?;
-        ws.rhs_evaluations = counted;
         let b = &mut self.batch;
-        let switch_row = switched.then(|| b.keep_row(&m.row));
         b.denses.push(step.dense.clone());
         let call = Call::Step {
             t: step.t,
             h: step.h,
             dense: b.denses.len() - 1,
             mode: b.keep_mode(step.mode),
-            end_row: b.keep_row(&self.end_row),
-            switch_row,
+            x1: *step.x1,
+            segment: (ws.segment_start, ws.segment_end),
         };
         self.queue(step.t, call)
     }
@@ -593,21 +640,27 @@ fn replay<M: Model<N>, const N: usize>(
             (ws.segment_start, ws.segment_end) = *segment;
             rec.output(ws, *t, x, &batch.modes[mode.clone()])
         }
+        Call::Row(row) => {
+            rec.keep(&batch.values[row.clone()]);
+            Ok(())
+        }
         Call::Step {
             t,
             h,
             dense,
             mode,
-            end_row,
-            switch_row,
+            x1,
+            segment,
         } => {
-            if let Some(r) = switch_row {
-                rec.extremes.observe(&batch.values[r.clone()]);
-            }
-            rec.extremes.observe(&batch.values[end_row.clone()]);
-            let mode = &batch.modes[mode.clone()];
-            rec.extremes.step(*t, *h, &batch.denses[*dense], mode);
-            Ok(())
+            (ws.segment_start, ws.segment_end) = *segment;
+            let step = StepSpan {
+                t: *t,
+                h: *h,
+                dense: &batch.denses[*dense],
+                x1,
+                mode: &batch.modes[mode.clone()],
+            };
+            rec.step(&step, ws)
         }
     }
 }
@@ -632,8 +685,7 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
             out,
             progress,
             maker: RowMaker::new(sys, width),
-            end_row: Vec::with_capacity(width),
-            last_mode: Vec::new(),
+            ws: sys.workspace(),
             last_t: 0.0,
         };
         let run = integrate(&mut fwd).and_then(|run| {
@@ -645,6 +697,7 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
             blocks,
             mut out,
             maker,
+            ws,
             ..
         } = fwd;
         drop(calls);
@@ -666,7 +719,7 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
                 let run = run?;
                 delivered?;
                 rec.maker.merge(&maker);
-                Ok((run, rec, out, rhs))
+                Ok((run, rec, out, rhs + ws.rhs_evaluations))
             }
         }
     })
