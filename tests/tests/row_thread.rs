@@ -48,10 +48,12 @@ fn assert_same_rows(a: &TimeSeries, b: &TimeSeries, label: &str) {
 #[test]
 fn the_reference_curb_gives_the_same_rows_and_summary_on_a_worker() {
     let sys = tests::reference_system();
-    // 1 kHz (rows between the steps), 20 Hz and 1 Hz (fewer rows than
-    // steps: what the rows tell, as the least stability margin, comes
-    // mostly from the steps' rows, on the integration's thread).
-    for rate in [1000.0, 20.0, 1.0] {
+    // 10 kHz (the worker falls behind the integration, whose thread then
+    // evaluates about a quarter of the output rows itself), 1 kHz (rows
+    // between the steps), 20 Hz and 1 Hz (fewer rows than steps: what the
+    // rows tell, as the least stability margin, comes mostly from the
+    // steps' rows).
+    for rate in [10_000.0, 1000.0, 20.0, 1.0] {
         let run = |place| {
             let mut times = Vec::new();
             let sim = simulate_into_with(
