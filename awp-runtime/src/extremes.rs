@@ -432,23 +432,33 @@ impl<const N: usize> Extremes<N> {
             let (c, sign) = (i / 2, sign_of(i));
             let from_state = c < self.from_state;
             for s in &self.kept[i].take_steps(sign, self.value[i]) {
-                let key = (s.t.to_bits(), s.h.to_bits());
-                let k = match sampled.iter().position(|(k, _)| *k == key) {
-                    Some(k) => k,
-                    None => {
-                        let rows = (0..=SAMPLES)
-                            .map(|j| row(s, j as f64 / SAMPLES as f64))
-                            .collect::<Result<Vec<_>, E>>()?;
-                        sampled.push((key, rows));
-                        sampled.len() - 1
-                    }
+                let at = |j: usize| j as f64 / SAMPLES as f64;
+                let samples: Vec<(f64, f64, f64)> = if from_state {
+                    // The state's samples from the dense output alone:
+                    // the rows' values, without the rows.
+                    (0..=SAMPLES)
+                        .map(|j| {
+                            let (t, x) = state_at(s, at(j));
+                            (at(j), t, x.get(c))
+                        })
+                        .collect()
+                } else {
+                    let key = (s.t.to_bits(), s.h.to_bits());
+                    let k = match sampled.iter().position(|(k, _)| *k == key) {
+                        Some(k) => k,
+                        None => {
+                            let rows = (0..=SAMPLES)
+                                .map(|j| row(s, at(j)))
+                                .collect::<Result<Vec<_>, E>>()?;
+                            sampled.push((key, rows));
+                            sampled.len() - 1
+                        }
+                    };
+                    let rows = &sampled[k].1;
+                    (0..=SAMPLES)
+                        .map(|j| (at(j), rows[j][0], rows[j][c + 1]))
+                        .collect()
                 };
-                let samples: Vec<(f64, f64, f64)> = sampled[k]
-                    .1
-                    .iter()
-                    .enumerate()
-                    .map(|(j, r)| (j as f64 / SAMPLES as f64, r[0], r[c + 1]))
-                    .collect();
                 let (t, v) = parabolic(sign, &samples, |theta| {
                     if from_state {
                         let (t, x) = state_at(s, theta);
