@@ -726,7 +726,8 @@ mod tests {
     fn state_channels_are_refined_on_the_dense_output_without_rows() {
         // One coordinate: q(θ) the cubic Hermite from q = 0, q̇ = 1 to
         // q = 0.3, q̇ = −1 over the step [0, 1], its maximum inside and
-        // off the samples; rows are asked for only for the samples.
+        // off the samples; no row is asked for, the samples too coming
+        // from the dense output.
         let st = |q: f64, qd: f64| State {
             q: [q].into(),
             qd: [qd].into(),
@@ -755,7 +756,7 @@ mod tests {
             .map(|k| dense.at(k as f64 / 1e5).q[0])
             .fold(f64::MIN, f64::max);
         assert!((s[0].max - best).abs() < 1e-9, "{} vs {best}", s[0].max);
-        assert_eq!(rows, SAMPLES + 1);
+        assert_eq!(rows, 0);
     }
 
     #[test]
