@@ -2,10 +2,12 @@
 //! values or ranges, or a Latin hypercube), every case run in parallel
 //! (rayon), one row of summary figures per case.
 
+use std::collections::HashSet;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use awp_runtime::results::{ChannelSummary, Discard};
-use awp_runtime::simulate::RowThread;
+use awp_runtime::results::{ChannelSummary, RowSink};
+use awp_runtime::simulate::{RowThread, STABILITY_CHANNELS};
 use indexmap::IndexMap;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -279,6 +281,54 @@ pub fn figures(out: &SimOutput) -> IndexMap<String, f64> {
     f
 }
 
+/// The channels whose extremes [`figures`] reads: the tyres', the pins',
+/// the angles' (coordinates in rad), and the stability margin's, whose
+/// refinement finds the least margin.
+pub fn figure_channels(layout: &Layout) -> HashSet<String> {
+    let angles = layout
+        .coordinates
+        .iter()
+        .zip(&layout.coordinate_units)
+        .filter(|(_, u)| *u == "rad")
+        .map(|(c, _)| c);
+    let margin = STABILITY_CHANNELS[2];
+    (layout
+        .tyres
+        .iter()
+        .chain(&layout.pins)
+        .chain(angles)
+        .cloned())
+    .chain([margin.to_string()])
+    .collect()
+}
+
+/// A case's sink without a fatigue spectrum: no rows, and the extremes
+/// of only the channels its figures read (all, when they are not known:
+/// `None`).
+#[derive(Clone)]
+struct FiguresOnly(Option<Arc<HashSet<String>>>);
+
+impl RowSink for FiguresOnly {
+    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn row(&mut self, _: &[f64]) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    fn wants_rows(&self) -> bool {
+        false
+    }
+
+    fn extremes_of(&self, channel: &str) -> bool {
+        match &self.0 {
+            Some(channels) => channels.contains(channel),
+            None => true,
+        }
+    }
+}
+
 /// How close a run came to tipping: the least stability margin (m) and
 /// the least tyre load over a quarter of the weight at rest.
 pub const STABILITY_FIGURES: [&str; 2] = ["stability_margin_min", "min_wheel_load_fraction"];
@@ -451,11 +501,23 @@ impl Sweep {
         Scenario::new(&self.base_path, file)
     }
 
-    fn run_case(&self, i: usize) -> CaseRow {
+    /// The channels whose extremes the figures read, from the layout of
+    /// the first case whose system builds (every case has the base's
+    /// model, so the same channels); `None` if none builds.
+    fn figure_channels(&self) -> Option<HashSet<String>> {
+        let layout = (0..self.cases.len()).find_map(|i| {
+            let s = self.scenario(i).ok()?;
+            runner::find(&s.file.model).ok()?.layout(&s).ok()
+        })?;
+        Some(figure_channels(&layout))
+    }
+
+    fn run_case(&self, i: usize, channels: &FiguresOnly) -> CaseRow {
         let result = self.scenario(i).and_then(|s| {
             let runner = runner::find(&s.file.model)?;
             let Some(spec) = &self.file.fatigue else {
-                let out = runner.simulate(&s, &mut Discard, &mut |_| {}, RowThread::Same)?;
+                let out =
+                    runner.simulate(&s, &mut channels.clone(), &mut |_| {}, RowThread::Same)?;
                 return Ok(figures(&out));
             };
             let mut counting = StreamingSpectra::new(runner.layout(&s)?.pins);
@@ -479,11 +541,12 @@ impl Sweep {
     /// Runs the cases of `shard` in parallel; a failing case is recorded
     /// with its error and does not stop the others.
     pub fn run(&self, shard: (usize, usize), progress: &(dyn Fn() + Sync)) -> SweepResults {
+        let channels = FiguresOnly(self.figure_channels().map(Arc::new));
         let rows: Vec<CaseRow> = self
             .shard(shard)
             .par_iter()
             .map(|&i| {
-                let row = self.run_case(i);
+                let row = self.run_case(i, &channels);
                 progress();
                 row
             })
@@ -493,6 +556,67 @@ impl Sweep {
             total_cases: self.cases.len(),
             fingerprint: self.fingerprint.clone(),
             rows,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first `n` cases of the shipped sweep (its file with fewer
+    /// samples; the base as it names it).
+    fn shipped(n: usize) -> Sweep {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp/sweep_10k.json");
+        let mut raw: Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        raw["design"]["latin_hypercube"]["samples"] = n.into();
+        from_json(raw, &path).unwrap()
+    }
+
+    #[test]
+    fn keeping_only_the_figures_channels_extremes_changes_no_figure() {
+        let sweep = shipped(4);
+        let only = FiguresOnly(sweep.figure_channels().map(Arc::new));
+        assert!(only.0.is_some());
+        for i in 0..4 {
+            let (some, all) = (
+                sweep.run_case(i, &only),
+                sweep.run_case(i, &FiguresOnly(None)),
+            );
+            assert_eq!(some.status, CaseRow::OK, "case {i}");
+            assert_eq!(some.figures.len(), all.figures.len(), "case {i}");
+            for (name, v) in &all.figures {
+                assert_eq!(
+                    some.figures[name].to_bits(),
+                    v.to_bits(),
+                    "case {i}: {name}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_case_keeps_the_extremes_of_the_figures_channels_alone() {
+        let sweep = shipped(1);
+        let only = FiguresOnly(sweep.figure_channels().map(Arc::new));
+        let s = sweep.scenario(0).unwrap();
+        let runner = runner::find(&s.file.model).unwrap();
+        let out = runner
+            .simulate(&s, &mut only.clone(), &mut |_| {}, RowThread::Same)
+            .unwrap();
+        let channels = &out.summary.run.channels;
+        // Not read by the figures: the centre of pressure, the stops'
+        // moments, the height and the rates.
+        for c in ["cop_x", "cop_z", "M_f", "y", "phi_dot"] {
+            assert!(channels[c].max.is_nan() && channels[c].min.is_nan(), "{c}");
+        }
+        for c in ["F_fl", "pin_r_Mz", "phi", "stability_margin"] {
+            assert!(
+                channels[c].max.is_finite() && channels[c].min.is_finite(),
+                "{c}"
+            );
         }
     }
 }

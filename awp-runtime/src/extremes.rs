@@ -64,11 +64,14 @@ pub struct StepCopy<const N: usize> {
 struct Kept<const N: usize> {
     /// The steps that hold it (at most two: it may be on their boundary).
     steps: Vec<Arc<StepCopy<N>>>,
-    /// The step (or the two steps) whose points predict the best value
-    /// inside (the vertex of the parabola through their best point and its
-    /// neighbours), when that beat the extreme seen: a peak between the
-    /// points seen, above them, which the points alone would miss.
-    predicted: Option<(f64, Vec<Arc<StepCopy<N>>>)>,
+    /// The steps (one, or two beside a step end) whose points predict a
+    /// value inside (the vertex of the parabola through their best point
+    /// and its neighbours) that beat the extreme seen, with that value: a
+    /// peak between the points seen, above them, which the points alone
+    /// would miss. Every such prediction is kept while it beats the
+    /// extreme, so that one far off (a parabola through a kink) cannot
+    /// push a real one out.
+    predicted: Vec<(f64, Vec<Arc<StepCopy<N>>>)>,
 }
 
 /// An accepted step as [`Extremes::step`] is given it: from `t` (s) over
@@ -87,30 +90,28 @@ type Steps<'a, const N: usize> = &'a dyn Fn() -> Vec<Arc<StepCopy<N>>>;
 impl<const N: usize> Kept<N> {
     const NONE: Kept<N> = Kept {
         steps: Vec::new(),
-        predicted: None,
+        predicted: Vec::new(),
     };
 
     /// Steps whose points predict the value `score` inside them, for an
-    /// extreme of `sign` whose value is `best`.
+    /// extreme of `sign` whose value is `best`: kept if it beats it (and
+    /// the predictions that no longer do dropped).
     fn predict(&mut self, sign: f64, best: f64, score: f64, steps: Steps<N>) {
-        let better = match &self.predicted {
-            Some((p, _)) => sign * score > sign * *p,
-            None => true,
-        };
-        if better && beats(sign, score, best) {
-            self.predicted = Some((score, steps()));
+        if beats(sign, score, best) {
+            self.predicted.retain(|(p, _)| beats(sign, *p, best));
+            self.predicted.push((score, steps()));
         }
     }
 
     /// The steps to refine in: those that hold the extreme seen (of
-    /// `sign`, value `best`), and the predicted ones if they still beat
+    /// `sign`, value `best`), and those of the predictions that still beat
     /// it.
     fn take_steps(&mut self, sign: f64, best: f64) -> Vec<Arc<StepCopy<N>>> {
         let mut steps = std::mem::take(&mut self.steps);
-        let Some((score, predicted)) = self.predicted.take() else {
-            return steps;
-        };
-        if beats(sign, score, best) {
+        for (score, predicted) in std::mem::take(&mut self.predicted) {
+            if !beats(sign, score, best) {
+                continue;
+            }
             for step in predicted {
                 if !steps.iter().any(|s| s.t == step.t && s.h == step.h) {
                     steps.push(step);
@@ -168,6 +169,9 @@ pub struct Extremes<const N: usize> {
     steps_only: bool,
     /// The step before, in a run of steps only.
     previous: Option<StepCopy<N>>,
+    /// Per channel, whether its extremes are kept (those of the others
+    /// stay NaN).
+    tracked: Vec<bool>,
 }
 
 impl<const N: usize> Extremes<N> {
@@ -185,7 +189,18 @@ impl<const N: usize> Extremes<N> {
             width,
             steps_only: false,
             previous: None,
+            tracked: vec![true; extremes / 2],
         }
+    }
+
+    /// Only the channels `tracked` (one flag per channel after `t`; those
+    /// beyond, tracked) have their extremes kept, the others' left NaN:
+    /// neither observed nor refined.
+    pub fn tracking(mut self, tracked: Vec<bool>) -> Self {
+        for (mine, t) in self.tracked.iter_mut().zip(tracked) {
+            *mine = t;
+        }
+        self
     }
 
     /// The channels after `t`.
@@ -230,7 +245,7 @@ impl<const N: usize> Extremes<N> {
         for (c, &v) in row[1..].iter().enumerate().take(self.channels()) {
             // Most rows beat neither extreme: a NaN value, or an extreme
             // still NaN, fails this and gets the exact test.
-            if v >= self.value[2 * c] && v <= self.value[2 * c + 1] {
+            if !self.tracked[c] || (v >= self.value[2 * c] && v <= self.value[2 * c + 1]) {
                 continue;
             }
             self.offer(2 * c, t, v);
@@ -254,9 +269,9 @@ impl<const N: usize> Extremes<N> {
             };
             Arc::clone(shared.get_or_init(|| Arc::new(step())))
         };
-        for (&te, kept) in self.t.iter().zip(&mut self.kept) {
+        for (i, (&te, kept)) in self.t.iter().zip(&mut self.kept).enumerate() {
             let holds = te >= t - SPAN_TOL && te <= t + h + SPAN_TOL;
-            if holds && kept.steps.len() < 2 {
+            if holds && kept.steps.len() < 2 && self.tracked[i / 2] {
                 kept.steps.push(copy());
             }
         }
@@ -316,9 +331,10 @@ impl<const N: usize> Extremes<N> {
     /// that the last three step ends predict, inside the two steps
     /// between them (this one, `current`, and the one before). A peak
     /// inside one step shows so: one of its ends is the best of the three.
-    /// (At a switch between the steps, where a channel may kink or jump,
-    /// the prediction may be off; it only picks the steps to refine in,
-    /// whose rows are exact.)
+    /// Across a switch of the branches or a road breakpoint too, where a
+    /// channel may kink or jump and a peak often follows (a tyre's impact
+    /// on a curb): a prediction there far off costs refinement rows, never
+    /// a wrong value, and pushes no other out.
     fn predict_across_steps(
         &mut self,
         current: StepSpanRef<N>,
@@ -355,10 +371,11 @@ impl<const N: usize> Extremes<N> {
             value,
             kept,
             points,
+            tracked,
             ..
         } = self;
         let rows: [&[f64]; 3] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
-        for c in 0..value.len() / 2 {
+        for c in (0..value.len() / 2).filter(|&c| tracked[c]) {
             let v = rows.map(|r| r[c + 1]);
             let i = match v[1] {
                 m if m > v[0] && m > v[2] => 2 * c + 1,
@@ -387,6 +404,7 @@ impl<const N: usize> Extremes<N> {
             kept,
             points,
             best,
+            tracked,
             ..
         } = self;
         let channels = value.len() / 2;
@@ -403,7 +421,7 @@ impl<const N: usize> Extremes<N> {
             }
         }
         let m = order.len();
-        for (c, b) in best.iter().enumerate() {
+        for (c, b) in best.iter().enumerate().filter(|&(c, _)| tracked[c]) {
             let at = |k: usize| (points[order[k] * w], points[order[k] * w + c + 1]);
             for (i, (k, _)) in [(2 * c, b[0]), (2 * c + 1, b[1])] {
                 if k == 0 || k + 1 >= m {
@@ -429,6 +447,9 @@ impl<const N: usize> Extremes<N> {
     ) -> Result<Vec<ChannelSummary>, E> {
         let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
         for i in 0..self.value.len() {
+            if !self.tracked[i / 2] {
+                continue;
+            }
             let (c, sign) = (i / 2, sign_of(i));
             let from_state = c < self.from_state;
             for s in &self.kept[i].take_steps(sign, self.value[i]) {
@@ -829,6 +850,50 @@ mod tests {
         // steps beside it would be looked into.
         let missed = run(false);
         assert!(missed.max < 0.96, "{missed:?}");
+    }
+
+    #[test]
+    fn with_only_step_ends_a_prediction_across_a_kink_pushes_no_real_one_out() {
+        // A channel rising to 1 at t = 1, where the branches switch and it
+        // falls steeply (to 0.2 at 1.002); later a peak 1.05 at t = 3.4
+        // inside the step [3, 4], whose ends (0.97, 0.87) lie below the 1
+        // seen at t = 1. The three ends 0, 1, 1.002 across the kink
+        // predict a peak of about 100, far off; the real one is kept and
+        // found beside it.
+        let g = |t: f64| 1.05 - 0.5 * (t - 3.4).powi(2);
+        let value = |t: f64, start: f64| match start {
+            s if s < 1.0 => t,
+            s if s < 1.001 => 1.0 - 400.0 * (t - 1.0),
+            _ => g(t),
+        };
+        let step = |t: f64, h: f64, branch: bool| StepCopy {
+            h,
+            ..unit_step(t, vec![branch])
+        };
+        let mut x = Extremes::<1>::new(2).steps_only();
+        x.observe(&[0.0, 0.0]);
+        let a = step(0.0, 1.0, false);
+        x.observe(&[1.0, 1.0]);
+        x.step(a.t, a.h, &a.dense, &a.mode);
+        // The switch: the start's row with the new branches, then the end.
+        let b = step(1.0, 0.002, true);
+        x.observe(&[1.0, 1.0]);
+        x.observe(&[1.002, 0.2]);
+        x.step(b.t, b.h, &b.dense, &b.mode);
+        for (t0, t1) in [(1.002, 2.0), (2.0, 3.0), (3.0, 4.0), (4.0, 5.0)] {
+            let s = step(t0, t1 - t0, true);
+            x.observe(&[t1, g(t1)]);
+            x.step(s.t, s.h, &s.dense, &s.mode);
+        }
+        let found = x
+            .finish(|s, th| {
+                let t = s.t + th * s.h;
+                Ok::<_, ()>(vec![t, value(t, s.t)])
+            })
+            .unwrap()
+            .remove(0);
+        assert!((found.max - 1.05).abs() < 1e-9, "{found:?}");
+        assert!((found.t_max - 3.4).abs() < 1e-4, "{found:?}");
     }
 
     #[test]

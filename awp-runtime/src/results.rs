@@ -76,6 +76,12 @@ pub trait RowSink {
     fn wants_rows(&self) -> bool {
         true
     }
+    /// Whether the run's summary needs the extremes of `channel`: a sink
+    /// that keeps only some of them (a sweep's figures) spares the others'
+    /// bookkeeping and refinement, their extremes then NaN.
+    fn extremes_of(&self, _channel: &str) -> bool {
+        true
+    }
     /// Asked at every integration step: an error stops the run there
     /// (an interrupt by its caller), as a row's write error does.
     fn keep_going(&mut self) -> std::io::Result<()> {
@@ -107,6 +113,10 @@ impl<T: RowSink + ?Sized> RowSink for &mut T {
 
     fn wants_rows(&self) -> bool {
         (**self).wants_rows()
+    }
+
+    fn extremes_of(&self, channel: &str) -> bool {
+        (**self).extremes_of(channel)
     }
 
     fn keep_going(&mut self) -> std::io::Result<()> {
@@ -147,6 +157,13 @@ impl<T: RowSink> RowSink for Option<T> {
         self.as_ref().is_some_and(|s| s.wants_rows())
     }
 
+    fn extremes_of(&self, channel: &str) -> bool {
+        match self {
+            Some(s) => s.extremes_of(channel),
+            None => true,
+        }
+    }
+
     fn keep_going(&mut self) -> std::io::Result<()> {
         self.as_mut().map_or(Ok(()), |s| s.keep_going())
     }
@@ -165,6 +182,10 @@ impl<A: RowSink, B: RowSink> RowSink for (A, B) {
 
     fn wants_rows(&self) -> bool {
         self.0.wants_rows() || self.1.wants_rows()
+    }
+
+    fn extremes_of(&self, channel: &str) -> bool {
+        self.0.extremes_of(channel) || self.1.extremes_of(channel)
     }
 
     fn keep_going(&mut self) -> std::io::Result<()> {

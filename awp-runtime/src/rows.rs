@@ -228,7 +228,7 @@ fn step_rows<M: Model<N>, const N: usize>(
 pub(crate) struct Recorder<'a, M: Model<N>, const N: usize> {
     pub maker: RowMaker<'a, M, N>,
     /// Whether the sink keeps rows: without, none is computed at the
-    /// outputs, and the steps are probed inside instead.
+    /// outputs but the first, and the extremes come from the steps' ends.
     pub wants_rows: bool,
     pub rows: usize,
     /// Rows computed but not yet handed to the sink, row-major.
@@ -242,6 +242,8 @@ pub(crate) struct Recorder<'a, M: Model<N>, const N: usize> {
     last_mode: Vec<bool>,
     /// Output rows without a centre of pressure (no tyre load).
     pub unsupported_rows: usize,
+    /// Whether the start's row was seen (a run without output rows).
+    started: bool,
 }
 
 impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
@@ -263,6 +265,7 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
             end_row: Vec::with_capacity(width),
             last_mode: Vec::new(),
             unsupported_rows: 0,
+            started: false,
         }
     }
 
@@ -281,6 +284,13 @@ impl<'a, M: Model<N>, const N: usize> Recorder<'a, M, N> {
         mode: &[bool],
     ) -> Result<(), DynamicsError> {
         if !self.wants_rows {
+            if !self.started {
+                // The start's row: the first point the extremes see (and
+                // predict the first step's peaks from).
+                self.started = true;
+                self.maker.evaluate(ws, t, x, mode)?;
+                self.extremes.observe(&self.maker.row);
+            }
             return Ok(());
         }
         self.maker.evaluate(ws, t, x, mode)?;
@@ -703,7 +713,12 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
         drop(calls);
         let delivered = match run.is_ok() {
             true => blocks.iter().try_for_each(|b| out.deliver(&b)),
-            false => Ok(()),
+            // The worker replays what it has to the end, so that an error
+            // of an earlier row of its own is the one reported.
+            false => {
+                blocks.iter().for_each(drop);
+                Ok(())
+            }
         };
         drop(blocks);
         let ended = worker

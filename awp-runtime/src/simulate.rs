@@ -314,7 +314,9 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         message: e.to_string(),
     })?;
     let width = names.len();
-    let rec = Recorder::new(sys, width, sink.wants_rows());
+    let mut rec = Recorder::new(sys, width, sink.wants_rows());
+    let tracked = names[1..].iter().map(|c| sink.extremes_of(c)).collect();
+    rec.extremes = rec.extremes.tracking(tracked);
     let out = Delivery {
         series: sink,
         sink_time: Duration::ZERO,

@@ -129,8 +129,8 @@ fn the_other_machines_give_the_same_rows_and_summary_on_a_worker() {
 fn what_the_steps_rows_tell_joins_the_outputs_on_a_worker() {
     // A curb of 0.8 m at 1 Hz output: the front left tyre deflects by more
     // than its radius (a warning that names the deepest deflection and its
-    // time) between the outputs, so that the steps' rows, evaluated on the
-    // integration's thread, hold it, not the worker's output rows.
+    // time) between the outputs, so that the steps' rows hold it, not the
+    // output rows.
     let mut json = shipped("medium_awp", "curb.json");
     json["road"]["left"]["H"] = 0.8.into();
     json["output_rate_hz"] = 1.0.into();
