@@ -464,13 +464,7 @@ impl Sweep {
         let Some(plot) = &self.file.plot else {
             return Ok(());
         };
-        // The first case whose system builds (a case that does not will
-        // fail on its own and be recorded as such).
-        let layout = (0..self.cases.len()).find_map(|i| {
-            let s = self.scenario(i).ok()?;
-            runner::find(&s.file.model).ok()?.layout(&s).ok()
-        });
-        let Some(layout) = layout else {
+        let Some(layout) = self.first_layout() else {
             return Ok(());
         };
         let names = figure_names(&layout, self.file.fatigue.as_ref());
@@ -501,15 +495,20 @@ impl Sweep {
         Scenario::new(&self.base_path, file)
     }
 
-    /// The channels whose extremes the figures read, from the layout of
-    /// the first case whose system builds (every case has the base's
-    /// model, so the same channels); `None` if none builds.
-    fn figure_channels(&self) -> Option<HashSet<String>> {
-        let layout = (0..self.cases.len()).find_map(|i| {
+    /// The layout of the first case whose system builds (a case that
+    /// does not will fail on its own and be recorded as such); every case
+    /// has the base's model, so the same channels.
+    fn first_layout(&self) -> Option<Layout> {
+        (0..self.cases.len()).find_map(|i| {
             let s = self.scenario(i).ok()?;
             runner::find(&s.file.model).ok()?.layout(&s).ok()
-        })?;
-        Some(figure_channels(&layout))
+        })
+    }
+
+    /// The channels whose extremes the figures read; `None` if no case's
+    /// system builds.
+    fn figure_channels(&self) -> Option<HashSet<String>> {
+        self.first_layout().map(|layout| figure_channels(&layout))
     }
 
     fn run_case(&self, i: usize, channels: &FiguresOnly) -> CaseRow {
