@@ -792,10 +792,17 @@ fn mass_properties_prints_bodies_parts_and_the_machine() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["bodies"]["sm"]["mass"], 8000.0);
-    assert_eq!(
-        v["bodies"]["fa"]["cog"],
-        serde_json::json!([1.25, 0.65, -0.05])
-    );
+    // Within rounding: the generated kinematics sum in their own order.
+    let cog: Vec<f64> = v["bodies"]["fa"]["cog"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (got, want) in cog.iter().zip([1.25, 0.65, -0.05]) {
+        assert!((got - want).abs() <= 1e-12, "fa cog {cog:?}");
+    }
+    assert_eq!(cog.len(), 3);
     assert_eq!(v["machine"]["mass"], 8870.0);
     assert_eq!(v["machine"]["inertia"].as_array().unwrap().len(), 3);
     let o = awp(&["mass-properties", "medium_awp.json", "--table"], &d);

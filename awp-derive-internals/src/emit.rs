@@ -22,8 +22,8 @@ pub struct Emitted {
 /// Compiles `roots` into straight-line Rust that reads parameters from `p`,
 /// coordinates from `q` and rates from `qd` (only those it needs).
 pub fn emit(model: &Model, roots: &[Id]) -> syn::Result<Emitted> {
-    let g: &Graph = &model.graph;
-    let program = Program::compile(g, roots);
+    let (g, roots): (Graph, Vec<Id>) = model.graph.factored(roots);
+    let program = Program::compile(&g, &roots);
     let mut used = BTreeSet::new();
     let mut note = |o: &Operand| {
         if let Operand::Sym(s) = o {

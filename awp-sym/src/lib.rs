@@ -3,6 +3,8 @@
 //! * [`Graph`] — a hash-consed expression DAG whose smart constructors keep
 //!   every node in canonical, simplified form;
 //! * [`Graph::diff`] — exact, memoised symbolic differentiation;
+//! * [`Graph::factored`] — common factors pulled out of sums (Horner's
+//!   scheme), for cheaper code;
 //! * [`Program`] — straight-line code with common sub-expressions computed
 //!   once, and its [`OpCount`] ([`FunctionOps`]: one named function's);
 //! * [`Printer`] — plain-text and LaTeX output.
@@ -12,6 +14,7 @@
 
 mod diff;
 mod eval;
+mod factor;
 mod graph;
 mod print;
 mod program;
