@@ -2,7 +2,7 @@
 
 use std::collections::BTreeSet;
 
-use awp_sym::{Graph, Id, Instr, Operand, Program};
+use awp_sym::{Factored, Id, Instr, Operand, Program};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -20,10 +20,12 @@ pub struct Emitted {
 }
 
 /// Compiles `roots` into straight-line Rust that reads parameters from `p`,
-/// coordinates from `q` and rates from `qd` (only those it needs).
-pub fn emit(model: &Model, roots: &[Id]) -> syn::Result<Emitted> {
-    let (g, roots): (Graph, Vec<Id>) = model.graph.factored(roots);
-    let program = Program::compile(&g, &roots);
+/// coordinates from `q` and rates from `qd` (only those it needs), their
+/// sums factored in `factored` (the model's graph's factored copy, which
+/// every function of the model shares).
+pub fn emit(model: &Model, factored: &mut Factored, roots: &[Id]) -> syn::Result<Emitted> {
+    let roots = factored.roots(&model.graph, roots);
+    let program = Program::compile(factored.graph(), &roots);
     let mut used = BTreeSet::new();
     let mut note = |o: &Operand| {
         if let Operand::Sym(s) = o {

@@ -20,42 +20,78 @@ use crate::graph::{Graph, Id, Node};
 /// A term of a sum as coefficient · Π base^exponent.
 type Term = (f64, Vec<(Id, i32)>);
 
+/// The factored copy of a graph, built as roots are asked for: every node
+/// of the source is rebuilt once, however many of the roots asked for
+/// (the functions generated from one model) reach it, and the inner sums
+/// are shared between them all.
+pub struct Factored {
+    graph: Graph,
+    /// Per source node, its rebuilt node.
+    map: Vec<Option<Id>>,
+}
+
+impl Factored {
+    /// An empty copy of `source`'s symbols (they keep their indices).
+    pub fn new(source: &Graph) -> Factored {
+        let mut graph = Graph::new();
+        for name in source.symbols() {
+            graph.new_symbol(name.clone());
+        }
+        Factored {
+            graph,
+            map: vec![None; source.len()],
+        }
+    }
+
+    /// The factored graph built so far.
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// The factored nodes of `roots` of `source` (the graph this copy
+    /// was made from, or that graph grown since).
+    pub fn roots(&mut self, source: &Graph, roots: &[Id]) -> Vec<Id> {
+        self.map.resize(source.len(), None);
+        for id in source.reachable(roots) {
+            if self.map[id.index()].is_none() {
+                let rebuilt = self.rebuild(source, id);
+                self.map[id.index()] = Some(rebuilt);
+            }
+        }
+        roots.iter().map(|r| self.new_id(*r)).collect()
+    }
+
+    /// The rebuilt node of source node `id`, whose children are rebuilt.
+    fn rebuild(&mut self, source: &Graph, id: Id) -> Id {
+        let out = &mut self.graph;
+        let map = &self.map;
+        let new = |i: Id| map[i.index()].expect("children come first");
+        match source.node(id) {
+            Node::Const(c) => out.constant(c.get()),
+            Node::Sym(s) => out.symbol(*s),
+            Node::Add { terms, constant } => {
+                let terms: Vec<(Id, f64)> = terms.iter().map(|&(t, c)| (new(t), c.get())).collect();
+                out.factored_sum(&terms, constant.get())
+            }
+            Node::Mul(f) => out.power_product(f.iter().map(|&(b, e)| (new(b), e))),
+            Node::Sin(a) => out.sin(new(*a)),
+            Node::Cos(a) => out.cos(new(*a)),
+        }
+    }
+
+    fn new_id(&self, id: Id) -> Id {
+        self.map[id.index()].expect("reached")
+    }
+}
+
 impl Graph {
     /// A graph holding only what `roots` reach, with every sum factored
-    /// (see the module's doc), and the roots' ids in it. Symbols keep
-    /// their indices.
+    /// (see the module's doc), and the roots' ids in it ([`Factored`] for
+    /// several sets of roots).
     pub fn factored(&self, roots: &[Id]) -> (Graph, Vec<Id>) {
-        let mut out = Graph::new();
-        for name in self.symbols() {
-            out.new_symbol(name.clone());
-        }
-        let mut map: Vec<Option<Id>> = vec![None; self.len()];
-        for id in self.reachable(roots) {
-            let new = |m: &[Option<Id>], i: Id| m[i.index()].expect("children come first");
-            let rebuilt = match self.node(id) {
-                Node::Const(c) => out.constant(c.get()),
-                Node::Sym(s) => out.symbol(*s),
-                Node::Add { terms, constant } => {
-                    let terms: Vec<(Id, f64)> = terms
-                        .iter()
-                        .map(|&(t, c)| (new(&map, t), c.get()))
-                        .collect();
-                    out.factored_sum(&terms, constant.get())
-                }
-                Node::Mul(f) => {
-                    let f: Vec<(Id, i32)> = f.iter().map(|&(b, e)| (new(&map, b), e)).collect();
-                    out.power_product(f)
-                }
-                Node::Sin(a) => out.sin(new(&map, *a)),
-                Node::Cos(a) => out.cos(new(&map, *a)),
-            };
-            map[id.index()] = Some(rebuilt);
-        }
-        let roots = roots
-            .iter()
-            .map(|r| map[r.index()].expect("reached"))
-            .collect();
-        (out, roots)
+        let mut f = Factored::new(self);
+        let roots = f.roots(self, roots);
+        (f.graph, roots)
     }
 
     /// `constant + Σ c·t` with common factors pulled out.

@@ -19,6 +19,7 @@ mod graph;
 mod print;
 mod program;
 
+pub use factor::Factored;
 pub use graph::{Graph, Id, Node, Real};
 pub use print::{Printer, Style};
 pub use program::{power_by_squaring, power_muls, FunctionOps, Instr, OpCount, Operand, Program};

@@ -1,6 +1,7 @@
 //! The parameters: the parameter structs (mirroring the parameter tree)
 //! and `validate`, which refuses values outside their bounds.
 
+use awp_sym::Factored;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
 
@@ -184,7 +185,7 @@ fn value_checks(model: &Model) -> syn::Result<(TokenStream, TokenStream, TokenSt
             value_roots.extend([b.inertia[0][0], b.inertia[1][1], b.inertia[2][2]]);
         }
     }
-    let ve = emit(model, &value_roots)?;
+    let ve = emit(model, &mut Factored::new(&model.graph), &value_roots)?;
     let mut outputs = ve.outputs.iter();
     let mut checks = TokenStream::new();
     for b in &model.bodies {

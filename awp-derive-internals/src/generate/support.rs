@@ -4,7 +4,7 @@
 
 use std::ops::Range;
 
-use awp_sym::{FunctionOps, Id};
+use awp_sym::{Factored, FunctionOps, Id};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -20,6 +20,8 @@ pub(super) struct Gen<'a> {
     pub n: Literal,
     /// The parameter struct's name.
     pub params: syn::Ident,
+    /// The model's graph with its sums factored, shared by every function.
+    pub factored: Factored,
 }
 
 impl<'a> Gen<'a> {
@@ -29,12 +31,13 @@ impl<'a> Gen<'a> {
             stats: Vec::new(),
             n: Literal::usize_unsuffixed(model.n()),
             params: format_ident!("{}Params", model.ident),
+            factored: Factored::new(&model.graph),
         }
     }
 
     /// Compiles `roots` into the body of the generated function `function`.
     pub fn compile(&mut self, function: &str, roots: &[Id]) -> syn::Result<Emitted> {
-        let e = emit(self.model, roots)?;
+        let e = emit(self.model, &mut self.factored, roots)?;
         self.stats.push(FunctionOps {
             function: function.to_string(),
             ops: e.program.op_count(),
