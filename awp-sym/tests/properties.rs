@@ -1,7 +1,7 @@
 //! Property tests of the symbolic core against direct numeric evaluation of
 //! randomly generated expression trees.
 
-use awp_sym::{Graph, Id, Program};
+use awp_sym::{Factored, Graph, Id, Program};
 use proptest::prelude::*;
 
 /// An expression as written, before any simplification.
@@ -145,6 +145,28 @@ proptest! {
         for (o, id) in out.iter().zip([e, d]) {
             let want = all[id.index()];
             prop_assert!((o - want).abs() <= 1e-12 * (1.0 + want.abs()), "{o} vs {want}");
+        }
+    }
+
+    /// Factored sums compute what the DAG means: the expression and its
+    /// derivative, from one shared factored copy.
+    #[test]
+    fn factoring_preserves_value(r in raw(), x in prop::array::uniform3(-2.0..2.0f64)) {
+        let (mut g, e, _) = setup(&r);
+        let d = g.diff(e, 0);
+        let mut f = Factored::new(&g);
+        let roots = f.roots(&g, &[e]);
+        let more = f.roots(&g, &[d, e]);
+        prop_assert_eq!(roots[0], more[1], "a node is rebuilt once");
+        let p = Program::compile(f.graph(), &more);
+        let out = p.run(&x);
+        let all = g.eval_all(&x);
+        // Distributivity changes the rounding: the terms' sizes bound it.
+        let scale = 1.0 + magnitude(&r, &x);
+        for (o, id) in out.iter().zip([d, e]) {
+            let want = all[id.index()];
+            let tol = 1e-12 * scale * scale * (1.0 + want.abs());
+            prop_assert!((o - want).abs() <= tol, "{o} vs {want}");
         }
     }
 
