@@ -118,3 +118,30 @@ fn a_sink_can_stop_a_run_between_steps() {
         .unwrap_or_else(|| panic!("no time in {e}"));
     assert!(t > 0.0 && t < 5.0, "{e}");
 }
+
+#[test]
+fn a_switch_ends_its_step_on_the_interpolant_without_a_step_again() {
+    // Dormand–Prince's quartic locates the switch and gives the state
+    // there: the step that found it is not repeated to end on it. Each
+    // attempted step is 6 right-hand sides (the first stage is the last
+    // one's); each switch and breakpoint restarts with ẋ afresh and the
+    // starting-step estimate (2 more). A repeated step would be 6 more
+    // per switch.
+    let sys = tests::reference_system();
+    let sim = simulate_into(&sys, &settings(), Discard, &mut |_| {}).unwrap();
+    let st = &sim.statistics;
+    let switches = sim.summary.events.iter().filter(|e| e.is_switch()).count();
+    let restarts = sim.summary.events.len();
+    let attempts = st.steps + st.rejected_steps;
+    assert!(switches >= 20, "{switches} switches");
+    let bound = 6 * attempts + 3 * restarts + EQUILIBRIUM_RHS;
+    assert!(
+        st.rhs_evaluations <= bound,
+        "{} right-hand sides, {bound} at most without repeated steps",
+        st.rhs_evaluations
+    );
+}
+
+/// The right-hand sides of the static equilibrium and the start, at
+/// most.
+const EQUILIBRIUM_RHS: usize = 60;

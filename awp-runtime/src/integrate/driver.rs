@@ -181,7 +181,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     ) -> Result<(), DynamicsError> {
         let span = (self.at.t, h_try);
         match events::find(self.sys, self.ws, span, &step, &self.at.mode, &self.grazing) {
-            Some(switch) => self.switch(h_try, switch),
+            Some(switch) => self.switch(h_try, switch, &step),
             None => self.accept(h_try, stop, step),
         }
     }
@@ -273,9 +273,14 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         }
     }
 
-    /// Repeats the step of `h_try` (s) so that it ends exactly at the
+    /// Ends the step of `h_try` (s) that gave `step` exactly at the
     /// `switch` found in it, and switches the branches there.
-    fn switch(&mut self, h_try: f64, switch: Switch) -> Result<(), DynamicsError> {
+    fn switch(
+        &mut self,
+        h_try: f64,
+        switch: Switch,
+        step: &StepResult<N>,
+    ) -> Result<(), DynamicsError> {
         let t = self.at.t;
         let t_event = t + switch.theta * h_try;
         let flips_back = self.last_switch == Some((t, switch.which.clone()));
@@ -293,29 +298,26 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         }
         if t_event - t > EVENT_TOL {
             let h_event = t_event - t;
-            let redo = match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
-                Attempt::Done(r) if !self.stepper.adapts() || r.err <= MAX_ERROR => r,
-                _ => {
-                    self.run.statistics.rejected_steps += 1;
-                    self.h = h_event * REDO_SHRINK;
-                    return Ok(());
-                }
+            let Some((dense, x1)) = self.step_to_switch(step, switch.theta, h_event)? else {
+                self.run.statistics.rejected_steps += 1;
+                self.h = h_event * REDO_SHRINK;
+                return Ok(());
             };
             let mode = &self.at.mode;
             self.outputs
-                .emit(t, h_event, &redo.dense, t_event, mode, self.ws)?;
+                .emit(t, h_event, &dense, t_event, mode, self.ws)?;
             let span = StepSpan {
                 t,
                 h: h_event,
-                dense: &redo.dense,
-                x1: &redo.x1,
+                dense: &dense,
+                x1: &x1,
                 mode,
             };
             self.outputs.stepped(&span, self.ws)?;
             self.run.statistics.steps += 1;
             self.end_grazing();
             self.at.t = t_event;
-            self.at.x = redo.x1;
+            self.at.x = x1;
         }
         let t = self.at.t;
         events::apply(
@@ -352,6 +354,33 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             });
         }
         self.restart()
+    }
+
+    /// The step from the current point to a switch at θ = `theta` of
+    /// `step`, `h_event` (s) long: its interpolant and its end. The part
+    /// of `step`'s own interpolant where that is as accurate as the
+    /// method (Dormand–Prince's quartic: the state the switch was located
+    /// on, without a step again); otherwise the step repeated to end
+    /// there, `None` if that fails its tolerances (or its Newton
+    /// iteration).
+    fn step_to_switch(
+        &mut self,
+        step: &StepResult<N>,
+        theta: f64,
+        h_event: f64,
+    ) -> Result<Option<(Dense<N>, State<N>)>, DynamicsError> {
+        if let Some(part) = step.dense.part(theta) {
+            // The state the switch was located on, bit for bit.
+            return Ok(Some((part, step.dense.at(theta))));
+        }
+        Ok(
+            match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
+                Attempt::Done(r) if !self.stepper.adapts() || r.err <= MAX_ERROR => {
+                    Some((r.dense, r.x1))
+                }
+                _ => None,
+            },
+        )
     }
 
     /// Accepts the step of `h_try` (s), which may end on `stop` (s).
