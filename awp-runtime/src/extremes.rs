@@ -434,6 +434,23 @@ impl<const N: usize> Extremes<N> {
         }
     }
 
+    /// The extremes in two halves, for two threads to refine: every other
+    /// tracked channel in each (the other half's untracked there), and
+    /// which channels the second half has ([`join_halves`]).
+    pub fn split(self) -> (Extremes<N>, Extremes<N>, Vec<bool>) {
+        let (mut first, mut second) = (self.clone(), self);
+        let mut in_second = vec![false; first.tracked.len()];
+        let tracked: Vec<usize> = (0..first.tracked.len())
+            .filter(|&c| first.tracked[c])
+            .collect();
+        for (k, c) in tracked.into_iter().enumerate() {
+            in_second[c] = k % 2 == 1;
+            first.tracked[c] = !in_second[c];
+            second.tracked[c] = in_second[c];
+        }
+        (first, second, in_second)
+    }
+
     /// Refines every extreme inside its steps, `row(step, θ)` giving the
     /// row at t + θ·h of a kept step; then the extremes by channel.
     ///
@@ -500,6 +517,27 @@ impl<const N: usize> Extremes<N> {
             })
             .collect())
     }
+}
+
+/// The summaries of [`Extremes::split`]'s halves, each channel's from the
+/// half that refined it (`in_second`).
+pub fn join_halves(
+    first: Vec<ChannelSummary>,
+    second: Vec<ChannelSummary>,
+    in_second: &[bool],
+) -> Vec<ChannelSummary> {
+    first
+        .into_iter()
+        .zip(second)
+        .enumerate()
+        .map(|(c, (a, b))| {
+            if in_second.get(c) == Some(&true) {
+                b
+            } else {
+                a
+            }
+        })
+        .collect()
 }
 
 /// The largest `sign·f` that `n` points (t, value) of a step, in time
@@ -741,6 +779,40 @@ mod tests {
             .unwrap();
         assert!((s[0].min - 0.1).abs() < 1e-9, "{:?}", s[0]);
         assert!((s[0].t_min - 0.8).abs() < 1e-4, "{:?}", s[0]);
+    }
+
+    #[test]
+    fn halves_refined_apart_and_joined_are_the_whole() {
+        // Four channels over two steps, peaks inside the steps; the third
+        // untracked. Each half refines every other tracked channel; joined,
+        // every figure is the unsplit refinement's, bit for bit.
+        let f = |c: usize, t: f64| ((c + 1) as f64 * 1.7 * t + c as f64).sin() + 0.1 * c as f64;
+        let row = |t: f64| {
+            let mut r = vec![t];
+            r.extend((0..4).map(|c| f(c, t)));
+            r
+        };
+        let build = || {
+            let mut x = Extremes::<1>::new(5).tracking(vec![true, true, false, true]);
+            x.observe(&row(0.0));
+            for k in 0..2 {
+                let s = unit_step(k as f64, vec![]);
+                x.observe(&row(k as f64 + 0.5));
+                x.observe(&row(k as f64 + 1.0));
+                x.step(s.t, s.h, &s.dense, &s.mode);
+            }
+            x
+        };
+        let refine = |x: Extremes<1>| {
+            x.finish(|s, th| Ok::<_, ()>(row(s.t + th * s.h)))
+                .unwrap()
+        };
+        let whole = refine(build());
+        let (first, second, in_second) = build().split();
+        assert_eq!(in_second, vec![false, true, false, false]);
+        let joined = join_halves(refine(first), refine(second), &in_second);
+        assert_eq!(format!("{joined:?}"), format!("{whole:?}"));
+        assert!(whole[2].min.is_nan() && whole[0].max.is_finite() && whole[3].min.is_finite());
     }
 
     #[test]

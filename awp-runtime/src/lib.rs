@@ -26,6 +26,7 @@ mod machine;
 pub mod mass;
 mod model;
 pub mod pins;
+mod refine;
 pub mod results;
 pub mod road;
 mod rows;

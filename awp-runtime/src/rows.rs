@@ -109,7 +109,7 @@ pub fn output_row<M: Model<N>, const N: usize>(
 /// or the same one earlier — whatever order the rows come in (on a row
 /// worker, the steps' rows and the outputs' are kept apart). NaN never
 /// does.
-fn less_or_earlier(value: f64, t: f64, best: f64, t_best: f64) -> bool {
+pub(crate) fn less_or_earlier(value: f64, t: f64, best: f64, t_best: f64) -> bool {
     value < best || (value == best && t < t_best)
 }
 

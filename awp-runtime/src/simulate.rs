@@ -9,12 +9,12 @@ use nalgebra::SVector;
 use crate::checks::count_text;
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
-use crate::extremes::{state_at, Extremes};
 use crate::integrate::{integrate, Event, Integrator, OutputTimes, Run, Statistics};
-use crate::pins::{pin_channels, PinScratch};
+use crate::pins::pin_channels;
+use crate::refine::{refine_extremes, Refined, Threads};
 use crate::results::{ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
-use crate::rows::{note_tightest, record_rows, Delivery, Recorder, RowMaker};
 pub use crate::rows::{output_row, RowThread};
+use crate::rows::{record_rows, Delivery, Recorder, RowMaker};
 use crate::stability::Support;
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -314,7 +314,8 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         message: e.to_string(),
     })?;
     let width = names.len();
-    let mut rec = Recorder::new(sys, width, sink.wants_rows());
+    let wants_rows = sink.wants_rows();
+    let mut rec = Recorder::new(sys, width, wants_rows);
     let tracked = names[1..].iter().map(|c| sink.extremes_of(c)).collect();
     rec.extremes = rec.extremes.tracking(tracked);
     let out = Delivery {
@@ -349,7 +350,13 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         axial: &mut axial,
         tightest: &mut tightest,
     };
-    let found = refine_extremes(sys, ws, extremes, &mut refined)?;
+    // Where the rows had a worker beside the integration, the refinement
+    // has two threads too (the worker is done by now).
+    let threads = match place.0.uses_worker(place.1, wants_rows) {
+        true => Threads::Two,
+        false => Threads::One,
+    };
+    let found = refine_extremes(sys, ws, extremes, &mut refined, threads);
     let extremes = names.into_iter().skip(1).zip(found).collect();
     Ok(Recorded {
         series: out.series,
@@ -363,54 +370,6 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         tightest,
         unsupported_rows,
     })
-}
-
-/// What the extremes' refinement updates as it evaluates rows: the pin
-/// scratch and row buffers, the largest axial pin moment and the least
-/// stability margin met so far (when, and the support then).
-struct Refined<'r, const N: usize> {
-    /// A row's length, the time included.
-    width: usize,
-    pins: &'r mut PinScratch<N>,
-    row: &'r mut Vec<f64>,
-    axial: &'r mut f64,
-    tightest: &'r mut Option<(f64, Support)>,
-}
-
-/// Every channel's extremes refined inside the steps that hold them (see
-/// [`Extremes::finish`]); the largest axial pin moment and the least
-/// stability margin met on the way go into `out` (so the run's least
-/// margin is over every row evaluated, the refinement's included, at
-/// most the `stability_margin` channel's refined minimum); the
-/// evaluations do not count as the run's.
-fn refine_extremes<M: Model<N>, const N: usize>(
-    sys: &System<M, N>,
-    ws: &mut Workspace<N>,
-    extremes: Extremes<N>,
-    out: &mut Refined<N>,
-) -> Result<Vec<ChannelSummary>, DynamicsError> {
-    let counted = ws.rhs_evaluations;
-    // A point of a kept step that cannot be evaluated refines nothing.
-    let found = extremes.finish(|step, theta| {
-        let (t, x) = state_at(step, theta);
-        // The road of the step's own side at its ends.
-        (ws.segment_start, ws.segment_end) = (step.t, step.t + step.h);
-        match output_row(sys, ws, out.pins, t, &x, &step.mode, out.row) {
-            Ok(a) => {
-                *out.axial = out.axial.max(a);
-                note_tightest(sys, ws, t, out.row, out.tightest);
-            }
-            Err(_) => {
-                // A row cut short by the error: every channel NaN.
-                out.row.truncate(1);
-                out.row.resize(out.width, f64::NAN);
-            }
-        }
-        Ok::<_, DynamicsError>(out.row.clone())
-    })?;
-    (ws.segment_start, ws.segment_end) = (f64::NEG_INFINITY, f64::INFINITY);
-    ws.rhs_evaluations = counted;
-    Ok(found)
 }
 
 /// What [`record`] returns.

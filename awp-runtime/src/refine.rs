@@ -1,0 +1,117 @@
+//! The extremes' refinement at the end of a run ([`Extremes::finish`]):
+//! on the run's thread, or in two halves on two threads where the run had
+//! its rows on a worker, which is idle by then. Every extreme is refined
+//! the same way either way (each half evaluates the rows it needs, and a
+//! row is the same whichever thread evaluates it), so the summaries are
+//! the same bit for bit.
+
+use crate::extremes::{join_halves, state_at, Extremes};
+use crate::pins::PinScratch;
+use crate::results::ChannelSummary;
+use crate::rows::{less_or_earlier, note_tightest, output_row};
+use crate::stability::Support;
+use crate::system::{System, Workspace};
+use crate::Model;
+
+/// What the extremes' refinement updates as it evaluates rows: the pin
+/// scratch and row buffers, the largest axial pin moment and the least
+/// stability margin met so far (when, and the support then).
+pub(crate) struct Refined<'r, const N: usize> {
+    /// A row's length, the time included.
+    pub width: usize,
+    pub pins: &'r mut PinScratch<N>,
+    pub row: &'r mut Vec<f64>,
+    pub axial: &'r mut f64,
+    pub tightest: &'r mut Option<(f64, Support)>,
+}
+
+/// How many threads refine.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Threads {
+    One,
+    Two,
+}
+
+/// Every channel's extremes refined inside the steps that hold them (see
+/// [`Extremes::finish`]); the largest axial pin moment and the least
+/// stability margin met on the way go into `out` (so the run's least
+/// margin is over every row evaluated, the refinement's included, at
+/// most the `stability_margin` channel's refined minimum); the
+/// evaluations do not count as the run's.
+pub(crate) fn refine_extremes<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    extremes: Extremes<N>,
+    out: &mut Refined<N>,
+    threads: Threads,
+) -> Vec<ChannelSummary> {
+    if threads == Threads::One {
+        return refine_on(sys, ws, extremes, out);
+    }
+    let (first, second, in_second) = extremes.split();
+    let width = out.width;
+    let (found_first, (found_second, axial, tightest)) = std::thread::scope(|scope| {
+        let other = scope.spawn(move || {
+            let (mut pins, mut row) = (PinScratch::default(), Vec::with_capacity(width));
+            let (mut axial, mut tightest) = (0.0f64, None);
+            let mut mine = Refined {
+                width,
+                pins: &mut pins,
+                row: &mut row,
+                axial: &mut axial,
+                tightest: &mut tightest,
+            };
+            let found = refine_on(sys, &mut sys.workspace(), second, &mut mine);
+            (found, axial, tightest)
+        });
+        let found = refine_on(sys, ws, first, out);
+        let theirs = other
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (found, theirs)
+    });
+    *out.axial = out.axial.max(axial);
+    if let Some((t, s)) = tightest {
+        let (best, t_best) = out
+            .tightest
+            .map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
+        if less_or_earlier(s.margin, t, best, t_best) {
+            *out.tightest = Some((t, s));
+        }
+    }
+    join_halves(found_first, found_second, &in_second)
+}
+
+/// [`refine_extremes`] on this thread.
+fn refine_on<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    extremes: Extremes<N>,
+    out: &mut Refined<N>,
+) -> Vec<ChannelSummary> {
+    let counted = ws.rhs_evaluations;
+    // A point of a kept step that cannot be evaluated refines nothing.
+    let found = extremes.finish(|step, theta| {
+        let (t, x) = state_at(step, theta);
+        // The road of the step's own side at its ends.
+        (ws.segment_start, ws.segment_end) = (step.t, step.t + step.h);
+        match output_row(sys, ws, out.pins, t, &x, &step.mode, out.row) {
+            Ok(a) => {
+                *out.axial = out.axial.max(a);
+                note_tightest(sys, ws, t, out.row, out.tightest);
+            }
+            Err(_) => {
+                // A row cut short by the error: every channel NaN.
+                out.row.truncate(1);
+                out.row.resize(out.width, f64::NAN);
+            }
+        }
+        Ok::<_, std::convert::Infallible>(out.row.clone())
+    });
+    (ws.segment_start, ws.segment_end) = (f64::NEG_INFINITY, f64::INFINITY);
+    ws.rhs_evaluations = counted;
+    match found {
+        Ok(found) => found,
+        Err(never) => match never {},
+    }
+}
