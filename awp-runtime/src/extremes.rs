@@ -803,10 +803,7 @@ mod tests {
             }
             x
         };
-        let refine = |x: Extremes<1>| {
-            x.finish(|s, th| Ok::<_, ()>(row(s.t + th * s.h)))
-                .unwrap()
-        };
+        let refine = |x: Extremes<1>| x.finish(|s, th| Ok::<_, ()>(row(s.t + th * s.h))).unwrap();
         let whole = refine(build());
         let (first, second, in_second) = build().split();
         assert_eq!(in_second, vec![false, true, false, false]);
