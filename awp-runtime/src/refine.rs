@@ -8,7 +8,7 @@
 use crate::extremes::{join_halves, state_at, Extremes};
 use crate::pins::PinScratch;
 use crate::results::ChannelSummary;
-use crate::rows::{less_or_earlier, note_tightest, output_row};
+use crate::rows::{keep_tightest, note_tightest, output_row};
 use crate::stability::Support;
 use crate::system::{System, Workspace};
 use crate::Model;
@@ -71,14 +71,7 @@ pub(crate) fn refine_extremes<M: Model<N>, const N: usize>(
         (found, theirs)
     });
     *out.axial = out.axial.max(axial);
-    if let Some((t, s)) = tightest {
-        let (best, t_best) = out
-            .tightest
-            .map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
-        if less_or_earlier(s.margin, t, best, t_best) {
-            *out.tightest = Some((t, s));
-        }
-    }
+    keep_tightest(out.tightest, tightest);
     join_halves(found_first, found_second, &in_second)
 }
 

@@ -109,7 +109,7 @@ pub fn output_row<M: Model<N>, const N: usize>(
 /// or the same one earlier — whatever order the rows come in (on a row
 /// worker, the steps' rows and the outputs' are kept apart). NaN never
 /// does.
-pub(crate) fn less_or_earlier(value: f64, t: f64, best: f64, t_best: f64) -> bool {
+fn less_or_earlier(value: f64, t: f64, best: f64, t_best: f64) -> bool {
     value < best || (value == best && t < t_best)
 }
 
@@ -188,13 +188,18 @@ impl<'a, M: Model<N>, const N: usize> RowMaker<'a, M, N> {
                 *mine = (d, t);
             }
         }
-        if let Some((t, s)) = other.tightest {
-            let (best, t_best) = self
-                .tightest
-                .map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
-            if less_or_earlier(s.margin, t, best, t_best) {
-                self.tightest = Some((t, s));
-            }
+        keep_tightest(&mut self.tightest, other.tightest);
+    }
+}
+
+/// `other`, the least stability margin another evaluation met (when, and
+/// the support then), kept in `mine` if it is less (or as little and
+/// earlier).
+pub(crate) fn keep_tightest(mine: &mut Option<(f64, Support)>, other: Option<(f64, Support)>) {
+    if let Some((t, s)) = other {
+        let (best, t_best) = mine.map_or((f64::INFINITY, f64::INFINITY), |(t, s)| (s.margin, t));
+        if less_or_earlier(s.margin, t, best, t_best) {
+            *mine = Some((t, s));
         }
     }
 }
