@@ -127,11 +127,10 @@ fn detect<M: Model<N>, const N: usize>(
             span.dense.at(theta)
         };
         sys.indicators(ws, span.t + theta * span.h, &xs);
-        let changed: Vec<usize> = (0..mode.len())
-            .filter(|&i| (ws.indicators[i] > 0.0) != mode[i] && !ignored.contains(&i))
-            .collect();
-        if !changed.is_empty() {
-            return Some((theta, changed));
+        let differs = |i: &usize| (ws.indicators[*i] > 0.0) != mode[*i] && !ignored.contains(i);
+        // Asked first without collecting: almost every probe finds none.
+        if (0..mode.len()).any(|i| differs(&i)) {
+            return Some((theta, (0..mode.len()).filter(differs).collect()));
         }
     }
     None
