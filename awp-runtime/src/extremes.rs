@@ -451,17 +451,14 @@ impl<const N: usize> Extremes<N> {
         (first, second, in_second)
     }
 
-    /// Refines every extreme inside its steps, `row(step, θ)` giving the
-    /// row at t + θ·h of a kept step; then the extremes by channel.
+    /// Refines every extreme inside its steps, `eval` giving the rows and
+    /// channels at t + θ·h of a kept step; then the extremes by channel.
     ///
     /// Each kept step is sampled once at θ = k/[`SAMPLES`] for every
     /// channel at once; each extreme then starts from its best sample and
     /// its two neighbours and is refined by successive parabolic
-    /// interpolation (one row per iteration).
-    pub fn finish<E>(
-        mut self,
-        mut row: impl FnMut(&StepCopy<N>, f64) -> Result<Vec<f64>, E>,
-    ) -> Result<Vec<ChannelSummary>, E> {
+    /// interpolation (one evaluation of its channel per iteration).
+    pub fn finish<V: Evaluate<N>>(mut self, mut eval: V) -> Result<Vec<ChannelSummary>, V::Error> {
         let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
         for i in 0..self.value.len() {
             if !self.tracked[i / 2] {
@@ -482,16 +479,17 @@ impl<const N: usize> Extremes<N> {
                         .collect()
                 } else {
                     let key = (s.t.to_bits(), s.h.to_bits());
-                    let k = match sampled.iter().position(|(k, _)| *k == key) {
-                        Some(k) => k,
-                        None => {
-                            let rows = (0..=SAMPLES)
-                                .map(|j| row(s, at(j)))
-                                .collect::<Result<Vec<_>, E>>()?;
-                            sampled.push((key, rows));
-                            sampled.len() - 1
-                        }
-                    };
+                    let k =
+                        match sampled.iter().position(|(k, _)| *k == key) {
+                            Some(k) => k,
+                            None => {
+                                let rows = (0..=SAMPLES)
+                                    .map(|j| eval.row(s, at(j)))
+                                    .collect::<Result<Vec<_>, V::Error>>()?;
+                                sampled.push((key, rows));
+                                sampled.len() - 1
+                            }
+                        };
                     let rows = &sampled[k].1;
                     (0..=SAMPLES)
                         .map(|j| (at(j), rows[j][0], rows[j][c + 1]))
@@ -502,8 +500,7 @@ impl<const N: usize> Extremes<N> {
                         let (t, x) = state_at(s, theta);
                         return Ok((t, x.get(c)));
                     }
-                    let r = row(s, theta)?;
-                    Ok((r[0], r[c + 1]))
+                    eval.channel(s, theta, c)
                 })?;
                 self.offer(i, t, v);
             }
@@ -516,6 +513,35 @@ impl<const N: usize> Extremes<N> {
                 t_max: self.t[2 * c + 1],
             })
             .collect())
+    }
+}
+
+/// What [`Extremes::finish`] evaluates at θ of a kept step. A closure
+/// `FnMut(&StepCopy, θ) -> Result<row, E>` is one, each channel taken
+/// from its whole row.
+pub trait Evaluate<const N: usize> {
+    type Error;
+    /// The whole row at θ (the time first, then every channel).
+    fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, Self::Error>;
+    /// Channel `c` alone at θ: (t, value), the row's `c + 1`th entry.
+    fn channel(
+        &mut self,
+        step: &StepCopy<N>,
+        theta: f64,
+        c: usize,
+    ) -> Result<(f64, f64), Self::Error> {
+        let r = self.row(step, theta)?;
+        Ok((r[0], r[c + 1]))
+    }
+}
+
+impl<const N: usize, E, F> Evaluate<N> for F
+where
+    F: FnMut(&StepCopy<N>, f64) -> Result<Vec<f64>, E>,
+{
+    type Error = E;
+    fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, E> {
+        self(step, theta)
     }
 }
 
@@ -772,7 +798,7 @@ mod tests {
         x.observe(&[2.0, value(2.0, true)]);
         x.step(b.t, b.h, &b.dense, &b.mode);
         let s = x
-            .finish(|s, th| {
+            .finish(|s: &StepCopy<1>, th: f64| {
                 let t = s.t + th * s.h;
                 Ok::<_, ()>(vec![t, value(t, s.mode[0])])
             })
@@ -803,7 +829,10 @@ mod tests {
             }
             x
         };
-        let refine = |x: Extremes<1>| x.finish(|s, th| Ok::<_, ()>(row(s.t + th * s.h))).unwrap();
+        let refine = |x: Extremes<1>| {
+            x.finish(|s: &StepCopy<1>, th: f64| Ok::<_, ()>(row(s.t + th * s.h)))
+                .unwrap()
+        };
         let whole = refine(build());
         let (first, second, in_second) = build().split();
         assert_eq!(in_second, vec![false, true, false, false]);
@@ -836,7 +865,7 @@ mod tests {
         x.step(0.0, 1.0, &dense, &[]);
         let mut rows = 0;
         let s = x
-            .finish(|s, th| {
+            .finish(|s: &StepCopy<1>, th: f64| {
                 rows += 1;
                 let (t, x) = state_at(s, th);
                 Ok::<_, ()>(vec![t, x.q[0], x.qd[0]])
@@ -873,7 +902,7 @@ mod tests {
             x.step(s.t, s.h, &s.dense, &s.mode);
         }
         let s = x
-            .finish(|s, th| {
+            .finish(|s: &StepCopy<1>, th: f64| {
                 let t = s.t + th * s.h;
                 Ok::<_, ()>(vec![t, f(t)])
             })
@@ -905,7 +934,7 @@ mod tests {
                 x.observe(&[s.t + 1.0, f(s.t + 1.0)]);
                 x.step(s.t, s.h, &s.dense, &s.mode);
             }
-            x.finish(|s, th| {
+            x.finish(|s: &StepCopy<1>, th: f64| {
                 let t = s.t + th * s.h;
                 Ok::<_, ()>(vec![t, f(t)])
             })
@@ -955,7 +984,7 @@ mod tests {
             x.step(s.t, s.h, &s.dense, &s.mode);
         }
         let found = x
-            .finish(|s, th| {
+            .finish(|s: &StepCopy<1>, th: f64| {
                 let t = s.t + th * s.h;
                 Ok::<_, ()>(vec![t, value(t, s.t)])
             })
@@ -979,7 +1008,7 @@ mod tests {
             x.step(s.t, s.h, &s.dense, &s.mode);
         }
         let s = x
-            .finish(|s, th| {
+            .finish(|s: &StepCopy<1>, th: f64| {
                 let t = s.t + th * s.h;
                 Ok::<_, ()>(vec![t, t.sin()])
             })

@@ -53,7 +53,7 @@ impl PinReaction {
 
     /// What a pin carries, named: `Fx`, `Fy`, `Fz` (N) and the two bending
     /// moments (N·m), parent axes — the order of the output channels.
-    pub fn components(&self, axis: Axis) -> [(&'static str, f64); 5] {
+    pub fn components(&self, axis: Axis) -> [(&'static str, f64); PIN_COMPONENTS] {
         let [a, b] = self.bending_moments(axis);
         let f = self.force;
         [
@@ -70,6 +70,10 @@ impl PinReaction {
         self.moment[axis as usize]
     }
 }
+
+/// The components of a pin's reaction in its output channels: three
+/// forces and two bending moments.
+pub const PIN_COMPONENTS: usize = 5;
 
 /// The channel names of a model's pin reactions, five per joint.
 pub fn pin_channels<M: Model<N>, const N: usize>() -> Vec<String> {

@@ -5,13 +5,15 @@
 //! row is the same whichever thread evaluates it), so the summaries are
 //! the same bit for bit.
 
-use crate::extremes::{join_halves, state_at, Extremes};
+use std::convert::Infallible;
+
+use crate::extremes::{join_halves, state_at, Evaluate, Extremes, StepCopy};
 use crate::pins::PinScratch;
 use crate::results::ChannelSummary;
-use crate::rows::{keep_tightest, note_tightest, output_row};
+use crate::rows::{channel_value, keep_tightest, note_tightest, output_row};
 use crate::stability::Support;
 use crate::system::{System, Workspace};
-use crate::Model;
+use crate::{Model, State};
 
 /// What the extremes' refinement updates as it evaluates rows: the pin
 /// scratch and row buffers, the largest axial pin moment and the least
@@ -83,15 +85,42 @@ fn refine_on<M: Model<N>, const N: usize>(
     out: &mut Refined<N>,
 ) -> Vec<ChannelSummary> {
     let counted = ws.rhs_evaluations;
-    // A point of a kept step that cannot be evaluated refines nothing.
-    let found = extremes.finish(|step, theta| {
-        let (t, x) = state_at(step, theta);
-        // The road of the step's own side at its ends.
-        (ws.segment_start, ws.segment_end) = (step.t, step.t + step.h);
-        match output_row(sys, ws, out.pins, t, &x, &step.mode, out.row) {
+    let found = extremes.finish(Rows { sys, ws, out });
+    (ws.segment_start, ws.segment_end) = (f64::NEG_INFINITY, f64::INFINITY);
+    ws.rhs_evaluations = counted;
+    match found {
+        Ok(found) => found,
+        Err(never) => match never {},
+    }
+}
+
+/// The refinement's rows and channels, at points of kept steps. A point
+/// that cannot be evaluated refines nothing: its row or channel is NaN.
+struct Rows<'s, 'r, 'o, M: Model<N>, const N: usize> {
+    sys: &'s System<M, N>,
+    ws: &'s mut Workspace<N>,
+    out: &'o mut Refined<'r, N>,
+}
+
+impl<M: Model<N>, const N: usize> Rows<'_, '_, '_, M, N> {
+    /// The state at θ of `step`, the road read on the step's own side at
+    /// its ends.
+    fn point(&mut self, step: &StepCopy<N>, theta: f64) -> (f64, State<N>) {
+        (self.ws.segment_start, self.ws.segment_end) = (step.t, step.t + step.h);
+        state_at(step, theta)
+    }
+}
+
+impl<M: Model<N>, const N: usize> Evaluate<N> for Rows<'_, '_, '_, M, N> {
+    type Error = Infallible;
+
+    fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, Infallible> {
+        let (t, x) = self.point(step, theta);
+        let (sys, out) = (self.sys, &mut *self.out);
+        match output_row(sys, self.ws, out.pins, t, &x, &step.mode, out.row) {
             Ok(a) => {
                 *out.axial = out.axial.max(a);
-                note_tightest(sys, ws, t, out.row, out.tightest);
+                note_tightest(sys, self.ws, t, out.row, out.tightest);
             }
             Err(_) => {
                 // A row cut short by the error: every channel NaN.
@@ -99,12 +128,28 @@ fn refine_on<M: Model<N>, const N: usize>(
                 out.row.resize(out.width, f64::NAN);
             }
         }
-        Ok::<_, std::convert::Infallible>(out.row.clone())
-    });
-    (ws.segment_start, ws.segment_end) = (f64::NEG_INFINITY, f64::INFINITY);
-    ws.rhs_evaluations = counted;
-    match found {
-        Ok(found) => found,
-        Err(never) => match never {},
+        Ok(out.row.clone())
+    }
+
+    fn channel(
+        &mut self,
+        step: &StepCopy<N>,
+        theta: f64,
+        c: usize,
+    ) -> Result<(f64, f64), Infallible> {
+        let (t, x) = self.point(step, theta);
+        let out = &mut *self.out;
+        let (at, column) = ((t, &x), c + 1);
+        let value = channel_value(
+            self.sys,
+            self.ws,
+            out.pins,
+            at,
+            &step.mode,
+            column,
+            out.axial,
+            out.tightest,
+        );
+        Ok((t, value.unwrap_or(f64::NAN)))
     }
 }

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::extremes::Extremes;
 use crate::integrate::{Dense, Monitor, Run, StepSpan};
-use crate::pins::{update_pin_reactions, PinScratch};
+use crate::pins::{update_pin_reactions, PinScratch, PIN_COMPONENTS};
 use crate::results::RowSink;
 use crate::stability::Support;
 use crate::system::{DynamicsError, System, Workspace};
@@ -103,6 +103,87 @@ pub fn output_row<M: Model<N>, const N: usize>(
         None => row.extend([f64::NAN; 3]),
     }
     Ok(axial)
+}
+
+/// What one column of an output row (`output_row`'s layout: the time,
+/// the state, the elements' outputs, the pins' components, the support)
+/// needs evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Part {
+    /// The time.
+    Time,
+    /// Entry `i` of the state (q, q̇).
+    State(usize),
+    /// Element `k`'s output: the markers, the road and the forces.
+    Element(usize),
+    /// Component `k` of the pins' reactions, joint by joint: q̈ too.
+    Pin(usize),
+    /// Entry `k` of [`crate::simulate::STABILITY_CHANNELS`]: the tyres'
+    /// forces and the support polygon.
+    Support(usize),
+}
+
+/// Which [`Part`] column `column` of a row of `sys` is.
+fn part_of<M: Model<N>, const N: usize>(sys: &System<M, N>, column: usize) -> Part {
+    let elements = 2 * N + 1;
+    let pins = elements + sys.elements.len();
+    let support = pins + PIN_COMPONENTS * M::JOINTS.len();
+    match column {
+        0 => Part::Time,
+        c if c < elements => Part::State(c - 1),
+        c if c < pins => Part::Element(c - elements),
+        c if c < support => Part::Pin(c - pins),
+        c => Part::Support(c - support),
+    }
+}
+
+/// Column `column` of the row at (t, x) with `mode` alone, evaluating only
+/// what it needs (a tyre force needs no accelerations, a pin reaction no
+/// support polygon); the same value as the whole row's, to the rounding
+/// of the markers' own program. Where the pins were evaluated their
+/// largest |axial moment| goes into `axial`; the support at the point
+/// joins `tightest` ([`note_tightest`]'s rule), as a whole row's does.
+#[allow(clippy::too_many_arguments)]
+pub fn channel_value<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    ws: &mut Workspace<N>,
+    pins: &mut PinScratch<N>,
+    (t, x): (f64, &State<N>),
+    mode: &[bool],
+    column: usize,
+    axial: &mut f64,
+    tightest: &mut Option<(f64, Support)>,
+) -> Result<f64, DynamicsError> {
+    let part = part_of(sys, column);
+    let value = match part {
+        Part::Time => return Ok(t),
+        Part::State(i) => return Ok(x.get(i)),
+        Part::Element(k) => {
+            sys.generalized_forces(ws, t, x, mode)?;
+            ws.evaluations[k].value
+        }
+        Part::Pin(k) => {
+            update_pin_reactions(sys, ws, pins, t, x, mode)?;
+            for (j, r) in M::JOINTS.iter().zip(&pins.reactions) {
+                *axial = axial.max(r.axial_moment(j.axis).abs());
+            }
+            let (j, component) = (k / PIN_COMPONENTS, k % PIN_COMPONENTS);
+            pins.reactions[j].components(M::JOINTS[j].axis)[component].1
+        }
+        Part::Support(_) => {
+            sys.generalized_forces(ws, t, x, mode)?;
+            f64::NAN
+        }
+    };
+    // The tyres' forces are known now: the support costs little beside
+    // them, and the least margin stays the least over every point
+    // evaluated, as with whole rows.
+    let support = sys.support(ws);
+    keep_tightest(tightest, support.map(|s| (t, s)));
+    Ok(match (part, support) {
+        (Part::Support(k), Some(s)) => [s.cop[0], s.cop[1], s.margin][k],
+        _ => value,
+    })
 }
 
 /// Whether `value` at `t` (s) beats `best` at `t_best`: a smaller value,

@@ -13,7 +13,7 @@ use crate::integrate::{integrate, Event, Integrator, OutputTimes, Run, Statistic
 use crate::pins::pin_channels;
 use crate::refine::{refine_extremes, Refined, Threads};
 use crate::results::{ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
-pub use crate::rows::{output_row, RowThread};
+pub use crate::rows::{channel_value, output_row, RowThread};
 use crate::rows::{record_rows, Delivery, Recorder, RowMaker};
 use crate::stability::Support;
 use crate::system::{DynamicsError, System, Workspace};

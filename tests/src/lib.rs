@@ -179,3 +179,14 @@ pub fn simulate_in_on(
         .unwrap();
     (rows, run)
 }
+
+/// A machine's shipped parameters (`models/NAME/NAME.json`, its
+/// `extends` resolved), as the command line reads them.
+pub fn machine_params<M: Model<N>, const N: usize>() -> M::Params {
+    let dir = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models")).join(M::NAME);
+    let path = dir.join(format!("{}.json", M::NAME));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let value = serde_json::from_str(&text).unwrap();
+    let extended = awp_cli::extends::resolve(value, &path.display().to_string(), &dir).unwrap();
+    serde_json::from_value(extended.value).unwrap()
+}

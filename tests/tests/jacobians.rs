@@ -4,8 +4,6 @@
 //! analytic ∂Q/∂q, ∂Q/∂q̇ (in the branch the state is in), and the
 //! assembled ∂q̈/∂q, ∂q̈/∂q̇. Finite differences are only this oracle.
 
-use std::path::Path;
-
 use awp_runtime::{Machine, Model, State, System};
 use models::registry::{self, MachineVisitor};
 use nalgebra::{SMatrix, SVector};
@@ -47,18 +45,9 @@ fn assert_close<const R: usize, const C: usize>(
     );
 }
 
-fn params<M: Model<N>, const N: usize>() -> M::Params {
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../models")).join(M::NAME);
-    let path = dir.join(format!("{}.json", M::NAME));
-    let text = std::fs::read_to_string(&path).unwrap();
-    let value = serde_json::from_str(&text).unwrap();
-    let extended = awp_cli::extends::resolve(value, &path.display().to_string(), &dir).unwrap();
-    serde_json::from_value(extended.value).unwrap()
-}
-
 /// Checks one machine at states around its design pose.
 fn check<M: Machine<N>, const N: usize>() {
-    check_system(&System::<M, N>::for_machine(params::<M, N>()).unwrap());
+    check_system(&System::<M, N>::for_machine(tests::machine_params::<M, N>()).unwrap());
 }
 
 /// Checks one system (its model and its elements) at states around the
