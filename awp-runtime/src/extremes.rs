@@ -22,10 +22,14 @@ use crate::State;
 /// Each kept step is sampled at this many equal intervals (every channel
 /// at once), which brackets each extreme within 2/SAMPLES of the step.
 const SAMPLES: usize = 4;
-/// Parabolic-interpolation iterations per extreme and kept step: on a
-/// smooth channel the error in θ falls superlinearly from the bracket's
+/// Parabolic-interpolation iterations per extreme and kept step at most
+/// (fewer once [`CONVERGED`]): on a smooth channel the error in θ falls superlinearly from the bracket's
 /// 2/SAMPLES of the step; the value's error goes as its square.
 const PARABOLIC_ITERATIONS: usize = 6;
+/// Parabolic interpolation stops once a vertex's value is within this
+/// fraction of the best value so far: orders of magnitude below any
+/// integration's accuracy, and about where rounding takes over.
+const CONVERGED: f64 = 1e-12;
 /// Golden-section iterations on the interval between a step's end and
 /// its next sample, where an extreme next to the end is refined: the
 /// bracket shrinks to 1/SAMPLES · 0.618^12 ≈ 8e-4 of the step.
@@ -657,8 +661,14 @@ fn parabolic<E>(
         if !(sign * v).is_finite() {
             break;
         }
+        let before = found.1;
         if sign * v > sign * found.1 {
             found = (t, v);
+        }
+        // The vertex's value is the best one's to rounding: converged
+        // (on a smooth channel the next vertex gains far less still).
+        if (v - before).abs() <= CONVERGED * before.abs() {
+            break;
         }
         let new = (theta, t, v);
         p = match (sign * v > sign * p[1].2, theta < p[1].0) {
