@@ -49,7 +49,7 @@ impl<S: RowSink + Send + 'static> BackgroundSink<S> {
         let failed = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&failed);
         let thread = std::thread::Builder::new()
-            .name("awp-rows".into())
+            .name("awp-writer".into())
             .spawn(move || {
                 let mut inner = inner;
                 for message in from_run {

@@ -53,19 +53,22 @@ pub(crate) fn refine_extremes<M: Model<N>, const N: usize>(
     let (first, second, in_second) = extremes.split();
     let width = out.width;
     let (found_first, (found_second, axial, tightest)) = std::thread::scope(|scope| {
-        let other = scope.spawn(move || {
-            let (mut pins, mut row) = (PinScratch::default(), Vec::with_capacity(width));
-            let (mut axial, mut tightest) = (0.0f64, None);
-            let mut mine = Refined {
-                width,
-                pins: &mut pins,
-                row: &mut row,
-                axial: &mut axial,
-                tightest: &mut tightest,
-            };
-            let found = refine_on(sys, &mut sys.workspace(), second, &mut mine);
-            (found, axial, tightest)
-        });
+        let other = std::thread::Builder::new()
+            .name("awp-refine".into())
+            .spawn_scoped(scope, move || {
+                let (mut pins, mut row) = (PinScratch::default(), Vec::with_capacity(width));
+                let (mut axial, mut tightest) = (0.0f64, None);
+                let mut mine = Refined {
+                    width,
+                    pins: &mut pins,
+                    row: &mut row,
+                    axial: &mut axial,
+                    tightest: &mut tightest,
+                };
+                let found = refine_on(sys, &mut sys.workspace(), second, &mut mine);
+                (found, axial, tightest)
+            });
+        let other = other.expect("the refinement's second thread starts");
         let found = refine_on(sys, ws, first, out);
         let theirs = other
             .join()

@@ -773,7 +773,12 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
     std::thread::scope(|scope| {
         let (calls, calls_in) = sync_channel(CALLS_AHEAD);
         let (blocks_out, blocks) = channel();
-        let worker = scope.spawn(move || work(rec, calls_in, blocks_out));
+        // Named for profilers and debuggers; it fails to start only where
+        // the system has no thread left, as `scope.spawn` would.
+        let worker = std::thread::Builder::new()
+            .name("awp-row-worker".into())
+            .spawn_scoped(scope, move || work(rec, calls_in, blocks_out))
+            .expect("the row worker's thread starts");
         let mut fwd = Forwarder {
             batch: Batch::new(),
             calls,
