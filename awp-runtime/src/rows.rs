@@ -13,7 +13,9 @@
 
 use std::mem;
 use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::{channel, sync_channel, Receiver, Sender, SyncSender, TrySendError};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::extremes::Extremes;
@@ -37,6 +39,14 @@ const CALL_BATCH: usize = 128;
 /// Batches of calls the integration may be ahead of the row worker: it
 /// waits beyond, so the calls in flight stay a few hundred kB.
 const CALLS_AHEAD: usize = 8;
+
+/// Batches waiting for the row worker from which on the integration's
+/// thread evaluates output rows itself rather than queue more. Waiting
+/// for a full queue ([`CALLS_AHEAD`]) left the worker up to a thousand
+/// calls to finish alone after the integration: the reference curb's run
+/// in process took 8.3–9.1 ms (medians of 60, five rounds; best 5.5–6.0)
+/// against 6.2–7.5 ms (best 5.1–5.6) at two.
+const HELP_WHEN_QUEUED: usize = 2;
 
 /// Output rows below which a run computes them on its own thread: a
 /// worker's start (some tens of microseconds) would cost more than it
@@ -584,6 +594,8 @@ struct Forwarder<'r, 'a, M: Model<N>, S, const N: usize> {
     ws: Workspace<N>,
     /// The time (s) of the last call.
     last_t: f64,
+    /// Batches handed to the worker that it has not taken yet.
+    queued: Arc<AtomicUsize>,
 }
 
 impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
@@ -593,15 +605,26 @@ impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
         if !self.batch.calls.is_empty() {
             let mut batch = mem::replace(&mut self.batch, Batch::new());
             let t = self.last_t;
-            // While the worker is behind (its queue full), evaluate the
-            // batch's output rows here, one at a time, instead of waiting.
+            // While the worker is behind (HELP_WHEN_QUEUED batches wait
+            // for it), evaluate the batch's output rows here, one at a
+            // time, instead of queueing more: the worker is never left
+            // with a long queue when the integration ends.
             loop {
-                batch = match self.calls.try_send(batch) {
-                    Ok(()) => break,
-                    Err(TrySendError::Disconnected(_)) => return Err(worker_stopped(t)),
-                    Err(TrySendError::Full(b)) => b,
-                };
+                if self.queued.load(Ordering::Acquire) < HELP_WHEN_QUEUED {
+                    // Counted before it is sent, so that the worker's
+                    // count of it taken never comes first.
+                    self.queued.fetch_add(1, Ordering::AcqRel);
+                    batch = match self.calls.try_send(batch) {
+                        Ok(()) => break,
+                        Err(TrySendError::Disconnected(_)) => return Err(worker_stopped(t)),
+                        Err(TrySendError::Full(b)) => {
+                            self.queued.fetch_sub(1, Ordering::AcqRel);
+                            b
+                        }
+                    };
+                }
                 if !self.help(&mut batch)? {
+                    self.queued.fetch_add(1, Ordering::AcqRel);
                     self.calls.send(batch).map_err(|_| worker_stopped(t))?;
                     break;
                 }
@@ -704,9 +727,11 @@ fn work<'a, M: Model<N>, const N: usize>(
     mut rec: Recorder<'a, M, N>,
     calls: Receiver<Batch<N>>,
     blocks: Sender<Vec<f64>>,
+    queued: Arc<AtomicUsize>,
 ) -> WorkerEnd<'a, M, N> {
     let mut ws = rec.maker.sys.workspace();
     for batch in calls {
+        queued.fetch_sub(1, Ordering::AcqRel);
         for call in &batch.calls {
             replay(&mut rec, &mut ws, &batch, call).map_err(Some)?;
             if rec.block_ready() {
@@ -773,11 +798,13 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
     std::thread::scope(|scope| {
         let (calls, calls_in) = sync_channel(CALLS_AHEAD);
         let (blocks_out, blocks) = channel();
+        let queued = Arc::new(AtomicUsize::new(0));
+        let taken = Arc::clone(&queued);
         // Named for profilers and debuggers; it fails to start only where
         // the system has no thread left, as `scope.spawn` would.
         let worker = std::thread::Builder::new()
             .name("awp-row-worker".into())
-            .spawn_scoped(scope, move || work(rec, calls_in, blocks_out))
+            .spawn_scoped(scope, move || work(rec, calls_in, blocks_out, taken))
             .expect("the row worker's thread starts");
         let mut fwd = Forwarder {
             batch: Batch::new(),
@@ -788,6 +815,7 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
             maker: RowMaker::new(sys, width),
             ws: sys.workspace(),
             last_t: 0.0,
+            queued,
         };
         let run = integrate(&mut fwd).and_then(|run| {
             fwd.hand_over()?;
