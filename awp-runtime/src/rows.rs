@@ -152,7 +152,13 @@ fn part_of<M: Model<N>, const N: usize>(sys: &System<M, N>, column: usize) -> Pa
 /// support polygon); the same value as the whole row's, to the rounding
 /// of the markers' own program. Where the pins were evaluated their
 /// largest |axial moment| goes into `axial`; the support at the point
-/// joins `tightest` ([`note_tightest`]'s rule), as a whole row's does.
+/// joins `tightest` (the least margin, the earliest of equal ones), as a
+/// whole row's does.
+///
+/// # Panics
+///
+/// If `column` is not a column of `sys`'s rows (as indexing the row
+/// would).
 #[allow(clippy::too_many_arguments)]
 pub fn channel_value<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
