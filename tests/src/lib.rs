@@ -190,3 +190,26 @@ pub fn machine_params<M: Model<N>, const N: usize>() -> M::Params {
     let extended = awp_cli::extends::resolve(value, &path.display().to_string(), &dir).unwrap();
     serde_json::from_value(extended.value).unwrap()
 }
+
+/// Calls `$check::<M, N>()` for every machine compiled in
+/// (`models::registry::visit`) and asserts that each machine folder was
+/// checked: a test over all variants, a new one included.
+#[macro_export]
+macro_rules! check_every_machine {
+    ($check:ident) => {{
+        struct CheckAll(Vec<&'static str>);
+        impl models::registry::MachineVisitor for CheckAll {
+            fn visit<M: awp_runtime::Machine<N>, const N: usize>(&mut self) {
+                $check::<M, N>();
+                self.0.push(M::NAME);
+            }
+        }
+        let mut checked = CheckAll(Vec::new());
+        models::registry::visit(&mut checked);
+        assert_eq!(
+            checked.0,
+            models::registry::FOLDERS,
+            "every machine checked"
+        );
+    }};
+}

@@ -8,7 +8,6 @@ use awp_runtime::pins::PinScratch;
 use awp_runtime::simulate::{channel_value, output_row};
 use awp_runtime::stability::Support;
 use awp_runtime::{Machine, Model, State, System, Workspace};
-use models::registry::{self, MachineVisitor};
 
 /// Relative agreement of a channel alone with its row: the markers of
 /// the fused dynamics and of the markers' own program may differ in the
@@ -103,18 +102,7 @@ fn check<M: Machine<N>, const N: usize>() {
     }
 }
 
-struct CheckAll(Vec<&'static str>);
-
-impl MachineVisitor for CheckAll {
-    fn visit<M: Machine<N>, const N: usize>(&mut self) {
-        check::<M, N>();
-        self.0.push(M::NAME);
-    }
-}
-
 #[test]
 fn a_channel_alone_is_its_rows_value_for_every_column_of_every_machine() {
-    let mut checked = CheckAll(Vec::new());
-    registry::visit(&mut checked);
-    assert_eq!(checked.0, registry::FOLDERS);
+    tests::check_every_machine!(check);
 }

@@ -5,7 +5,6 @@
 //! assembled ∂q̈/∂q, ∂q̈/∂q̇. Finite differences are only this oracle.
 
 use awp_runtime::{Machine, Model, State, System};
-use models::registry::{self, MachineVisitor};
 use nalgebra::{SMatrix, SVector};
 
 /// Central differences with this step (relative to max(1, |x|)).
@@ -112,20 +111,9 @@ fn check_system<M: Model<N>, const N: usize>(sys: &System<M, N>) {
     }
 }
 
-struct CheckAll(Vec<&'static str>);
-
-impl MachineVisitor for CheckAll {
-    fn visit<M: Machine<N>, const N: usize>(&mut self) {
-        check::<M, N>();
-        self.0.push(M::NAME);
-    }
-}
-
 #[test]
 fn exact_jacobians_of_every_machine_match_central_differences() {
-    let mut checked = CheckAll(Vec::new());
-    registry::visit(&mut checked);
-    assert_eq!(checked.0, registry::FOLDERS);
+    tests::check_every_machine!(check);
 }
 
 #[test]
