@@ -758,16 +758,45 @@ mod tests {
         }
     }
 
+    /// A channel `f` of θ sampled as a kept step is, (θ, t, value), over
+    /// a step of 10 s from t = 0.
+    fn samples(f: &dyn Fn(f64) -> f64) -> Vec<(f64, f64, f64)> {
+        (0..=SAMPLES)
+            .map(|j| {
+                let th = j as f64 / SAMPLES as f64;
+                (th, 10.0 * th, f(th))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn parabolic_interpolation_stops_once_a_vertex_gains_nothing() {
+        // A smooth minimum that no parabola fits exactly: cosh(4(θ − 0.77)),
+        // 1 at θ = 0.77. Its vertices converge superlinearly, and the
+        // iteration stops before its limit once one is the best value to
+        // CONVERGED.
+        let g = |th: f64| (4.0 * (th - 0.77f64)).cosh();
+        let mut evaluations = Vec::new();
+        let (t, v) = parabolic(-1.0, &samples(&g), |th| {
+            evaluations.push(g(th));
+            Ok::<_, ()>((10.0 * th, g(th)))
+        })
+        .unwrap();
+        assert!(
+            (t - 7.7).abs() < 1e-5 && (v - 1.0).abs() <= CONVERGED,
+            "{t} {v}"
+        );
+        let n = evaluations.len();
+        assert!(n < PARABOLIC_ITERATIONS, "{n} evaluations: {evaluations:?}");
+        // It stopped on a vertex that gained less than CONVERGED, after
+        // ones that gained more.
+        let gain = |k: usize| (evaluations[k - 1] - evaluations[k]).abs();
+        assert!(gain(n - 1) <= CONVERGED * v, "{evaluations:?}");
+        assert!(gain(n - 2) > CONVERGED * v, "{evaluations:?}");
+    }
+
     #[test]
     fn parabolic_interpolation_finds_an_interior_peak() {
-        let samples = |f: &dyn Fn(f64) -> f64| {
-            (0..=SAMPLES)
-                .map(|j| {
-                    let th = j as f64 / SAMPLES as f64;
-                    (th, 10.0 * th, f(th))
-                })
-                .collect::<Vec<_>>()
-        };
         // f(θ) = −(θ − 0.3)², t = 10θ: the peak 0 at θ = 0.3.
         let f = |th: f64| -(th - 0.3f64).powi(2);
         let (t, v) = parabolic(1.0, &samples(&f), |th| Ok::<_, ()>((10.0 * th, f(th)))).unwrap();

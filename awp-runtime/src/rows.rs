@@ -609,63 +609,21 @@ impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
     /// sink.
     fn hand_over(&mut self) -> Result<(), DynamicsError> {
         if !self.batch.calls.is_empty() {
-            let mut batch = mem::replace(&mut self.batch, Batch::new());
+            let batch = mem::replace(&mut self.batch, Batch::new());
             let t = self.last_t;
-            // While the worker is behind (HELP_WHEN_QUEUED batches wait
-            // for it), evaluate the batch's output rows here, one at a
-            // time, instead of queueing more: the worker is never left
-            // with a long queue when the integration ends.
-            loop {
-                if self.queued.load(Ordering::Acquire) < HELP_WHEN_QUEUED {
-                    // Counted before it is sent, so that the worker's
-                    // count of it taken never comes first.
-                    self.queued.fetch_add(1, Ordering::AcqRel);
-                    batch = match self.calls.try_send(batch) {
-                        Ok(()) => break,
-                        Err(TrySendError::Disconnected(_)) => return Err(worker_stopped(t)),
-                        Err(TrySendError::Full(b)) => {
-                            self.queued.fetch_sub(1, Ordering::AcqRel);
-                            b
-                        }
-                    };
-                }
-                if !self.help(&mut batch)? {
-                    self.queued.fetch_add(1, Ordering::AcqRel);
-                    self.calls.send(batch).map_err(|_| worker_stopped(t))?;
-                    break;
-                }
-            }
+            let (maker, ws) = (&mut self.maker, &mut self.ws);
+            send_or_help(
+                &self.queued,
+                &self.calls,
+                batch,
+                |b| help(maker, ws, b),
+                || worker_stopped(t),
+            )?;
         }
         while let Ok(block) = self.blocks.try_recv() {
             self.out.deliver(&block)?;
         }
         Ok(())
-    }
-
-    /// Evaluates the row of the batch's first output not yet evaluated,
-    /// which becomes a [`Call::Row`]; false if there is none.
-    fn help(&mut self, batch: &mut Batch<N>) -> Result<bool, DynamicsError> {
-        let Some(k) = (batch.helped..batch.calls.len())
-            .find(|&k| matches!(batch.calls[k], Call::Output { .. }))
-        else {
-            batch.helped = batch.calls.len();
-            return Ok(false);
-        };
-        batch.helped = k + 1;
-        let Call::Output {
-            t,
-            x,
-            ref mode,
-            segment,
-        } = batch.calls[k]
-        else {
-            unreachable!("found as an output");
-        };
-        (self.ws.segment_start, self.ws.segment_end) = segment;
-        let mode = &batch.modes[mode.clone()];
-        self.maker.evaluate(&mut self.ws, t, &x, mode)?;
-        batch.calls[k] = Call::Row(batch.keep_row(&self.maker.row));
-        Ok(true)
     }
 
     fn queue(&mut self, t: f64, call: Call<N>) -> Result<(), DynamicsError> {
@@ -676,6 +634,72 @@ impl<M: Model<N>, S: RowSink, const N: usize> Forwarder<'_, '_, M, S, N> {
             false => Ok(()),
         }
     }
+}
+
+/// Hands `batch` to the worker (`calls`) once fewer than
+/// [`HELP_WHEN_QUEUED`] batches wait for it (`queued`, which the worker
+/// counts down as it takes them); until then `help` does one piece of
+/// the batch's work here at a time (false: nothing left to do, and then
+/// it waits for room in the queue). So the worker is never left with a
+/// long queue of rows when the integration ends. `gone`: the error once
+/// the worker has stopped.
+fn send_or_help<B, E>(
+    queued: &AtomicUsize,
+    calls: &SyncSender<B>,
+    mut batch: B,
+    mut help: impl FnMut(&mut B) -> Result<bool, E>,
+    gone: impl Fn() -> E,
+) -> Result<(), E> {
+    loop {
+        if queued.load(Ordering::Acquire) < HELP_WHEN_QUEUED {
+            // Counted before it is sent, so that the worker's count of it
+            // taken never comes first.
+            queued.fetch_add(1, Ordering::AcqRel);
+            batch = match calls.try_send(batch) {
+                Ok(()) => return Ok(()),
+                Err(TrySendError::Disconnected(_)) => return Err(gone()),
+                Err(TrySendError::Full(b)) => {
+                    queued.fetch_sub(1, Ordering::AcqRel);
+                    b
+                }
+            };
+        }
+        if !help(&mut batch)? {
+            queued.fetch_add(1, Ordering::AcqRel);
+            return calls.send(batch).map_err(|_| gone());
+        }
+    }
+}
+
+/// Evaluates, with `maker` and its workspace `ws`, the row of the
+/// batch's first output not yet evaluated, which becomes a
+/// [`Call::Row`]; false if there is none.
+fn help<M: Model<N>, const N: usize>(
+    maker: &mut RowMaker<M, N>,
+    ws: &mut Workspace<N>,
+    batch: &mut Batch<N>,
+) -> Result<bool, DynamicsError> {
+    let Some(k) =
+        (batch.helped..batch.calls.len()).find(|&k| matches!(batch.calls[k], Call::Output { .. }))
+    else {
+        batch.helped = batch.calls.len();
+        return Ok(false);
+    };
+    batch.helped = k + 1;
+    let Call::Output {
+        t,
+        x,
+        ref mode,
+        segment,
+    } = batch.calls[k]
+    else {
+        unreachable!("found as an output");
+    };
+    (ws.segment_start, ws.segment_end) = segment;
+    let mode = &batch.modes[mode.clone()];
+    maker.evaluate(ws, t, &x, mode)?;
+    batch.calls[k] = Call::Row(batch.keep_row(&maker.row));
+    Ok(true)
 }
 
 /// The error of a run whose row worker stopped (its own error is the
@@ -863,4 +887,57 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
             }
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A batch of the test: its outputs, true once evaluated.
+    type Outputs = Vec<bool>;
+
+    /// Evaluates the first output not evaluated yet, as [`help`] does.
+    fn evaluate_one(batch: &mut Outputs) -> Result<bool, ()> {
+        Ok(batch
+            .iter_mut()
+            .find(|done| !**done)
+            .map(|d| *d = true)
+            .is_some())
+    }
+
+    #[test]
+    fn the_integration_evaluates_a_batch_itself_while_enough_wait_for_the_worker() {
+        const OUTPUTS: usize = 3;
+        let queued = AtomicUsize::new(0);
+        // A worker that takes nothing until the test says so.
+        let (calls, worker) = sync_channel::<Outputs>(CALLS_AHEAD);
+        let send = |queued: &AtomicUsize| {
+            send_or_help(queued, &calls, vec![false; OUTPUTS], evaluate_one, || ())
+        };
+        for _ in 0..HELP_WHEN_QUEUED + 2 {
+            send(&queued).unwrap();
+        }
+        let sent: Vec<Outputs> = worker.try_iter().collect();
+        assert_eq!(sent.len(), HELP_WHEN_QUEUED + 2);
+        // The first ones go as they are; once HELP_WHEN_QUEUED wait, a
+        // batch goes only when every output of it has been evaluated here.
+        for (k, batch) in sent.iter().enumerate() {
+            let evaluated_here = batch.iter().filter(|&&d| d).count();
+            let expected = if k < HELP_WHEN_QUEUED { 0 } else { OUTPUTS };
+            assert_eq!(evaluated_here, expected, "batch {k}: {batch:?}");
+        }
+        assert_eq!(queued.load(Ordering::Acquire), HELP_WHEN_QUEUED + 2);
+        // The worker has taken them all (counting each down, as `work`
+        // does): the next batch goes as it is.
+        queued.store(0, Ordering::Release);
+        send(&queued).unwrap();
+        assert_eq!(worker.try_recv().unwrap(), vec![false; OUTPUTS]);
+        // A worker that has stopped is an error, whether the batch would
+        // be sent at once or only after being evaluated here.
+        drop(worker);
+        for waiting in [0, HELP_WHEN_QUEUED] {
+            queued.store(waiting, Ordering::Release);
+            assert_eq!(send(&queued), Err(()), "{waiting} waiting");
+        }
+    }
 }
