@@ -107,6 +107,11 @@ pub struct Workspace<const N: usize> {
     pub segment_start: f64,
     /// The point the markers, road inputs and evaluations belong to.
     evaluated: Evaluated<N>,
+    /// The markers and road inputs of an indicator probe elsewhere than
+    /// at that point (inside a step), so that a probe leaves the
+    /// evaluation there (a step's end, whose row follows) as it was.
+    probe_markers: Vec<MarkerKinematics<N>>,
+    probe_road: Vec<(f64, f64)>,
 }
 
 /// A time this close (s) to [`Workspace::segment_end`] or
@@ -221,6 +226,8 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             segment_end: f64::INFINITY,
             segment_start: f64::NEG_INFINITY,
             evaluated: Evaluated::default(),
+            probe_markers: vec![zero; M::MARKERS.len()],
+            probe_road: vec![(0.0, 0.0); self.road.wheels.len()],
         }
     }
 
@@ -264,14 +271,21 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// its start; the markers already those at (t, x).
     fn road_inputs(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         let at = Self::point(ws, t, x);
-        for (w, slot) in self.road.wheels.iter().zip(ws.road.iter_mut()) {
+        self.road_at(&at, &mut ws.road);
+        ws.evaluated.kinematics_at(at);
+    }
+
+    /// Every wheel's road height and rate at the point `at` into `road`,
+    /// from the side of t that `at` says.
+    fn road_at(&self, at: &At<N>, road: &mut [(f64, f64)]) {
+        let t = at.t;
+        for (w, slot) in self.road.wheels.iter().zip(road.iter_mut()) {
             *slot = match at.side {
                 RoadSide::At => w.eval(t),
                 RoadSide::Before => w.eval_before(t),
                 RoadSide::After => w.eval_after(t),
             };
         }
-        ws.evaluated.kinematics_at(at);
     }
 
     /// (t, x) as a point of evaluation in `ws`.
@@ -290,10 +304,20 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     }
 
     /// All indicators at (t, x), into `ws.indicators`.
+    /// At the point the workspace was last evaluated at (a step's end,
+    /// by its last stage) they come from its markers and road inputs;
+    /// elsewhere from markers and road inputs of their own, which leave
+    /// that evaluation in place.
     pub fn indicators(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
-        self.update_kinematics(ws, t, x);
+        let at = Self::point(ws, t, x);
         let mut out = std::mem::take(&mut ws.indicators);
-        let k = kinematics(t, x, &ws.markers, &ws.road);
+        let k = if ws.evaluated.kinematics_hold(&at) {
+            kinematics(t, x, &ws.markers, &ws.road)
+        } else {
+            M::markers(&self.params, &x.q, &x.qd, &mut ws.probe_markers);
+            self.road_at(&at, &mut ws.probe_road);
+            kinematics(t, x, &ws.probe_markers, &ws.probe_road)
+        };
         for (e, span) in self.elements.iter().zip(&self.spans) {
             e.indicators(&k, &mut out[span.clone()]);
         }

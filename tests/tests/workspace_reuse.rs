@@ -1,8 +1,9 @@
 //! A workspace reuses an acceleration asked for again at the point it was
-//! computed (a step's end: the step's last stage, then the row there), and
-//! never one that other evaluations have since overwritten: every
-//! interleaving of evaluations gives the pin reactions, forces and q̈ of
-//! a fresh workspace.
+//! computed (a step's end: the step's last stage, then the row there),
+//! also after indicator probes elsewhere (which have markers of their
+//! own), and never one that other evaluations have since overwritten:
+//! every interleaving of evaluations gives the pin reactions, forces and
+//! q̈ of a fresh workspace.
 
 use awp_runtime::pins::update_pin_reactions;
 use awp_runtime::pins::PinScratch;
@@ -70,10 +71,25 @@ fn a_reused_acceleration_is_that_of_a_fresh_workspace_whatever_came_between() {
     assert_same(&outputs(&sys, &mut ws, ta, &a, &mode), &fresh, "again");
     assert_eq!(ws.rhs_evaluations, counted, "reused, not recomputed");
 
-    // Indicators elsewhere and back (a switch probe): still reused, and
-    // the markers the pins read are those at a again.
+    // Indicators elsewhere (a switch probe inside the step) leave the
+    // evaluation in place: still reused, the markers the pins read those
+    // at a.
     sys.indicators(&mut ws, tb, &b);
+    let probed = ws.indicators.clone();
+    assert_same(
+        &outputs(&sys, &mut ws, ta, &a, &mode),
+        &fresh,
+        "after indicators elsewhere",
+    );
+    assert_eq!(ws.rhs_evaluations, counted, "not disturbed by a probe");
+    // Indicators at the evaluated point read its markers, elsewhere
+    // their own: either way those of a fresh workspace.
     sys.indicators(&mut ws, ta, &a);
+    let mut new = sys.workspace();
+    sys.indicators(&mut new, ta, &a);
+    assert_same(&ws.indicators, &new.indicators, "indicators at a");
+    sys.indicators(&mut new, tb, &b);
+    assert_same(&probed, &new.indicators, "indicators at b");
     assert_same(
         &outputs(&sys, &mut ws, ta, &a, &mode),
         &fresh,
