@@ -150,7 +150,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let stop = self.stops.after(t);
         self.ws.segment_end = stop;
         if let Some(rest) = self.rest_step(stop) {
-            return self.conclude(stop - t, stop, rest);
+            return self.conclude(stop - t, stop, &rest);
         }
         let mut h_try = control::towards_stop(self.h, t, stop);
         let short = self.resume_h * GRAZING_STEP;
@@ -168,7 +168,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let Some(step) = self.attempt(h_try)? else {
             return Ok(());
         };
-        self.conclude(h_try, stop, step)
+        self.conclude(h_try, stop, &step)
     }
 
     /// A step of `h_try` (s) that met the tolerances: ended on the first
@@ -177,11 +177,11 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         &mut self,
         h_try: f64,
         stop: f64,
-        step: StepResult<N>,
+        step: &StepResult<N>,
     ) -> Result<(), DynamicsError> {
         let span = (self.at.t, h_try);
-        match events::find(self.sys, self.ws, span, &step, &self.at.mode, &self.grazing) {
-            Some(switch) => self.switch(h_try, switch, &step),
+        match events::find(self.sys, self.ws, span, step, &self.at.mode, &self.grazing) {
+            Some(switch) => self.switch(h_try, switch, step),
             None => self.accept(h_try, stop, step),
         }
     }
@@ -384,7 +384,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
     }
 
     /// Accepts the step of `h_try` (s), which may end on `stop` (s).
-    fn accept(&mut self, h_try: f64, stop: f64, step: StepResult<N>) -> Result<(), DynamicsError> {
+    fn accept(&mut self, h_try: f64, stop: f64, step: &StepResult<N>) -> Result<(), DynamicsError> {
         let t = self.at.t;
         let mode = &self.at.mode;
         self.outputs
