@@ -211,9 +211,8 @@ fn touching_level<M: Model<N>, const N: usize>(
         q: *q0,
         qd: SVector::zeros(),
     };
-    sys.indicators(&mut ws, t, &x);
     let mut deflections = Vec::new();
-    sys.tyre_deflections(&ws, t, &x, &mut deflections);
+    sys.tyre_deflections(&mut ws, t, &x, &mut deflections);
     let deepest = deflections.iter().fold(f64::NEG_INFINITY, |a, &d| a.max(d));
     if deepest < 0.0 {
         -deepest

@@ -524,10 +524,17 @@ impl<M: Model<N>, const N: usize> System<M, N> {
         &self.elements[self.wheels.len()..]
     }
 
-    /// Each wheel's tyre deflection δ = h + R₀ − y_w (m) at (t, x), from
-    /// the marker kinematics and road inputs `ws` holds for them (after
-    /// any evaluation at (t, x)), into `out`.
-    pub fn tyre_deflections(&self, ws: &Workspace<N>, t: f64, x: &State<N>, out: &mut Vec<f64>) {
+    /// Each wheel's tyre deflection δ = h + R₀ − y_w (m) at (t, x) into
+    /// `out`, from the marker kinematics and road inputs there (those `ws`
+    /// holds after an evaluation at (t, x), or evaluated now).
+    pub fn tyre_deflections(
+        &self,
+        ws: &mut Workspace<N>,
+        t: f64,
+        x: &State<N>,
+        out: &mut Vec<f64>,
+    ) {
+        self.update_kinematics(ws, t, x);
         let k = kinematics(t, x, &ws.markers, &ws.road);
         out.clear();
         let deflections = self.wheels.iter().enumerate();
