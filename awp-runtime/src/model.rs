@@ -224,6 +224,45 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
         joints: &mut [JointFrame],
     );
 
+    /// [`Self::dynamics`] as built for every processor of the target. The
+    /// generated `dynamics`, `markers` and `bodies_and_joints` may run a
+    /// version compiled for the processor at hand (AVX on x86-64), with
+    /// the same results bit for bit (`tests/tests/dispatch.rs` holds them
+    /// to it); a hand-written model has one version only.
+    #[doc(hidden)]
+    fn dynamics_portable(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        markers: &mut [MarkerKinematics<N>],
+    ) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
+        Self::dynamics(p, q, qd, markers)
+    }
+
+    /// [`Self::markers`] as built (see [`Self::dynamics_portable`]).
+    #[doc(hidden)]
+    fn markers_portable(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        out: &mut [MarkerKinematics<N>],
+    ) {
+        Self::markers(p, q, qd, out)
+    }
+
+    /// [`Self::bodies_and_joints`] as built (see
+    /// [`Self::dynamics_portable`]).
+    #[doc(hidden)]
+    fn bodies_and_joints_portable(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        bodies: &mut [BodyKinematics<N>],
+        joints: &mut [JointFrame],
+    ) {
+        Self::bodies_and_joints(p, q, qd, bodies, joints)
+    }
+
     /// ∂M/∂q_k, ∂h/∂q and ∂h/∂q̇ at (q, q̇).
     fn equation_jacobians(
         p: &Self::Params,

@@ -5,7 +5,9 @@ use awp_sym::{Id, Style};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use super::support::{allow, doc_lines, mirrored, upper, upper_triangle, Gen, Layout, MarkerSlots};
+use super::support::{
+    allow, doc_lines, mirrored, upper, upper_triangle, Dispatched, Gen, Layout, MarkerSlots,
+};
 use crate::equations;
 use crate::jacobians::Derivatives;
 use crate::mechanics::Equations;
@@ -97,17 +99,16 @@ fn dynamics(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
         " M(q), h(q, q̇) and every marker's kinematics in one go, sharing their common terms; `markers` needs one entry per marker ({n_markers}). Generated code: {}.",
         e.program.op_count()
     );
-    let (allow, params, n, svec, smat) = (allow(), &gen.params, &gen.n, gen.svec(), gen.smat());
+    let (params, n, svec, smat) = (&gen.params, &gen.n, gen.svec(), gen.smat());
     let na = quote! { ::awp_runtime::__private::nalgebra };
-    Ok(quote! {
-        #[doc = #doc]
-        #allow
-        pub fn dynamics(
-            p: &#params,
-            q: &#svec,
-            qd: &#svec,
-            markers: &mut [::awp_runtime::MarkerKinematics<#n>],
-        ) -> (#smat, #svec) {
+    let markers_ty = quote! { &mut [::awp_runtime::MarkerKinematics<#n>] };
+    Ok(Dispatched {
+        doc: &doc,
+        name: "dynamics",
+        args: quote! { p: &#params, q: &#svec, qd: &#svec, markers: #markers_ty },
+        pass: quote! { p, q, qd, markers },
+        ret: quote! { (#smat, #svec) },
+        body: quote! {
             assert!(markers.len() >= #n_markers_lit, "one marker slot per marker");
             #pre #body
             #marker_sets
@@ -115,8 +116,9 @@ fn dynamics(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
                 #na::SMatrix::<f64, #n, #n>::from_row_slice(&[#(#entries),*]),
                 #na::SVector::<f64, #n>::from_column_slice(&[#(#h_outs),*]),
             )
-        }
-    })
+        },
+    }
+    .tokens())
 }
 
 /// Kinetic and potential energy.

@@ -6,7 +6,9 @@ use awp_sym::Style;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::support::{allow, doc_lines, BodySlots, Gen, JointSlots, Layout, MarkerSlots};
+use super::support::{
+    allow, doc_lines, BodySlots, Dispatched, Gen, JointSlots, Layout, MarkerSlots,
+};
 use crate::equations;
 use crate::mechanics::{BodyEq, Equations, JointEq, MarkerEq};
 use crate::resolved::{Body, Joint, Marker, PartMass};
@@ -228,17 +230,29 @@ pub(super) fn fused(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
         quote! { out[#i] = #v; }
     });
     let n_markers = Literal::usize_unsuffixed(eq.markers.len());
-    let (allow, params, n, svec) = (allow(), gen.params.clone(), gen.n.clone(), gen.svec());
+    let (params, n, svec) = (gen.params.clone(), gen.n.clone(), gen.svec());
     let doc = format!(" Every marker's kinematics into `out` (one slot per marker), in one program. Generated code: {}.", e.program.op_count());
-    let mut out = quote! {
-        #[doc = #doc]
-        #allow
-        pub fn markers(p: &#params, q: &#svec, qd: &#svec, out: &mut [::awp_runtime::MarkerKinematics<#n>]) {
+    let mut out = Dispatched {
+        doc: &doc,
+        name: "markers",
+        args: quote! { p: &#params, q: &#svec, qd: &#svec, out: &mut [::awp_runtime::MarkerKinematics<#n>] },
+        pass: quote! { p, q, qd, out },
+        ret: quote! { () },
+        body: quote! {
             assert!(out.len() >= #n_markers, "one slot per marker");
             #pre #body
             #(#sets)*
-        }
-    };
+        },
+    }
+    .tokens();
+    out.extend(bodies_and_joints(gen, eq)?);
+    Ok(out)
+}
+
+/// `bodies_and_joints`: every body's kinematics and every joint's frame,
+/// one program.
+fn bodies_and_joints(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
+    let (params, n, svec) = (gen.params.clone(), gen.n.clone(), gen.svec());
     let model = gen.model;
     let mut l = Layout::default();
     let body_slots: Vec<BodySlots> = model
@@ -267,23 +281,26 @@ pub(super) fn fused(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
         Literal::usize_unsuffixed(model.joints.len()),
     );
     let doc = format!(" Every body's kinematics and every joint's frame into `bodies` and `joints` (one slot each), in one program. Generated code: {}.", e.program.op_count());
-    out.extend(quote! {
-        #[doc = #doc]
-        #allow
-        pub fn bodies_and_joints(
+    Ok(Dispatched {
+        doc: &doc,
+        name: "bodies_and_joints",
+        args: quote! {
             p: &#params,
             q: &#svec,
             qd: &#svec,
             bodies: &mut [::awp_runtime::BodyKinematics<#n>],
-            joints: &mut [::awp_runtime::JointFrame],
-        ) {
+            joints: &mut [::awp_runtime::JointFrame]
+        },
+        pass: quote! { p, q, qd, bodies, joints },
+        ret: quote! { () },
+        body: quote! {
             assert!(bodies.len() >= #nb && joints.len() >= #nj, "one slot per body and per joint");
             #pre #body
             #(#body_sets)*
             #(#joint_sets)*
-        }
-    });
-    Ok(out)
+        },
+    }
+    .tokens())
 }
 
 /// The `JointInfo` of a joint, for `Model::JOINTS`.

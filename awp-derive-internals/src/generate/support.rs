@@ -88,6 +88,78 @@ pub(super) fn allow() -> TokenStream {
     }
 }
 
+/// A hot generated function, `pub fn #name(#args) -> #ret { #body }`,
+/// compiled twice where the processor may differ from the one it was
+/// built for (x86-64): as built, and for processors with AVX, whose
+/// three-operand instructions spare the register copies and stack spills
+/// of SSE2's two-operand ones (medium_awp's `dynamics`: 1449 → 1133
+/// instructions). The processor is asked at the call (a cached flag), so
+/// the binary runs everywhere. Both give the same results bit for bit:
+/// the same operations in the same order (Rust contracts no
+/// multiply–add), only their encoding differs.
+pub(super) struct Dispatched<'a> {
+    pub doc: &'a str,
+    pub name: &'a str,
+    /// The parameters, `p: &P, q: &SVector<…>, …`.
+    pub args: TokenStream,
+    /// Their names, `p, q, …`, to pass them on.
+    pub pass: TokenStream,
+    pub ret: TokenStream,
+    pub body: TokenStream,
+}
+
+impl Dispatched<'_> {
+    pub fn tokens(&self) -> TokenStream {
+        let Dispatched {
+            doc,
+            args,
+            pass,
+            ret,
+            body,
+            ..
+        } = self;
+        let name = format_ident!("{}", self.name);
+        let portable = format_ident!("{}_portable", self.name);
+        let avx = format_ident!("{}_avx", self.name);
+        let allow = allow();
+        quote! {
+            #[doc = #doc]
+            #allow
+            pub fn #name(#args) -> #ret {
+                #[cfg(target_arch = "x86_64")]
+                {
+                    if ::std::is_x86_feature_detected!("avx") {
+                        // SAFETY: this processor has AVX, checked just above.
+                        return unsafe { Self::#avx(#pass) };
+                    }
+                }
+                Self::#portable(#pass)
+            }
+
+            /// As built, for every processor of the target.
+            #allow
+            #[doc(hidden)]
+            #[inline(always)]
+            pub fn #portable(#args) -> #ret {
+                #body
+            }
+
+            /// Compiled for processors with AVX.
+            ///
+            /// # Safety
+            ///
+            /// The processor must have AVX.
+            #allow
+            #[doc(hidden)]
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx")]
+            pub unsafe fn #avx(#args) -> #ret {
+                Self::#portable(#pass)
+            }
+        }
+    }
+}
+
 /// A multi-line doc comment.
 pub(super) fn doc_lines(text: &str) -> TokenStream {
     let lines = text.lines().map(|l| format!(" {l}"));
