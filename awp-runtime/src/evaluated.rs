@@ -64,6 +64,13 @@ impl<const N: usize> Evaluated<N> {
             .is_some_and(|k| k.t == at.t && k == at)
     }
 
+    /// Whether an acceleration is kept (at some point): the element
+    /// evaluations and markers of a step's end, say, which an indicator
+    /// probe elsewhere should leave in place.
+    pub fn keeps_acceleration(&self) -> bool {
+        self.acceleration.is_some()
+    }
+
     /// The element evaluations were overwritten (q̈ not known for them).
     pub fn forces_changed(&mut self) {
         self.acceleration = None;

@@ -788,8 +788,10 @@ mod tests {
         );
         let n = evaluations.len();
         assert!(n < PARABOLIC_ITERATIONS, "{n} evaluations: {evaluations:?}");
+        assert!(n >= 3, "converged too soon to tell: {evaluations:?}");
         // It stopped on a vertex that gained less than CONVERGED, after
-        // ones that gained more.
+        // ones that gained more (each vertex here improves on the one
+        // before, so its gain is over the best so far, as the rule has it).
         let gain = |k: usize| (evaluations[k - 1] - evaluations[k]).abs();
         assert!(gain(n - 1) <= CONVERGED * v, "{evaluations:?}");
         assert!(gain(n - 2) > CONVERGED * v, "{evaluations:?}");

@@ -905,6 +905,10 @@ mod tests {
             .is_some())
     }
 
+    // The test queues HELP_WHEN_QUEUED + 2 batches with no worker taking
+    // them: beyond the queue's room it would wait for ever.
+    const _: () = assert!(HELP_WHEN_QUEUED + 2 <= CALLS_AHEAD);
+
     #[test]
     fn the_integration_evaluates_a_batch_itself_while_enough_wait_for_the_worker() {
         const OUTPUTS: usize = 3;

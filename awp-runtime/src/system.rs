@@ -305,13 +305,16 @@ impl<M: Model<N>, const N: usize> System<M, N> {
 
     /// All indicators at (t, x), into `ws.indicators`.
     /// At the point the workspace was last evaluated at (a step's end,
-    /// by its last stage) they come from its markers and road inputs;
-    /// elsewhere from markers and road inputs of their own, which leave
-    /// that evaluation in place.
+    /// by its last stage) they come from its markers and road inputs.
+    /// Elsewhere, while the workspace keeps an acceleration, from markers
+    /// and road inputs of their own, which leave that evaluation in place;
+    /// otherwise the workspace's markers and road inputs move to (t, x),
+    /// for an evaluation there to find (a static equilibrium's iteration).
     pub fn indicators(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         let at = Self::point(ws, t, x);
         let mut out = std::mem::take(&mut ws.indicators);
-        let k = if ws.evaluated.kinematics_hold(&at) {
+        let k = if !ws.evaluated.keeps_acceleration() || ws.evaluated.kinematics_hold(&at) {
+            self.update_kinematics(ws, t, x);
             kinematics(t, x, &ws.markers, &ws.road)
         } else {
             M::markers(&self.params, &x.q, &x.qd, &mut ws.probe_markers);

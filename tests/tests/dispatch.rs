@@ -32,11 +32,11 @@ fn check<M: Machine<N>, const N: usize>() {
         let b = M::dynamics_portable(&p, &q, &qd, &mut portable);
         assert!(same_bits(a.0.as_slice(), b.0.as_slice()), "M, {at}");
         assert!(same_bits(a.1.as_slice(), b.1.as_slice()), "h, {at}");
-        assert_eq!(dispatched, portable, "dynamics' markers, {at}");
+        assert_same(&dispatched, &portable, &format!("dynamics' markers, {at}"));
 
         M::markers(&p, &q, &qd, &mut dispatched);
         M::markers_portable(&p, &q, &qd, &mut portable);
-        assert_eq!(dispatched, portable, "markers, {at}");
+        assert_same(&dispatched, &portable, &format!("markers, {at}"));
 
         let bodies: Vec<BodyKinematics<N>> = (0..M::BODIES.len())
             .map(|b| M::body(&p, b, &q, &qd))
@@ -45,9 +45,15 @@ fn check<M: Machine<N>, const N: usize>() {
         let (mut b1, mut j1, mut b2, mut j2) = (bodies.clone(), joints.clone(), bodies, joints);
         M::bodies_and_joints(&p, &q, &qd, &mut b1, &mut j1);
         M::bodies_and_joints_portable(&p, &q, &qd, &mut b2, &mut j2);
-        assert_eq!(b1, b2, "bodies, {at}");
-        assert_eq!(j1, j2, "joints, {at}");
+        assert_same(&b1, &b2, &format!("bodies, {at}"));
+        assert_same(&j1, &j2, &format!("joints, {at}"));
     }
+}
+
+/// Equal in every digit of each number's shortest round-trip form (its
+/// `Debug`): bit for bit, −0 told from 0, for structs of them.
+fn assert_same<T: std::fmt::Debug>(a: &T, b: &T, what: &str) {
+    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{what}");
 }
 
 /// Equal bit for bit (so a NaN equals itself, and 0 differs from −0).
