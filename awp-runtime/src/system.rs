@@ -313,13 +313,17 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     pub fn indicators(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         let at = Self::point(ws, t, x);
         let mut out = std::mem::take(&mut ws.indicators);
-        let k = if !ws.evaluated.keeps_acceleration() || ws.evaluated.kinematics_hold(&at) {
-            self.update_kinematics(ws, t, x);
+        let k = if ws.evaluated.kinematics_hold(&at) {
             kinematics(t, x, &ws.markers, &ws.road)
-        } else {
+        } else if ws.evaluated.keeps_acceleration() {
             M::markers(&self.params, &x.q, &x.qd, &mut ws.probe_markers);
             self.road_at(&at, &mut ws.probe_road);
             kinematics(t, x, &ws.probe_markers, &ws.probe_road)
+        } else {
+            M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
+            self.road_at(&at, &mut ws.road);
+            ws.evaluated.kinematics_at(at);
+            kinematics(t, x, &ws.markers, &ws.road)
         };
         for (e, span) in self.elements.iter().zip(&self.spans) {
             e.indicators(&k, &mut out[span.clone()]);
