@@ -259,11 +259,18 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// (Nothing to do if they are those already: a step's end, where its
     /// last stage left them, probed for switches.)
     fn update_kinematics(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
-        if ws.evaluated.kinematics_hold(&Self::point(ws, t, x)) {
-            return;
+        let at = Self::point(ws, t, x);
+        if !ws.evaluated.kinematics_hold(&at) {
+            self.move_kinematics(ws, at);
         }
-        M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
-        self.road_inputs(ws, t, x);
+    }
+
+    /// The markers and road inputs at the point `at`, into the workspace's
+    /// own (and recorded as its point).
+    fn move_kinematics(&self, ws: &mut Workspace<N>, at: At<N>) {
+        M::markers(&self.params, &at.x.q, &at.x.qd, &mut ws.markers);
+        self.road_at(&at, &mut ws.road);
+        ws.evaluated.kinematics_at(at);
     }
 
     /// Every wheel's road height and rate at t into `ws.road`, from before
@@ -304,6 +311,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     }
 
     /// All indicators at (t, x), into `ws.indicators`.
+    ///
     /// At the point the workspace was last evaluated at (a step's end,
     /// by its last stage) they come from its markers and road inputs.
     /// Elsewhere, while the workspace keeps an acceleration, from markers
@@ -320,9 +328,7 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             self.road_at(&at, &mut ws.probe_road);
             kinematics(t, x, &ws.probe_markers, &ws.probe_road)
         } else {
-            M::markers(&self.params, &x.q, &x.qd, &mut ws.markers);
-            self.road_at(&at, &mut ws.road);
-            ws.evaluated.kinematics_at(at);
+            self.move_kinematics(ws, at);
             kinematics(t, x, &ws.markers, &ws.road)
         };
         for (e, span) in self.elements.iter().zip(&self.spans) {
