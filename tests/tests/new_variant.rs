@@ -4,9 +4,15 @@
 //! variant must then be listed by `awp models`, simulate, and be covered
 //! by the all-variants tests.
 //!
-//! It builds a copy of the workspace (a few minutes), so it is ignored by
+//! It builds the copy's own crates (a few minutes), so it is ignored by
 //! `cargo test --workspace` and run by `.ci/run`:
-//! `cargo test -p tests --test new_variant -- --ignored`.
+//! `cargo test --workspace --test new_variant -- --ignored`. The copy builds
+//! into this workspace's target folder, with the whole workspace's features
+//! as `cargo test --workspace` resolved them, so that it reuses the
+//! registry's crates compiled there and compiles only its own (their paths
+//! differ, so their artifacts do too). The one file it replaces is the
+//! linked `target/debug/awp`, which the next build of this workspace links
+//! back.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -55,8 +61,8 @@ fn add_variant(models: &Path) {
     std::fs::write(dir.join("curb.json"), curb).unwrap();
 }
 
-/// Runs cargo in `dir` with its own target folder, offline (every crate
-/// is already in the local registry: this workspace was built).
+/// Runs cargo in `dir` with the target folder `target`, offline (every
+/// crate is already in the local registry: this workspace was built).
 fn cargo(dir: &Path, target: &Path, args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO"))
         .args(args)
@@ -75,8 +81,8 @@ fn a_new_folder_is_a_new_variant_listed_simulated_and_tested() {
     let _ = std::fs::remove_dir_all(&copy);
     copy_tree(&root(), &copy);
     add_variant(&copy.join("models"));
-    let target = scratch.join("target");
-    let built = cargo(&copy, &target, &["build", "-p", "awp-cli"]);
+    let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("..");
+    let built = cargo(&copy, &target, &["build", "--workspace", "--bin", "awp"]);
     assert!(
         built.status.success(),
         "{}",
@@ -115,7 +121,7 @@ fn a_new_folder_is_a_new_variant_listed_simulated_and_tested() {
     let tested = cargo(
         &copy,
         &target,
-        &["test", "-p", "tests", "--test", "variants"],
+        &["test", "--workspace", "--test", "variants"],
     );
     let out = String::from_utf8_lossy(&tested.stdout);
     assert!(
