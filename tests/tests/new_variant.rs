@@ -9,10 +9,12 @@
 //! `cargo test --workspace --test new_variant -- --ignored`. The copy builds
 //! into this workspace's target folder, with the whole workspace's features
 //! as `cargo test --workspace` resolved them, so that it reuses the
-//! registry's crates compiled there and compiles only its own (their paths
-//! differ, so their artifacts do too). The one file it replaces is the
-//! linked `target/debug/awp`, which the next build of this workspace links
-//! back.
+//! registry's crates compiled there and compiles only its own. Cargo names
+//! a workspace crate's artifacts by its path relative to the workspace and
+//! its version, which the copy would share: the copy's crates are given
+//! another version ([`COPY_VERSION`]), so that their artifacts stay apart.
+//! The one file the copy replaces is the linked `target/debug/awp`, which
+//! the next build of this workspace links back.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -37,6 +39,23 @@ fn copy_tree(from: &Path, to: &Path) {
             std::fs::copy(&src, &dst).unwrap();
         }
     }
+}
+
+/// The version of the copy's crates: not the workspace's, so that their
+/// artifacts in the shared target folder are not this workspace's.
+const COPY_VERSION: &str = "0.0.0-copy";
+
+/// Gives the copy's crates [`COPY_VERSION`].
+fn set_copy_version(copy: &Path) {
+    let manifest = copy.join("Cargo.toml");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let version = text
+        .lines()
+        .find(|l| l.starts_with("version = "))
+        .expect("the workspace's manifest sets its crates' version")
+        .to_string();
+    let text = text.replacen(&version, &format!("version = \"{COPY_VERSION}\""), 1);
+    std::fs::write(&manifest, text).unwrap();
 }
 
 /// What the user writes: the boom variant under a new name, its
@@ -80,6 +99,7 @@ fn a_new_folder_is_a_new_variant_listed_simulated_and_tested() {
     let copy = scratch.join("workspace");
     let _ = std::fs::remove_dir_all(&copy);
     copy_tree(&root(), &copy);
+    set_copy_version(&copy);
     add_variant(&copy.join("models"));
     let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("..");
     let built = cargo(&copy, &target, &["build", "--workspace", "--bin", "awp"]);
