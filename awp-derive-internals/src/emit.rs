@@ -20,7 +20,8 @@ pub struct Emitted {
 }
 
 /// Compiles `roots` into straight-line Rust that reads parameters from `p`,
-/// coordinates from `q` and rates from `qd` (only those it needs), their
+/// coordinates from `q`, rates from `qd` and the model's later inputs from
+/// their arrays (only those it needs), their
 /// sums factored in `factored` (the model's graph's factored copy, which
 /// every function of the model shares).
 pub fn emit(model: &Model, factored: &mut Factored, roots: &[Id]) -> syn::Result<Emitted> {
@@ -62,9 +63,14 @@ pub fn emit(model: &Model, factored: &mut Factored, roots: &[Id]) -> syn::Result
         } else if s < np + n {
             let k = Literal::usize_unsuffixed(s - np);
             prelude.extend(quote! { let #name: f64 = q[#k]; });
-        } else {
+        } else if s < np + 2 * n {
             let k = Literal::usize_unsuffixed(s - np - n);
             prelude.extend(quote! { let #name: f64 = qd[#k]; });
+        } else {
+            let a = &model.inputs[s - np - 2 * n];
+            let array = format_ident!("{}", a.array);
+            let index = a.index.iter().map(|i| Literal::usize_unsuffixed(*i));
+            prelude.extend(quote! { let #name: f64 = #array #([#index])*; });
         }
     }
 

@@ -17,10 +17,13 @@ pub fn symbol_names(model: &Model, style: Style) -> Vec<String> {
                 Style::Text => raw.to_string(),
                 Style::Latex if s < np => latex_param(raw),
                 Style::Latex if s < np + n => latex_name(raw),
-                Style::Latex => format!(
+                Style::Latex if s < np + 2 * n => format!(
                     "\\dot{{{}}}",
                     latex_name(&model.coords[s - np - n].to_string())
                 ),
+                // The later inputs (the pin reactions' q̈ and loads) appear
+                // in no printed equation.
+                Style::Latex => raw.to_string(),
             }
         })
         .collect()

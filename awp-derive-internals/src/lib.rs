@@ -10,7 +10,8 @@
 //! 3. [`derive`](mechanics::derive): kinematics, energies and the
 //!    equations of motion (each body's Newton–Euler equations projected
 //!    onto the coordinates), symbolically, then [`jacobians`](jacobians::derive): their
-//!    partial derivatives, for exact Jacobians at run time;
+//!    partial derivatives, for exact Jacobians at run time, and
+//!    [`pins`](pins::derive): the joints' reactions by Newton–Euler;
 //! 4. [`generate`](generate::generate): straight-line Rust (quote).
 //!
 //! Every stage records its mistakes in an error context (`ctxt.rs`, like
@@ -25,6 +26,7 @@ pub mod generate;
 pub mod jacobians;
 pub mod mechanics;
 mod parse;
+pub mod pins;
 pub mod resolved;
 
 use std::time::{Duration, Instant};
@@ -79,8 +81,9 @@ pub fn compile(input: TokenStream) -> syn::Result<(TokenStream, Report)> {
     let t1 = Instant::now();
     let eq = mechanics::derive(&mut model)?;
     let derivatives = jacobians::derive(&mut model, &eq);
+    let pin_equations = pins::derive(&mut model, &eq);
     let t2 = Instant::now();
-    let (tokens, functions) = generate::generate(&model, &eq, &derivatives)?;
+    let (tokens, functions) = generate::generate(&model, &eq, &derivatives, &pin_equations)?;
     let t3 = Instant::now();
     Ok((
         tokens,

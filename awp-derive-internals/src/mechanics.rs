@@ -329,7 +329,7 @@ fn projected(
 }
 
 /// a × b.
-fn cross(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
+pub fn cross(g: &mut Graph, a: &Vec3, b: &Vec3) -> Vec3 {
     [0, 1, 2].map(|k| {
         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
         let p = g.mul(a[i], b[j]);

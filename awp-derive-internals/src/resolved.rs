@@ -111,6 +111,14 @@ pub struct ScalarAccess {
     pub index: Vec<usize>,
 }
 
+/// Access of one input symbol declared after q̇ (by a derivation that
+/// needs values beyond the state, such as the pin reactions' q̈ and
+/// loads): the generated function's argument `array`, indexed.
+pub struct InputAccess {
+    pub array: &'static str,
+    pub index: Vec<usize>,
+}
+
 pub struct Model {
     pub attrs: Vec<Attribute>,
     pub vis: Visibility,
@@ -126,6 +134,8 @@ pub struct Model {
     /// Nodes of q and q̇.
     pub q: Vec<Id>,
     pub qd: Vec<Id>,
+    /// Access of the symbols after q̇, in order ([`Model::input_symbol`]).
+    pub inputs: Vec<InputAccess>,
     pub gravity: [Id; 3],
     pub bodies: Vec<Body>,
     /// Bodies in an order where parents come first.
@@ -145,6 +155,19 @@ impl Model {
     pub fn qd_symbol(&self, i: usize) -> u32 {
         (self.n_param_symbols + self.coords.len() + i) as u32
     }
+    /// Declares an input symbol named `name`, read in generated code as
+    /// `array[index…]`; returns its node.
+    pub fn input_symbol(&mut self, name: String, array: &'static str, index: Vec<usize>) -> Id {
+        let s = self.graph.symbols().len();
+        assert_eq!(
+            s,
+            self.n_param_symbols + 2 * self.n() + self.inputs.len(),
+            "input symbols come after the parameters, q and q̇"
+        );
+        self.inputs.push(InputAccess { array, index });
+        self.graph.new_symbol(name)
+    }
+
     /// Number of generalised coordinates.
     pub fn n(&self) -> usize {
         self.coords.len()

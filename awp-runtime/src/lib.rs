@@ -43,7 +43,7 @@ pub use checks::{InvalidParameters, ParameterIssue};
 pub use machine::{Machine, Wheel};
 pub use model::{
     Axis, BodyKinematics, BodyMass, EquationJacobians, JointFrame, JointInfo, MarkerKinematics,
-    MassProperties, Model,
+    MassProperties, Model, PinReaction,
 };
 pub use state::State;
 pub use system::{DynamicsError, SetupError, System, Workspace};

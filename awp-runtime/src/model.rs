@@ -11,6 +11,16 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use crate::checks::InvalidParameters;
 use crate::FunctionOps;
 
+/// What a parent body transmits to a child through a revolute joint.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PinReaction {
+    /// Force on the child (N), parent axes.
+    pub force: Vector3<f64>,
+    /// Moment on the child (N·m) about the pivot, parent axes; its
+    /// component along the pin axis is ≈ 0.
+    pub moment: Vector3<f64>,
+}
+
 /// An axis of a body frame.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Axis {
@@ -225,10 +235,11 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     );
 
     /// [`Self::dynamics`] as built for every processor of the target. The
-    /// generated `dynamics`, `markers` and `bodies_and_joints` may run a
+    /// generated `dynamics`, `markers`, `bodies_and_joints` and
+    /// `pin_reactions` may run a
     /// version compiled for the processor at hand (AVX on x86-64), with
-    /// the same results bit for bit (`tests/tests/dispatch.rs` holds them
-    /// to it); a hand-written model has one version only.
+    /// the same results bit for bit (`tests/tests/dispatch.rs` and
+    /// `pin_formulations.rs` hold them to it); a hand-written model has one version only.
     #[doc(hidden)]
     fn dynamics_portable(
         p: &Self::Params,
@@ -261,6 +272,42 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
         joints: &mut [JointFrame],
     ) {
         Self::bodies_and_joints(p, q, qd, bodies, joints)
+    }
+
+    /// Every joint's reaction (in the order of [`Self::JOINTS`]) by
+    /// Newton–Euler at (q, q̇, q̈), under the elements' loads: per body the
+    /// force `force[b]` (N, ground axes) and its moment about the ground's
+    /// origin `moment[b]` (N·m, ground axes), per joint the moment about
+    /// its axis `joint_moment[j]` (N·m, on the child; the opposite on the
+    /// parent). Into `out`, one slot per joint. Generated from the
+    /// bodies' accelerations as expressions of q̈; `pins` holds it to the
+    /// recursion over [`Self::bodies_and_joints`].
+    #[allow(clippy::too_many_arguments)]
+    fn pin_reactions(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+        force: &[Vector3<f64>],
+        moment: &[Vector3<f64>],
+        joint_moment: &[f64],
+        out: &mut [PinReaction],
+    );
+
+    /// [`Self::pin_reactions`] as built (see [`Self::dynamics_portable`]).
+    #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
+    fn pin_reactions_portable(
+        p: &Self::Params,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+        force: &[Vector3<f64>],
+        moment: &[Vector3<f64>],
+        joint_moment: &[f64],
+        out: &mut [PinReaction],
+    ) {
+        Self::pin_reactions(p, q, qd, qdd, force, moment, joint_moment, out)
     }
 
     /// ∂M/∂q_k, ∂h/∂q and ∂h/∂q̇ at (q, q̇).

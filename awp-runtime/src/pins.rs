@@ -15,22 +15,18 @@
 //! the pin reaction; it is reported in the parent's axes. The component of
 //! M along the pin axis comes out zero, the pin carrying no moment about
 //! its own axis: a check of the whole chain.
+//!
+//! Two formulations: the model's generated [`Model::pin_reactions`], the
+//! recursion derived once with the bodies' accelerations as expressions of
+//! q̈ (what the rows use), and [`recursive_pin_reactions`], the same
+//! recursion at run time over the bodies' kinematics from
+//! [`Model::bodies_and_joints`], which the tests hold the generated one to.
 
-use nalgebra::Vector3;
+use nalgebra::{SVector, Vector3};
 
 use crate::elements::BodyLoad;
 use crate::system::{DynamicsError, System, Workspace};
-use crate::{Axis, Model, State};
-
-/// What a parent body transmits to a child through a revolute joint.
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct PinReaction {
-    /// Force on the child (N), parent axes.
-    pub force: Vector3<f64>,
-    /// Moment on the child (N·m) about the pivot, parent axes; its
-    /// component along the pin axis is ≈ 0.
-    pub moment: Vector3<f64>,
-}
+use crate::{Axis, Model, PinReaction, State};
 
 /// The names of the force components, parent axes.
 const FORCE_NAMES: [&str; 3] = ["Fx", "Fy", "Fz"];
@@ -87,21 +83,32 @@ pub fn pin_channels<M: Model<N>, const N: usize>() -> Vec<String> {
     out
 }
 
-/// Reused storage of the Newton–Euler recursion, so that evaluating pin
-/// reactions at every output time allocates nothing.
-#[derive(Clone, Debug, Default)]
+/// Reused storage of the pin reactions, so that evaluating them at every
+/// output time allocates nothing.
+#[derive(Clone, Debug)]
 pub struct PinScratch<const N: usize> {
-    bodies: Vec<crate::BodyKinematics<N>>,
-    frames: Vec<crate::JointFrame>,
-    ext_f: Vec<Vector3<f64>>,
-    ext_m: Vec<Vector3<f64>>,
-    link_point: Vec<Vector3<f64>>,
-    link_f: Vec<Vector3<f64>>,
-    link_m: Vec<Vector3<f64>>,
-    /// Bodies, children before parents.
-    order: Vec<usize>,
+    /// Per body: the elements' force on it (N) and its moment about the
+    /// ground's origin (N·m), ground axes.
+    force: Vec<Vector3<f64>>,
+    moment: Vec<Vector3<f64>>,
+    /// Per joint: the elements' moment about its axis (N·m).
+    joint_moment: Vec<f64>,
+    /// Per coordinate: the joint whose angle it is.
+    joint_of: [Option<usize>; N],
     /// The results of the last evaluation.
     pub reactions: Vec<PinReaction>,
+}
+
+impl<const N: usize> Default for PinScratch<N> {
+    fn default() -> Self {
+        PinScratch {
+            force: Vec::new(),
+            moment: Vec::new(),
+            joint_moment: Vec::new(),
+            joint_of: [None; N],
+            reactions: Vec::new(),
+        }
+    }
 }
 
 /// The pin reactions of every joint of `M::JOINTS` at (t, x) with the
@@ -118,7 +125,9 @@ pub fn pin_reactions<M: Model<N>, const N: usize>(
     Ok(scratch.reactions)
 }
 
-/// As [`pin_reactions`], into `sc.reactions`, reusing `sc`'s storage.
+/// As [`pin_reactions`], into `sc.reactions`, reusing `sc`'s storage: the
+/// model's generated Newton–Euler under the loads that q̈'s element
+/// evaluations put on the bodies.
 pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
@@ -128,28 +137,128 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     mode: &[bool],
 ) -> Result<(), DynamicsError> {
     let qdd = sys.acceleration(ws, t, x, mode)?;
+    gather_loads::<M, N>(sc, ws);
+    let zero = PinReaction {
+        force: Vector3::zeros(),
+        moment: Vector3::zeros(),
+    };
+    sc.reactions.resize(M::JOINTS.len(), zero);
     let p = &sys.params;
-    let nb = M::BODIES.len();
-    if sc.order.len() != nb {
-        sc.order = children_first::<M, N>();
-    }
-    if sc.bodies.len() != nb || sc.frames.len() != M::JOINTS.len() {
-        sc.bodies = (0..nb).map(|b| M::body(p, b, &x.q, &x.qd)).collect();
-        sc.frames = (0..M::JOINTS.len()).map(|j| M::joint(p, j, &x.q)).collect();
-    }
-    M::bodies_and_joints(p, &x.q, &x.qd, &mut sc.bodies, &mut sc.frames);
-    gather_element_loads::<M, N>(sc, ws);
-    find_link_points::<M, N>(sc);
-    transmit_links::<M, N>(sc, &qdd, &M::gravity(p));
-    sc.reactions.clear();
-    for (j, fr) in M::JOINTS.iter().zip(&sc.frames) {
-        let rt = fr.parent_rotation.transpose();
-        sc.reactions.push(PinReaction {
-            force: rt * sc.link_f[j.child],
-            moment: rt * sc.link_m[j.child],
-        });
-    }
+    M::pin_reactions(
+        p,
+        &x.q,
+        &x.qd,
+        &qdd,
+        &sc.force,
+        &sc.moment,
+        &sc.joint_moment,
+        &mut sc.reactions,
+    );
     Ok(())
+}
+
+/// The elements' loads on each body and about each joint's axis, from
+/// `ws.evaluations` at `ws.markers`.
+fn gather_loads<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>, ws: &Workspace<N>) {
+    let nb = M::BODIES.len();
+    if sc.joint_moment.len() != M::JOINTS.len() {
+        for (k, slot) in sc.joint_of.iter_mut().enumerate() {
+            *slot = M::JOINTS.iter().position(|j| j.coordinate == k);
+        }
+    }
+    for v in [&mut sc.force, &mut sc.moment] {
+        v.clear();
+        v.resize(nb, Vector3::zeros());
+    }
+    sc.joint_moment.clear();
+    sc.joint_moment.resize(M::JOINTS.len(), 0.0);
+    for ev in &ws.evaluations {
+        for load in ev.loads.iter().flatten() {
+            match *load {
+                BodyLoad::Force { marker, force } => {
+                    // A force on a ground marker loads no body.
+                    if let Some(b) = M::MARKER_BODIES[marker] {
+                        sc.force[b] += force;
+                        sc.moment[b] += ws.markers[marker].position.cross(&force);
+                    }
+                }
+                BodyLoad::JointMoment { coordinate, moment } => {
+                    if let Some(j) = sc.joint_of[coordinate] {
+                        sc.joint_moment[j] += moment;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Storage of the run-time recursion.
+#[derive(Clone, Debug, Default)]
+struct Recursion<const N: usize> {
+    bodies: Vec<crate::BodyKinematics<N>>,
+    frames: Vec<crate::JointFrame>,
+    ext_f: Vec<Vector3<f64>>,
+    ext_m: Vec<Vector3<f64>>,
+    link_point: Vec<Vector3<f64>>,
+    link_f: Vec<Vector3<f64>>,
+    link_m: Vec<Vector3<f64>>,
+}
+
+/// [`Model::pin_reactions`] of the same arguments, by the recursion at run
+/// time over the bodies' kinematics ([`Model::bodies_and_joints`]): the
+/// second formulation, which the generated one is held to.
+#[allow(clippy::too_many_arguments)]
+pub fn recursive_pin_reactions<M: Model<N>, const N: usize>(
+    p: &M::Params,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    qdd: &SVector<f64, N>,
+    force: &[Vector3<f64>],
+    moment: &[Vector3<f64>],
+    joint_moment: &[f64],
+) -> Vec<PinReaction> {
+    let nb = M::BODIES.len();
+    let mut sc = Recursion::<N> {
+        bodies: (0..nb).map(|b| M::body(p, b, q, qd)).collect(),
+        frames: (0..M::JOINTS.len()).map(|j| M::joint(p, j, q)).collect(),
+        ..Default::default()
+    };
+    M::bodies_and_joints(p, q, qd, &mut sc.bodies, &mut sc.frames);
+    body_loads::<M, N>(&mut sc, force, moment, joint_moment);
+    find_link_points::<M, N>(&mut sc);
+    transmit_links::<M, N>(&mut sc, qdd, &M::gravity(p));
+    M::JOINTS
+        .iter()
+        .zip(&sc.frames)
+        .map(|(j, fr)| {
+            let rt = fr.parent_rotation.transpose();
+            PinReaction {
+                force: rt * sc.link_f[j.child],
+                moment: rt * sc.link_m[j.child],
+            }
+        })
+        .collect()
+}
+
+/// The loads on each body: its force, and its moment about its CoG from
+/// the moment about the origin and the joints' moments about their axes.
+fn body_loads<M: Model<N>, const N: usize>(
+    sc: &mut Recursion<N>,
+    force: &[Vector3<f64>],
+    moment: &[Vector3<f64>],
+    joint_moment: &[f64],
+) {
+    let nb = M::BODIES.len();
+    sc.ext_f = force[..nb].to_vec();
+    sc.ext_m = (0..nb)
+        .map(|b| moment[b] - sc.bodies[b].cog.cross(&force[b]))
+        .collect();
+    sc.link_f = vec![Vector3::zeros(); nb];
+    sc.link_m = vec![Vector3::zeros(); nb];
+    for ((j, fr), &tau) in M::JOINTS.iter().zip(&sc.frames).zip(joint_moment) {
+        sc.ext_m[j.child] += fr.axis * tau;
+        sc.ext_m[j.parent] -= fr.axis * tau;
+    }
 }
 
 /// The bodies, children before parents: deeper bodies first.
@@ -167,39 +276,8 @@ fn children_first<M: Model<N>, const N: usize>() -> Vec<usize> {
     order
 }
 
-/// The elements' loads on each body: forces, and moments about its CoG.
-fn gather_element_loads<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>, ws: &Workspace<N>) {
-    let nb = M::BODIES.len();
-    for v in [&mut sc.ext_f, &mut sc.ext_m, &mut sc.link_f, &mut sc.link_m] {
-        v.clear();
-        v.resize(nb, Vector3::zeros());
-    }
-    for ev in &ws.evaluations {
-        for load in ev.loads.iter().flatten() {
-            match *load {
-                BodyLoad::Force { marker, force } => {
-                    // A force on a ground marker loads no body.
-                    let Some(b) = M::MARKER_BODIES[marker] else {
-                        continue;
-                    };
-                    let r = ws.markers[marker].position;
-                    sc.ext_f[b] += force;
-                    sc.ext_m[b] += (r - sc.bodies[b].cog).cross(&force);
-                }
-                BodyLoad::JointMoment { coordinate, moment } => {
-                    if let Some(j) = M::JOINTS.iter().position(|j| j.coordinate == coordinate) {
-                        let axis = sc.frames[j].axis;
-                        sc.ext_m[M::JOINTS[j].child] += axis * moment;
-                        sc.ext_m[M::JOINTS[j].parent] -= axis * moment;
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// Where each body's link to its parent is: the pin, or its CoG.
-fn find_link_points<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>) {
+fn find_link_points<M: Model<N>, const N: usize>(sc: &mut Recursion<N>) {
     sc.link_point.clear();
     for b in 0..M::BODIES.len() {
         let point = match M::JOINTS.iter().position(|j| j.child == b) {
@@ -213,12 +291,11 @@ fn find_link_points<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>) {
 /// Newton–Euler from the leaves: what each body receives through its link
 /// (force, and moment about the link point), ground axes.
 fn transmit_links<M: Model<N>, const N: usize>(
-    sc: &mut PinScratch<N>,
-    qdd: &nalgebra::SVector<f64, N>,
+    sc: &mut Recursion<N>,
+    qdd: &SVector<f64, N>,
     g: &Vector3<f64>,
 ) {
-    for oi in 0..M::BODIES.len() {
-        let b = sc.order[oi];
+    for b in children_first::<M, N>() {
         let k = &sc.bodies[b];
         let a = k.acceleration(qdd);
         let alpha = k.angular_acceleration(qdd);

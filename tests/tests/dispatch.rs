@@ -1,8 +1,9 @@
 //! The generated functions that run a version compiled for the processor
-//! at hand (AVX on x86-64: `dynamics`, `markers`, `bodies_and_joints`)
-//! give the results of the version built for every processor, bit for
-//! bit, for every machine at random states: the same operations in the
-//! same order, only encoded differently.
+//! at hand (AVX on x86-64: `dynamics`, `markers`, `bodies_and_joints`;
+//! `pin_reactions` in `pin_formulations.rs`) give the results of the
+//! version built for every processor, bit for bit, for every machine at
+//! random states: the same operations in the same order, only encoded
+//! differently.
 
 use awp_runtime::{BodyKinematics, JointFrame, Machine, MarkerKinematics};
 use nalgebra::SVector;

@@ -64,6 +64,7 @@ pub fn check(file: ModelFile) -> syn::Result<Model> {
         n_param_symbols,
         q,
         qd,
+        inputs: Vec::new(),
         gravity,
         bodies,
         body_order,

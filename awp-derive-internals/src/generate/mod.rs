@@ -3,7 +3,8 @@
 //! By concern: [`params`] gives the parameter structs and `validate`,
 //! [`dynamics`] M(q), h(q, q̇), the fused `dynamics`, the energies and
 //! the derivatives of M, h and the markers' Jacobians,
-//! [`kinematics`] the markers, bodies and joints, [`model_impl`] the
+//! [`kinematics`] the markers, bodies and joints, [`pins`] the pin
+//! reactions, [`model_impl`] the
 //! `impl awp_runtime::Model`, [`names`] the index constants (`W_FL`);
 //! [`support`] is what they share (the
 //! compilation of one function, the layout of its outputs). Each imports
@@ -14,6 +15,7 @@ mod kinematics;
 mod model_impl;
 mod names;
 mod params;
+mod pins;
 mod support;
 
 use awp_sym::{FunctionOps, Style};
@@ -23,6 +25,7 @@ use quote::quote;
 use crate::equations;
 use crate::jacobians::Derivatives;
 use crate::mechanics::Equations;
+use crate::pins::PinEquations;
 use crate::resolved::Model;
 use support::Gen;
 
@@ -32,11 +35,13 @@ pub fn generate(
     model: &Model,
     eq: &Equations,
     derivatives: &Derivatives,
+    pin_equations: &PinEquations,
 ) -> syn::Result<(TokenStream, Vec<FunctionOps<String>>)> {
     let mut gen = Gen::new(model);
     let mut dynamics = dynamics::functions(&mut gen, eq)?;
     dynamics.extend(dynamics::jacobians(&mut gen, derivatives)?);
     dynamics.extend(kinematics::fused(&mut gen, eq)?);
+    dynamics.extend(pins::pin_reactions(&mut gen, pin_equations)?);
     let kin = kinematics::kinematics(&mut gen, eq)?;
     let validate = params::validate(&gen)?;
     let structs = params::structs(model, &model.params, &gen.params, true);
