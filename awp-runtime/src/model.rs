@@ -225,7 +225,8 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     );
 
     /// Every body's kinematics and every joint's frame (one slot each), in
-    /// one pass sharing their common terms.
+    /// one pass sharing their common terms: what the run-time recursion
+    /// for the pin reactions reads, the generated ones' test oracle.
     fn bodies_and_joints(
         p: &Self::Params,
         q: &SVector<f64, N>,
@@ -235,11 +236,11 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     );
 
     /// [`Self::dynamics`] as built for every processor of the target. The
-    /// generated `dynamics`, `markers`, `bodies_and_joints` and
-    /// `pin_reactions` may run a
+    /// generated `dynamics`, `markers` and `pin_reactions` may run a
     /// version compiled for the processor at hand (AVX on x86-64), with
     /// the same results bit for bit (`tests/tests/dispatch.rs` and
-    /// `pin_formulations.rs` hold them to it); a hand-written model has one version only.
+    /// `pin_formulations.rs` hold them to it); a hand-written model has
+    /// one version only.
     #[doc(hidden)]
     fn dynamics_portable(
         p: &Self::Params,
@@ -261,27 +262,16 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
         Self::markers(p, q, qd, out)
     }
 
-    /// [`Self::bodies_and_joints`] as built (see
-    /// [`Self::dynamics_portable`]).
-    #[doc(hidden)]
-    fn bodies_and_joints_portable(
-        p: &Self::Params,
-        q: &SVector<f64, N>,
-        qd: &SVector<f64, N>,
-        bodies: &mut [BodyKinematics<N>],
-        joints: &mut [JointFrame],
-    ) {
-        Self::bodies_and_joints(p, q, qd, bodies, joints)
-    }
-
     /// Every joint's reaction (in the order of [`Self::JOINTS`]) by
     /// Newton–Euler at (q, q̇, q̈), under the elements' loads: per body the
     /// force `force[b]` (N, ground axes) and its moment about the ground's
     /// origin `moment[b]` (N·m, ground axes), per joint the moment about
     /// its axis `joint_moment[j]` (N·m, on the child; the opposite on the
     /// parent). Into `out`, one slot per joint. Generated from the
-    /// bodies' accelerations as expressions of q̈; `pins` holds it to the
-    /// recursion over [`Self::bodies_and_joints`].
+    /// bodies' accelerations as expressions of q̈;
+    /// `tests/tests/pin_formulations.rs` holds it to the run-time
+    /// recursion over [`Self::bodies_and_joints`]
+    /// (`pins::recursive_pin_reactions`).
     #[allow(clippy::too_many_arguments)]
     fn pin_reactions(
         p: &Self::Params,

@@ -26,7 +26,9 @@ use nalgebra::{SVector, Vector3};
 
 use crate::elements::BodyLoad;
 use crate::system::{DynamicsError, System, Workspace};
-use crate::{Axis, Model, PinReaction, State};
+use crate::{Axis, Model, State};
+
+pub use crate::PinReaction;
 
 /// The names of the force components, parent axes.
 const FORCE_NAMES: [&str; 3] = ["Fx", "Fy", "Fz"];
@@ -93,10 +95,9 @@ pub struct PinScratch<const N: usize> {
     moment: Vec<Vector3<f64>>,
     /// Per joint: the elements' moment about its axis (N·m).
     joint_moment: Vec<f64>,
-    /// Per coordinate: the joint whose angle it is.
-    joint_of: [Option<usize>; N],
     /// The results of the last evaluation.
     pub reactions: Vec<PinReaction>,
+    _coordinates: std::marker::PhantomData<[f64; N]>,
 }
 
 impl<const N: usize> Default for PinScratch<N> {
@@ -105,8 +106,8 @@ impl<const N: usize> Default for PinScratch<N> {
             force: Vec::new(),
             moment: Vec::new(),
             joint_moment: Vec::new(),
-            joint_of: [None; N],
             reactions: Vec::new(),
+            _coordinates: std::marker::PhantomData,
         }
     }
 }
@@ -161,11 +162,6 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
 /// `ws.evaluations` at `ws.markers`.
 fn gather_loads<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>, ws: &Workspace<N>) {
     let nb = M::BODIES.len();
-    if sc.joint_moment.len() != M::JOINTS.len() {
-        for (k, slot) in sc.joint_of.iter_mut().enumerate() {
-            *slot = M::JOINTS.iter().position(|j| j.coordinate == k);
-        }
-    }
     for v in [&mut sc.force, &mut sc.moment] {
         v.clear();
         v.resize(nb, Vector3::zeros());
@@ -183,7 +179,9 @@ fn gather_loads<M: Model<N>, const N: usize>(sc: &mut PinScratch<N>, ws: &Worksp
                     }
                 }
                 BodyLoad::JointMoment { coordinate, moment } => {
-                    if let Some(j) = sc.joint_of[coordinate] {
+                    // On a coordinate that is no joint's angle it loads
+                    // no pin.
+                    if let Some(j) = M::JOINTS.iter().position(|j| j.coordinate == coordinate) {
                         sc.joint_moment[j] += moment;
                     }
                 }

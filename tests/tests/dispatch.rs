@@ -1,11 +1,11 @@
 //! The generated functions that run a version compiled for the processor
-//! at hand (AVX on x86-64: `dynamics`, `markers`, `bodies_and_joints`;
-//! `pin_reactions` in `pin_formulations.rs`) give the results of the
+//! at hand (AVX on x86-64: `dynamics`, `markers`; `pin_reactions` in
+//! `pin_formulations.rs`) give the results of the
 //! version built for every processor, bit for bit, for every machine at
 //! random states: the same operations in the same order, only encoded
 //! differently.
 
-use awp_runtime::{BodyKinematics, JointFrame, Machine, MarkerKinematics};
+use awp_runtime::{Machine, MarkerKinematics};
 use nalgebra::SVector;
 
 /// States checked per machine.
@@ -38,16 +38,6 @@ fn check<M: Machine<N>, const N: usize>() {
         M::markers(&p, &q, &qd, &mut dispatched);
         M::markers_portable(&p, &q, &qd, &mut portable);
         assert_same(&dispatched, &portable, &format!("markers, {at}"));
-
-        let bodies: Vec<BodyKinematics<N>> = (0..M::BODIES.len())
-            .map(|b| M::body(&p, b, &q, &qd))
-            .collect();
-        let joints: Vec<JointFrame> = (0..M::JOINTS.len()).map(|j| M::joint(&p, j, &q)).collect();
-        let (mut b1, mut j1, mut b2, mut j2) = (bodies.clone(), joints.clone(), bodies, joints);
-        M::bodies_and_joints(&p, &q, &qd, &mut b1, &mut j1);
-        M::bodies_and_joints_portable(&p, &q, &qd, &mut b2, &mut j2);
-        assert_same(&b1, &b2, &format!("bodies, {at}"));
-        assert_same(&j1, &j2, &format!("joints, {at}"));
     }
 }
 

@@ -210,9 +210,10 @@ fn joint(gen: &mut Gen, j: &Joint, je: &JointEq, out: &mut TokenStream) -> syn::
 
 /// `markers` (every marker's kinematics) and `bodies_and_joints` (every
 /// body's kinematics and every joint's frame), each one program sharing
-/// its common terms: what the events' indicators and the pin reactions
-/// need at once, where the per-item functions would each recompute the
-/// same rotations.
+/// its common terms, where the per-item functions would each recompute
+/// the same rotations: what the events' indicators need at once, and
+/// what the run-time recursion over the bodies that the generated pin
+/// reactions are checked against needs.
 pub(super) fn fused(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> {
     let mut l = Layout::default();
     let slots: Vec<MarkerSlots> = eq
@@ -281,26 +282,23 @@ fn bodies_and_joints(gen: &mut Gen, eq: &Equations) -> syn::Result<TokenStream> 
         Literal::usize_unsuffixed(model.joints.len()),
     );
     let doc = format!(" Every body's kinematics and every joint's frame into `bodies` and `joints` (one slot each), in one program. Generated code: {}.", e.program.op_count());
-    Ok(Dispatched {
-        doc: &doc,
-        name: "bodies_and_joints",
-        args: quote! {
+    let allow = allow();
+    Ok(quote! {
+        #[doc = #doc]
+        #allow
+        pub fn bodies_and_joints(
             p: &#params,
             q: &#svec,
             qd: &#svec,
             bodies: &mut [::awp_runtime::BodyKinematics<#n>],
             joints: &mut [::awp_runtime::JointFrame]
-        },
-        pass: quote! { p, q, qd, bodies, joints },
-        ret: quote! { () },
-        body: quote! {
+        ) {
             assert!(bodies.len() >= #nb && joints.len() >= #nj, "one slot per body and per joint");
             #pre #body
             #(#body_sets)*
             #(#joint_sets)*
-        },
-    }
-    .tokens())
+        }
+    })
 }
 
 /// The `JointInfo` of a joint, for `Model::JOINTS`.

@@ -76,9 +76,6 @@ pub(super) fn model_impl(gen: &Gen, kin: &Kinematics, parameters: &[String]) -> 
             fn markers_portable(p: &Self::Params, q: &#svec, qd: &#svec, out: &mut [::awp_runtime::MarkerKinematics<#n>]) {
                 Self::markers_portable(p, q, qd, out)
             }
-            fn bodies_and_joints_portable(p: &Self::Params, q: &#svec, qd: &#svec, bodies: &mut [::awp_runtime::BodyKinematics<#n>], joints: &mut [::awp_runtime::JointFrame]) {
-                Self::bodies_and_joints_portable(p, q, qd, bodies, joints)
-            }
             fn marker_jacobian_derivatives(p: &Self::Params, q: &#svec, out: &mut [[::awp_runtime::__private::nalgebra::SMatrix<f64, 3, #n>; #n]]) {
                 Self::marker_jacobian_derivatives(p, q, out)
             }
