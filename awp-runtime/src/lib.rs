@@ -42,8 +42,8 @@ pub use awp_sym::{FunctionOps, OpCount};
 pub use checks::{InvalidParameters, ParameterIssue};
 pub use machine::{Machine, Wheel};
 pub use model::{
-    Axis, BodyKinematics, BodyMass, EquationJacobians, JointFrame, JointInfo, MarkerKinematics,
-    MassProperties, Model, PinReaction,
+    Axis, BodyKinematics, BodyMass, ElementLoads, EquationJacobians, JointFrame, JointInfo,
+    MarkerKinematics, MassProperties, Model, PinReaction,
 };
 pub use state::State;
 pub use system::{DynamicsError, SetupError, System, Workspace};

@@ -21,6 +21,20 @@ pub struct PinReaction {
     pub moment: Vector3<f64>,
 }
 
+/// The elements' loads that the pin reactions balance, by body and by
+/// joint.
+#[derive(Copy, Clone, Debug)]
+pub struct ElementLoads<'a> {
+    /// Per body: the elements' force on it (N, ground axes).
+    pub force: &'a [Vector3<f64>],
+    /// Per body: their moment about the ground's origin (N·m, ground
+    /// axes).
+    pub moment: &'a [Vector3<f64>],
+    /// Per joint: their moment about its axis (N·m), on the child; the
+    /// opposite on the parent.
+    pub joint_moment: &'a [f64],
+}
+
 /// An axis of a body frame.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum Axis {
@@ -263,41 +277,31 @@ pub trait Model<const N: usize>: Copy + Default + Send + Sync + 'static {
     }
 
     /// Every joint's reaction (in the order of [`Self::JOINTS`]) by
-    /// Newton–Euler at (q, q̇, q̈), under the elements' loads: per body the
-    /// force `force[b]` (N, ground axes) and its moment about the ground's
-    /// origin `moment[b]` (N·m, ground axes), per joint the moment about
-    /// its axis `joint_moment[j]` (N·m, on the child; the opposite on the
-    /// parent). Into `out`, one slot per joint. Generated from the
-    /// bodies' accelerations as expressions of q̈;
-    /// `tests/tests/pin_formulations.rs` holds it to the run-time
-    /// recursion over [`Self::bodies_and_joints`]
+    /// Newton–Euler at (q, q̇, q̈) under the elements' `loads`, into `out`,
+    /// one slot per joint. Generated from the bodies' accelerations as
+    /// expressions of q̈; `tests/tests/pin_formulations.rs` holds it to
+    /// the run-time recursion over [`Self::bodies_and_joints`]
     /// (`pins::recursive_pin_reactions`).
-    #[allow(clippy::too_many_arguments)]
     fn pin_reactions(
         p: &Self::Params,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         qdd: &SVector<f64, N>,
-        force: &[Vector3<f64>],
-        moment: &[Vector3<f64>],
-        joint_moment: &[f64],
+        loads: &ElementLoads,
         out: &mut [PinReaction],
     );
 
     /// [`Self::pin_reactions`] as built (see [`Self::dynamics_portable`]).
     #[doc(hidden)]
-    #[allow(clippy::too_many_arguments)]
     fn pin_reactions_portable(
         p: &Self::Params,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
         qdd: &SVector<f64, N>,
-        force: &[Vector3<f64>],
-        moment: &[Vector3<f64>],
-        joint_moment: &[f64],
+        loads: &ElementLoads,
         out: &mut [PinReaction],
     ) {
-        Self::pin_reactions(p, q, qd, qdd, force, moment, joint_moment, out)
+        Self::pin_reactions(p, q, qd, qdd, loads, out)
     }
 
     /// ∂M/∂q_k, ∂h/∂q and ∂h/∂q̇ at (q, q̇).

@@ -26,7 +26,7 @@ use nalgebra::{SVector, Vector3};
 
 use crate::elements::BodyLoad;
 use crate::system::{DynamicsError, System, Workspace};
-use crate::{Axis, Model, State};
+use crate::{Axis, ElementLoads, Model, State};
 
 pub use crate::PinReaction;
 
@@ -145,16 +145,12 @@ pub fn update_pin_reactions<M: Model<N>, const N: usize>(
     };
     sc.reactions.resize(M::JOINTS.len(), zero);
     let p = &sys.params;
-    M::pin_reactions(
-        p,
-        &x.q,
-        &x.qd,
-        &qdd,
-        &sc.force,
-        &sc.moment,
-        &sc.joint_moment,
-        &mut sc.reactions,
-    );
+    let loads = ElementLoads {
+        force: &sc.force,
+        moment: &sc.moment,
+        joint_moment: &sc.joint_moment,
+    };
+    M::pin_reactions(p, &x.q, &x.qd, &qdd, &loads, &mut sc.reactions);
     Ok(())
 }
 
@@ -205,15 +201,12 @@ struct Recursion<const N: usize> {
 /// [`Model::pin_reactions`] of the same arguments, by the recursion at run
 /// time over the bodies' kinematics ([`Model::bodies_and_joints`]): the
 /// second formulation, which the generated one is held to.
-#[allow(clippy::too_many_arguments)]
 pub fn recursive_pin_reactions<M: Model<N>, const N: usize>(
     p: &M::Params,
     q: &SVector<f64, N>,
     qd: &SVector<f64, N>,
     qdd: &SVector<f64, N>,
-    force: &[Vector3<f64>],
-    moment: &[Vector3<f64>],
-    joint_moment: &[f64],
+    loads: &ElementLoads,
 ) -> Vec<PinReaction> {
     let nb = M::BODIES.len();
     let mut sc = Recursion::<N> {
@@ -222,7 +215,7 @@ pub fn recursive_pin_reactions<M: Model<N>, const N: usize>(
         ..Default::default()
     };
     M::bodies_and_joints(p, q, qd, &mut sc.bodies, &mut sc.frames);
-    body_loads::<M, N>(&mut sc, force, moment, joint_moment);
+    body_loads::<M, N>(&mut sc, loads);
     find_link_points::<M, N>(&mut sc);
     transmit_links::<M, N>(&mut sc, qdd, &M::gravity(p));
     M::JOINTS
@@ -240,12 +233,12 @@ pub fn recursive_pin_reactions<M: Model<N>, const N: usize>(
 
 /// The loads on each body: its force, and its moment about its CoG from
 /// the moment about the origin and the joints' moments about their axes.
-fn body_loads<M: Model<N>, const N: usize>(
-    sc: &mut Recursion<N>,
-    force: &[Vector3<f64>],
-    moment: &[Vector3<f64>],
-    joint_moment: &[f64],
-) {
+fn body_loads<M: Model<N>, const N: usize>(sc: &mut Recursion<N>, loads: &ElementLoads) {
+    let ElementLoads {
+        force,
+        moment,
+        joint_moment,
+    } = *loads;
     let nb = M::BODIES.len();
     sc.ext_f = force[..nb].to_vec();
     sc.ext_m = (0..nb)

@@ -7,7 +7,7 @@
 //! not only those of the equations of motion.
 
 use awp_runtime::pins::recursive_pin_reactions;
-use awp_runtime::{Machine, Model, PinReaction};
+use awp_runtime::{ElementLoads, Machine, Model, PinReaction};
 use nalgebra::{SVector, Vector3};
 use tests::test_models::{Chain12, Chain12Params};
 
@@ -49,35 +49,21 @@ fn check<M: Model<N>, const N: usize>(p: &M::Params) {
             moment: Vector3::zeros(),
         };
         let mut generated = vec![zero; nj];
-        M::pin_reactions(
-            p,
-            &q,
-            &qd,
-            &qdd,
-            &force,
-            &moment,
-            &joint_moment,
-            &mut generated,
-        );
+        let loads = ElementLoads {
+            force: &force,
+            moment: &moment,
+            joint_moment: &joint_moment,
+        };
+        M::pin_reactions(p, &q, &qd, &qdd, &loads, &mut generated);
         let mut portable = vec![zero; nj];
-        M::pin_reactions_portable(
-            p,
-            &q,
-            &qd,
-            &qdd,
-            &force,
-            &moment,
-            &joint_moment,
-            &mut portable,
-        );
+        M::pin_reactions_portable(p, &q, &qd, &qdd, &loads, &mut portable);
         assert_eq!(
             format!("{generated:?}"),
             format!("{portable:?}"),
             "{} at state {k}: the dispatched build against the portable one, bit for bit",
             M::NAME
         );
-        let recursive =
-            recursive_pin_reactions::<M, N>(p, &q, &qd, &qdd, &force, &moment, &joint_moment);
+        let recursive = recursive_pin_reactions::<M, N>(p, &q, &qd, &qdd, &loads);
         let components = |r: &[PinReaction]| -> Vec<f64> {
             r.iter()
                 .flat_map(|x| x.force.iter().chain(x.moment.iter()).copied())
@@ -128,7 +114,12 @@ fn the_loads_enter_the_generated_reactions() {
     };
     let run = |force: &[Vector3<f64>], moment: &[Vector3<f64>], tau: &[f64]| {
         let mut out = vec![zero; 2];
-        <M as awp_runtime::Model<5>>::pin_reactions(&p, &z, &z, &z, force, moment, tau, &mut out);
+        let loads = ElementLoads {
+            force,
+            moment,
+            joint_moment: tau,
+        };
+        <M as awp_runtime::Model<5>>::pin_reactions(&p, &z, &z, &z, &loads, &mut out);
         out
     };
     let none = run(

@@ -95,13 +95,12 @@ fn trait_functions(gen: &Gen, kin: &Kinematics) -> TokenStream {
     let n_markers = model.markers.len();
     let n_bodies = model.bodies.len();
     let n_joints = model.joints.len();
-    let vec3 = quote! { ::awp_runtime::__private::nalgebra::Vector3<f64> };
     quote! {
-        fn pin_reactions(p: &Self::Params, q: &#svec, qd: &#svec, qdd: &#svec, force: &[#vec3], moment: &[#vec3], joint_moment: &[f64], out: &mut [::awp_runtime::PinReaction]) {
-            Self::pin_reactions(p, q, qd, qdd, force, moment, joint_moment, out)
+        fn pin_reactions(p: &Self::Params, q: &#svec, qd: &#svec, qdd: &#svec, loads: &::awp_runtime::ElementLoads, out: &mut [::awp_runtime::PinReaction]) {
+            Self::pin_reactions(p, q, qd, qdd, loads, out)
         }
-        fn pin_reactions_portable(p: &Self::Params, q: &#svec, qd: &#svec, qdd: &#svec, force: &[#vec3], moment: &[#vec3], joint_moment: &[f64], out: &mut [::awp_runtime::PinReaction]) {
-            Self::pin_reactions_portable(p, q, qd, qdd, force, moment, joint_moment, out)
+        fn pin_reactions_portable(p: &Self::Params, q: &#svec, qd: &#svec, qdd: &#svec, loads: &::awp_runtime::ElementLoads, out: &mut [::awp_runtime::PinReaction]) {
+            Self::pin_reactions_portable(p, q, qd, qdd, loads, out)
         }
 
         fn marker(p: &Self::Params, index: usize, q: &#svec, qd: &#svec) -> ::awp_runtime::MarkerKinematics<#n> {

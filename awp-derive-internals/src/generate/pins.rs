@@ -29,9 +29,8 @@ pub(super) fn pin_reactions(gen: &mut Gen, pins: &PinEquations) -> syn::Result<T
         Literal::usize_unsuffixed(model.joints.len()),
     );
     let (params, svec) = (gen.params.clone(), gen.svec());
-    let vec3 = quote! { ::awp_runtime::__private::nalgebra::Vector3<f64> };
     let doc = format!(
-        " Every joint's reaction (`JOINTS` order) by Newton–Euler at (q, q̇, q̈) under the elements' loads: per body the force `force[b]` (N, ground axes) and its moment about the ground's origin `moment[b]` (N·m), per joint the moment about its axis `joint_moment[j]` (N·m, on the child; the opposite on the parent). Into `out`, one slot per joint. Generated code: {}.",
+        " Every joint's reaction (`JOINTS` order) by Newton–Euler at (q, q̇, q̈) under the elements' `loads`, into `out`, one slot per joint. Generated code: {}.",
         e.program.op_count()
     );
     Ok(Dispatched {
@@ -42,14 +41,14 @@ pub(super) fn pin_reactions(gen: &mut Gen, pins: &PinEquations) -> syn::Result<T
             q: &#svec,
             qd: &#svec,
             qdd: &#svec,
-            force: &[#vec3],
-            moment: &[#vec3],
-            joint_moment: &[f64],
+            loads: &::awp_runtime::ElementLoads,
             out: &mut [::awp_runtime::PinReaction]
         },
-        pass: quote! { p, q, qd, qdd, force, moment, joint_moment, out },
+        pass: quote! { p, q, qd, qdd, loads, out },
         ret: quote! { () },
         body: quote! {
+            // The input symbols read these arrays by name.
+            let ::awp_runtime::ElementLoads { force, moment, joint_moment } = *loads;
             assert!(
                 force.len() >= #nb && moment.len() >= #nb && joint_moment.len() >= #nj && out.len() >= #nj,
                 "one load slot per body and per joint, one reaction slot per joint"
