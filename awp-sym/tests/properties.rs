@@ -21,6 +21,8 @@ enum Raw {
 }
 
 const VARS: usize = 3;
+/// The finite differences' step.
+const FD_STEP: f64 = 1e-5;
 
 fn raw() -> impl Strategy<Value = Raw> {
     let leaf = prop_oneof![
@@ -100,7 +102,9 @@ fn build(g: &mut Graph, r: &Raw, vars: &[Id]) -> Id {
 }
 
 /// A scale for rounding errors: the value computed with every operation's
-/// result replaced by its magnitude bound.
+/// result replaced by its magnitude bound, where sin and cos pass on their
+/// argument's (an argument's rounding error δ moves sin(a) by up to δ:
+/// sin(u⁹) at u ≈ 3 is off by 1e-11 from two exact formulas of u⁹).
 fn magnitude(r: &Raw, x: &[f64]) -> f64 {
     match r {
         Raw::Const(c) => c.abs(),
@@ -110,7 +114,7 @@ fn magnitude(r: &Raw, x: &[f64]) -> f64 {
         Raw::SafeDiv(a, _) => magnitude(a, x),
         Raw::Pow(a, n) => magnitude(a, x).powi(*n),
         Raw::Neg(a) => magnitude(a, x),
-        Raw::Sin(_) | Raw::Cos(_) => 1.0,
+        Raw::Sin(a) | Raw::Cos(a) => 1.0 + magnitude(a, x),
     }
 }
 
@@ -180,15 +184,22 @@ proptest! {
         let (mut g, e, _) = setup(&r);
         let d = g.diff(e, var as u32);
         let got = g.eval(d, &x);
-        let h = 1e-5;
-        let mut xp = x;
-        let mut xm = x;
-        xp[var] += h;
-        xm[var] -= h;
-        let fd = (eval(&r, &xp) - eval(&r, &xm)) / (2.0 * h);
-        // Central differences: O(h²) truncation plus rounding/h.
+        let central = |h: f64| {
+            let mut xp = x;
+            let mut xm = x;
+            xp[var] += h;
+            xm[var] -= h;
+            (eval(&r, &xp) - eval(&r, &xm)) / (2.0 * h)
+        };
+        // Central differences at h and h/2, extrapolated (Richardson):
+        // O(h⁴) truncation, which the two differences' disagreement (their
+        // O(h²) terms) bounds from above, plus rounding/h. The
+        // disagreement is what a steep composition such as sin(u⁹) needs:
+        // its third derivative grows as the cube of the inner slope.
+        let (coarse, fine) = (central(FD_STEP), central(FD_STEP / 2.0));
+        let fd = (4.0 * fine - coarse) / 3.0;
         let scale = 1.0 + magnitude(&r, &x);
-        let tol = 1e-5 * scale * scale;
+        let tol = 1e-5 * scale * scale + (fine - coarse).abs();
         prop_assert!((got - fd).abs() <= tol, "symbolic {got}, finite difference {fd}, tol {tol}");
     }
 }
