@@ -3,19 +3,10 @@
 //! generated `pin_reactions` computes each body's accelerations directly
 //! instead of building its Jacobians for the run time to multiply.
 //!
-//! For every body b, children first (ground axes; moments about b's CoG
-//! r_b; F_ext, M_ext the loads on b; F_c, M_c what b transmits to child c
-//! through c's link point, its pivot or, for a body without a joint, its
-//! CoG):
-//!
-//! ```text
-//! F_b = m_b·(a_b − g) − F_ext + Σ_c F_c
-//! M_b = R_b·(I_b·α_b + ω_b × I_b·ω_b) − M_ext − (r_link,b − r_b) × F_b
-//!       + Σ_c [M_c + (r_link,c − r_b) × F_c]
-//! ```
-//!
-//! with a_b = J_v·q̈ + J̇_v·q̇ (ground axes) and α_b = J_ω·q̈ + J̇_ω·q̇ (body
-//! axes). A joint's reaction is its child's (F, M), in the parent's axes.
+//! The recursion is the one `awp_runtime::pins` states (its module doc is
+//! the one home of the equations), with a_b = J_v·q̈ + J̇_v·q̇ (ground
+//! axes) and α_b = J_ω·q̈ + J̇_ω·q̇ (body axes) as expressions, and a
+//! joint's reaction its child's (F, M) in the parent's axes.
 //! The run time's recursion over the bodies' kinematics
 //! (`awp_runtime::pins::recursive_pin_reactions`) is the second
 //! formulation the generated one is checked against.

@@ -212,6 +212,8 @@ pub fn recursive_pin_reactions<M: Model<N>, const N: usize>(
     let mut sc = Recursion::<N> {
         bodies: (0..nb).map(|b| M::body(p, b, q, qd)).collect(),
         frames: (0..M::JOINTS.len()).map(|j| M::joint(p, j, q)).collect(),
+        link_f: vec![Vector3::zeros(); nb],
+        link_m: vec![Vector3::zeros(); nb],
         ..Default::default()
     };
     M::bodies_and_joints(p, q, qd, &mut sc.bodies, &mut sc.frames);
@@ -244,8 +246,6 @@ fn body_loads<M: Model<N>, const N: usize>(sc: &mut Recursion<N>, loads: &Elemen
     sc.ext_m = (0..nb)
         .map(|b| moment[b] - sc.bodies[b].cog.cross(&force[b]))
         .collect();
-    sc.link_f = vec![Vector3::zeros(); nb];
-    sc.link_m = vec![Vector3::zeros(); nb];
     for ((j, fr), &tau) in M::JOINTS.iter().zip(&sc.frames).zip(joint_moment) {
         sc.ext_m[j.child] += fr.axis * tau;
         sc.ext_m[j.parent] -= fr.axis * tau;
