@@ -4,6 +4,17 @@ use std::ops::{Add, Mul, Sub};
 
 use nalgebra::SVector;
 
+/// The tolerances of an adaptive method: what its error norm
+/// ([`State::scaled_rms`]) weighs each state component's error by.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Tolerances {
+    pub rtol: f64,
+    /// Absolute tolerance of the coordinates q (m or rad).
+    pub atol: f64,
+    /// Absolute tolerance of the rates q̇ (m/s or rad/s).
+    pub atol_rate: f64,
+}
+
 /// Generalised coordinates and their rates.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct State<const N: usize> {
@@ -43,14 +54,20 @@ impl<const N: usize> State<N> {
         }
     }
 
-    /// Root mean square of eᵢ / (atol + rtol·max(|aᵢ|, |bᵢ|)): the error
-    /// norm of step-size control.
-    pub fn scaled_rms(&self, a: &State<N>, b: &State<N>, rtol: f64, atol: f64) -> f64 {
+    /// Root mean square of eᵢ / (atolᵢ + rtol·max(|aᵢ|, |bᵢ|)), atolᵢ the
+    /// coordinates' `atol` (m or rad) for q and the rates' `atol_rate`
+    /// (m/s or rad/s) for q̇: the error norm of step-size control.
+    pub fn scaled_rms(&self, a: &State<N>, b: &State<N>, tol: &Tolerances) -> f64 {
         let mut sum = 0.0;
-        for i in 0..2 * N {
-            let sc = atol + rtol * a.get(i).abs().max(b.get(i).abs());
-            let e = self.get(i) / sc;
-            sum += e * e;
+        let parts = [
+            (&self.q, &a.q, &b.q, tol.atol),
+            (&self.qd, &a.qd, &b.qd, tol.atol_rate),
+        ];
+        for (e, a, b, atol) in parts {
+            for i in 0..N {
+                let r = e[i] / (atol + tol.rtol * a[i].abs().max(b[i].abs()));
+                sum += r * r;
+            }
         }
         (sum / (2 * N) as f64).sqrt()
     }

@@ -139,6 +139,7 @@ fn manoeuvre(c: &mut Criterion) {
         &settings(Integrator::DormandPrince {
             rtol: 1e-11,
             atol: 1e-13,
+            atol_rate: None,
         }),
     )
     .unwrap();
@@ -150,6 +151,7 @@ fn manoeuvre(c: &mut Criterion) {
             Integrator::DormandPrince {
                 rtol: 1e-5,
                 atol: 1e-7,
+                atol_rate: None,
             },
         ),
         (
@@ -157,6 +159,7 @@ fn manoeuvre(c: &mut Criterion) {
             Integrator::DormandPrince {
                 rtol: 1e-7,
                 atol: 1e-9,
+                atol_rate: None,
             },
         ),
         (
@@ -164,6 +167,7 @@ fn manoeuvre(c: &mut Criterion) {
             Integrator::Sdirk4 {
                 rtol: 1e-5,
                 atol: 1e-7,
+                atol_rate: None,
             },
         ),
         ("rk4 step 5e-4", Integrator::Rk4 { step: 5e-4 }),

@@ -42,6 +42,7 @@ fn series(scenario: &str) -> TimeSeries {
     s.file.integrator = Some(Integrator::DormandPrince {
         rtol: 1e-10,
         atol: 1e-12,
+        atol_rate: None,
     });
     let mut rows = TimeSeries::new(Vec::new());
     awp_cli::runner::find(&s.file.model)

@@ -56,9 +56,17 @@ fn fixed_step_error(n: usize, method: &str) -> f64 {
         mode: vec![],
     };
     let mut stepper: Box<dyn Stepper<PointMass, 1>> = match method {
-        "dopri5" => Box::new(DormandPrince::new(1e-6, 1e-9)),
+        "dopri5" => Box::new(DormandPrince::new(Tolerances {
+            rtol: 1e-6,
+            atol: 1e-9,
+            atol_rate: 1e-9,
+        })),
         "rk4" => Box::new(Rk4 { step: h }),
-        _ => Box::new(Sdirk4::new(1e-12, 1e-14)),
+        _ => Box::new(Sdirk4::new(Tolerances {
+            rtol: 1e-12,
+            atol: 1e-14,
+            atol_rate: 1e-14,
+        })),
     };
     for _ in 0..n {
         // A Jacobian at every step's start.
@@ -109,7 +117,11 @@ fn dense_output_is_accurate_inside_the_step() {
     let mut errs = Vec::new();
     for h in [0.02, 0.01] {
         let Attempt::Done(s) = Stepper::<PointMass, 1>::step(
-            &mut DormandPrince::new(1e-6, 1e-9),
+            &mut DormandPrince::new(Tolerances {
+                rtol: 1e-6,
+                atol: 1e-9,
+                atol_rate: 1e-9,
+            }),
             &sys,
             &mut ws,
             &at,
@@ -138,10 +150,12 @@ fn adaptive_integrators_meet_their_tolerance_and_output_exactly() {
         Integrator::DormandPrince {
             rtol: 1e-9,
             atol: 1e-12,
+            atol_rate: None,
         },
         Integrator::Sdirk4 {
             rtol: 1e-8,
             atol: 1e-11,
+            atol_rate: None,
         },
         Integrator::Rk4 { step: 1e-3 },
     ] {
@@ -229,6 +243,7 @@ fn events_are_located_exactly() {
     let (run, forces) = drop_onto_tyre(Integrator::DormandPrince {
         rtol: 1e-9,
         atol: 1e-12,
+        atol_rate: None,
     });
     // Free fall to touch-down: ½·g·t² = 0.05 m.
     let touch = (2.0f64 * 0.05 / 9.81).sqrt();
@@ -255,6 +270,7 @@ fn events_are_located_exactly() {
     let (run2, _) = drop_onto_tyre(Integrator::Sdirk4 {
         rtol: 1e-9,
         atol: 1e-12,
+        atol_rate: None,
     });
     assert_eq!(run2.events.len(), run.events.len());
     for (a, b) in run.events.iter().zip(&run2.events) {
@@ -397,8 +413,19 @@ fn settings_keep_their_json_form_and_select_their_stepper() {
             Integrator::Sdirk4 {
                 rtol: 1e-6,
                 atol: 1e-8,
+                atol_rate: None,
             },
             4.0,
+            true,
+        ),
+        (
+            r#"{"method":"dormand_prince","rtol":0.0001,"atol":1e-6,"atol_rate":0.00003}"#,
+            Integrator::DormandPrince {
+                rtol: 1e-4,
+                atol: 1e-6,
+                atol_rate: Some(3e-5),
+            },
+            5.0,
             true,
         ),
     ];
@@ -427,10 +454,12 @@ fn tolerances_no_step_can_meet_are_refused_up_front() {
             Integrator::DormandPrince {
                 rtol: tol,
                 atol: 1e-9,
+                atol_rate: None,
             },
             Integrator::Sdirk4 {
                 rtol: tol,
                 atol: 1e-9,
+                atol_rate: None,
             },
         ] {
             let e = i.check().unwrap_err();
@@ -439,10 +468,78 @@ fn tolerances_no_step_can_meet_are_refused_up_front() {
     }
     assert!(Integrator::DormandPrince {
         rtol: 1e-13,
-        atol: 1e-9
+        atol: 1e-9,
+        atol_rate: None
     }
     .check()
     .is_ok());
+}
+
+#[test]
+fn the_rates_tolerance_is_their_own_or_the_coordinates_and_refused_when_not_positive() {
+    let own = Integrator::Sdirk4 {
+        rtol: 1e-6,
+        atol: 1e-8,
+        atol_rate: Some(2e-7),
+    };
+    let (r, a, ar) = (1e-6, 1e-8, 2e-7);
+    assert_eq!(
+        own.tolerances(),
+        Some(Tolerances {
+            rtol: r,
+            atol: a,
+            atol_rate: ar
+        })
+    );
+    let default = Integrator::default().tolerances().unwrap();
+    assert_eq!(default.atol_rate, RATE_ATOL_PER_ATOL * default.atol);
+    assert_eq!(Integrator::Rk4 { step: 1e-3 }.tolerances(), None);
+    for bad in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+        let e = Integrator::DormandPrince {
+            rtol: 1e-6,
+            atol: 1e-8,
+            atol_rate: Some(bad),
+        }
+        .check()
+        .unwrap_err();
+        assert!(e.starts_with("`atol_rate` must be > 0"), "{e}");
+    }
+}
+
+#[test]
+fn the_error_norm_weighs_coordinates_by_atol_and_rates_by_atol_rate() {
+    // By hand, N = 2: one coordinate's error of 3e-6 at q = 0.5 against
+    // atol 1e-6 + rtol 1e-5 · 0.5 = 6e-6 is 0.5; one rate's of 4e-4 at
+    // q̇ = 2 against atol_rate 1e-4 + 1e-5 · 2 = 1.2e-4 is 10/3; the norm
+    // is their root mean square over the 2N = 4 components.
+    let tol = Tolerances {
+        rtol: 1e-5,
+        atol: 1e-6,
+        atol_rate: 1e-4,
+    };
+    let x = State::<2> {
+        q: SVector::from([0.5, 0.0]),
+        qd: SVector::from([0.0, 2.0]),
+    };
+    let e = State::<2> {
+        q: SVector::from([3e-6, 0.0]),
+        qd: SVector::from([0.0, 4e-4]),
+    };
+    let by_hand = ((0.5f64.powi(2) + (10.0f64 / 3.0).powi(2)) / 4.0).sqrt();
+    assert!((e.scaled_rms(&x, &x, &tol) - by_hand).abs() < 1e-14 * by_hand);
+    // The larger of the two states' magnitudes scales each component.
+    let x0 = State::<2>::zeros();
+    assert!((e.scaled_rms(&x0, &x, &tol) - by_hand).abs() < 1e-14 * by_hand);
+    // The same errors swapped between q and q̇ weigh differently.
+    let swapped = State::<2> { q: e.qd, qd: e.q };
+    let x_swapped = State::<2> { q: x.qd, qd: x.q };
+    let by_hand_swapped =
+        (((4e-4f64 / (1e-6 + 2e-5)).powi(2) + (3e-6f64 / (1e-4 + 5e-6)).powi(2)) / 4.0).sqrt();
+    let got = swapped.scaled_rms(&x_swapped, &x_swapped, &tol);
+    assert!(
+        (got - by_hand_swapped).abs() < 1e-14 * by_hand_swapped,
+        "{got}"
+    );
 }
 
 #[test]

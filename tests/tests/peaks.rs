@@ -80,6 +80,7 @@ fn extremes_of_the_reference_run_do_not_depend_on_the_output_rate() {
             integrator: Integrator::DormandPrince {
                 rtol: 3e-6,
                 atol: 3e-8,
+                atol_rate: None,
             },
         };
         simulate(&sys, &settings).unwrap()

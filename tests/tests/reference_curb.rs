@@ -76,6 +76,7 @@ fn curb_manoeuvre_with_sdirk4() {
     check(Integrator::Sdirk4 {
         rtol: 1e-7,
         atol: 1e-9,
+        atol_rate: None,
     });
 }
 
@@ -90,6 +91,7 @@ fn both_adaptive_integrators_agree() {
     let b = run(Integrator::Sdirk4 {
         rtol: 1e-7,
         atol: 1e-9,
+        atol_rate: None,
     });
     for (k, name) in a.series.channels.iter().enumerate().skip(1) {
         let col_a = a.series.column(name).unwrap();

@@ -129,6 +129,7 @@ fn the_default_settings_are_accurate_on_every_shipped_scenario() {
             s.file.integrator = Some(Integrator::DormandPrince {
                 rtol: 1e-10,
                 atol: 1e-12,
+                atol_rate: None,
             });
             let (tight, _) = run_with(&s);
             for (k, name) in tight.channels.iter().enumerate().skip(1) {

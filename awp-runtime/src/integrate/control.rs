@@ -58,10 +58,9 @@ pub fn initial_step<M: Model<N>, const N: usize>(
     order: f64,
     tol: Tolerances,
 ) -> Result<f64, DynamicsError> {
-    let Tolerances { rtol, atol } = tol;
     let (x, f) = (&at.x, &at.f);
-    let d0 = x.scaled_rms(x, x, rtol, atol);
-    let d1 = f.scaled_rms(x, x, rtol, atol);
+    let d0 = x.scaled_rms(x, x, &tol);
+    let d1 = f.scaled_rms(x, x, &tol);
     let h0 = if d0 < NEGLIGIBLE_NORM || d1 < NEGLIGIBLE_NORM {
         FIRST_GUESS
     } else {
@@ -69,7 +68,7 @@ pub fn initial_step<M: Model<N>, const N: usize>(
     };
     let x1 = *x + *f * h0;
     let f1 = sys.derivative(ws, at.t + h0, &x1, &at.mode)?;
-    let d2 = (f1 - *f).scaled_rms(x, x, rtol, atol) / h0;
+    let d2 = (f1 - *f).scaled_rms(x, x, &tol) / h0;
     let h1 = if d1.max(d2) <= NEGLIGIBLE_RATE {
         (h0 * QUIET_FRACTION).max(QUIET_MIN)
     } else {

@@ -56,9 +56,9 @@ pub struct DormandPrince {
 }
 
 impl DormandPrince {
-    pub fn new(rtol: f64, atol: f64) -> DormandPrince {
+    pub fn new(tol: Tolerances) -> DormandPrince {
         DormandPrince {
-            tol: Tolerances { rtol, atol },
+            tol,
             control: PiControl::default(),
         }
     }
@@ -145,7 +145,7 @@ fn step<M: Model<N>, const N: usize>(
     let x1 = *x + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * h;
     let k7 = sys.derivative(ws, t + h, &x1, mode)?;
     let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-    let err = e.scaled_rms(x, &x1, tol.rtol, tol.atol);
+    let err = e.scaled_rms(x, &x1, &tol);
     let r2 = x1 - *x;
     let r3 = k1 * h - r2;
     let r4 = r2 - k7 * h - r3;

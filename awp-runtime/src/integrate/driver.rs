@@ -207,7 +207,7 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             q: qdd * (0.5 * h * h),
             qd: qdd * h,
         };
-        let err = drift.scaled_rms(&x, &x, tol.rtol, tol.atol);
+        let err = drift.scaled_rms(&x, &x, &tol);
         (err <= REST_ERROR).then_some(StepResult {
             x1: x,
             f1: self.at.f,

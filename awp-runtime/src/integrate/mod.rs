@@ -42,7 +42,7 @@ pub use events::{Event, Switched, EVENT_TOL};
 pub use rk4::Rk4;
 pub use schedule::{Monitor, OutputTimes, StepSpan};
 pub use sdirk4::Sdirk4;
-pub use stepper::{Attempt, Point, StepResult, Stepper};
+pub use stepper::{Attempt, Point, StepResult, Stepper, Tolerances};
 
 use crate::system::{DynamicsError, System, Workspace};
 use crate::{Model, State};
@@ -54,11 +54,26 @@ use schedule::Outputs;
 #[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Integrator {
     /// Adaptive explicit Dormand–Prince 5(4).
-    DormandPrince { rtol: f64, atol: f64 },
+    DormandPrince {
+        rtol: f64,
+        /// Absolute tolerance of the coordinates (m or rad).
+        atol: f64,
+        /// Absolute tolerance of the rates (m/s or rad/s); absent,
+        /// [`RATE_ATOL_PER_ATOL`] × `atol`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        atol_rate: Option<f64>,
+    },
     /// Classic RK4 with a fixed step (s).
     Rk4 { step: f64 },
     /// Adaptive implicit SDIRK4 (L-stable), for stiff settings.
-    Sdirk4 { rtol: f64, atol: f64 },
+    Sdirk4 {
+        rtol: f64,
+        /// As Dormand–Prince's.
+        atol: f64,
+        /// As Dormand–Prince's.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        atol_rate: Option<f64>,
+    },
 }
 
 /// The tightest relative tolerance an adaptive method accepts: a few
@@ -77,15 +92,19 @@ pub const LOOSE_RTOL: f64 = 1e-3;
 /// proportional to rtol: 1.3e-2 at rtol 3e-6). Loosen it per scenario
 /// where speed matters more (the shipped sweep's rtol 1e-4).
 pub const DEFAULT_RTOL: f64 = 1e-7;
-/// The default absolute tolerance (in the units of each state component):
+/// The default absolute tolerance of the coordinates (m or rad):
 /// rtol/100.
 pub const DEFAULT_ATOL: f64 = 1e-9;
+/// The rates' absolute tolerance (m/s or rad/s) per unit of the
+/// coordinates' (m or rad) where a scenario gives none (1/s).
+pub const RATE_ATOL_PER_ATOL: f64 = 1.0;
 
 impl Default for Integrator {
     fn default() -> Integrator {
         Integrator::DormandPrince {
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
+            atol_rate: None,
         }
     }
 }
@@ -94,7 +113,16 @@ impl Integrator {
     /// Why these settings cannot work, if they cannot.
     pub fn check(&self) -> Result<(), String> {
         match *self {
-            Integrator::DormandPrince { rtol, atol } | Integrator::Sdirk4 { rtol, atol } => {
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                atol_rate,
+            }
+            | Integrator::Sdirk4 {
+                rtol,
+                atol,
+                atol_rate,
+            } => {
                 if !(rtol > 0.0 && rtol < 1.0) {
                     return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
                 }
@@ -105,6 +133,9 @@ impl Integrator {
                 }
                 if !(atol > 0.0 && atol.is_finite()) {
                     return Err(format!("`atol` must be > 0, got {atol}"));
+                }
+                if let Some(a) = atol_rate.filter(|a| !(*a > 0.0 && a.is_finite())) {
+                    return Err(format!("`atol_rate` must be > 0, got {a}"));
                 }
             }
             Integrator::Rk4 { step } => {
@@ -134,13 +165,49 @@ impl Integrator {
 }
 
 impl Integrator {
+    /// An adaptive method's tolerances, the rates' filled in where the
+    /// settings leave it out; `None` for a fixed step.
+    pub fn tolerances(&self) -> Option<Tolerances> {
+        match *self {
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                atol_rate,
+            }
+            | Integrator::Sdirk4 {
+                rtol,
+                atol,
+                atol_rate,
+            } => Some(tolerances(rtol, atol, atol_rate)),
+            Integrator::Rk4 { .. } => None,
+        }
+    }
+
     /// The stepper these settings select.
     pub fn stepper<M: Model<N>, const N: usize>(&self) -> Box<dyn Stepper<M, N>> {
         match *self {
-            Integrator::DormandPrince { rtol, atol } => Box::new(DormandPrince::new(rtol, atol)),
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                atol_rate,
+            } => Box::new(DormandPrince::new(tolerances(rtol, atol, atol_rate))),
             Integrator::Rk4 { step } => Box::new(Rk4 { step }),
-            Integrator::Sdirk4 { rtol, atol } => Box::new(Sdirk4::new(rtol, atol)),
+            Integrator::Sdirk4 {
+                rtol,
+                atol,
+                atol_rate,
+            } => Box::new(Sdirk4::new(tolerances(rtol, atol, atol_rate))),
         }
+    }
+}
+
+/// The tolerances of a scenario's settings, the rates' filled in where
+/// they leave it out.
+fn tolerances(rtol: f64, atol: f64, atol_rate: Option<f64>) -> Tolerances {
+    Tolerances {
+        rtol,
+        atol,
+        atol_rate: atol_rate.unwrap_or(RATE_ATOL_PER_ATOL * atol),
     }
 }
 

@@ -54,9 +54,9 @@ pub struct Sdirk4 {
 }
 
 impl Sdirk4 {
-    pub fn new(rtol: f64, atol: f64) -> Sdirk4 {
+    pub fn new(tol: Tolerances) -> Sdirk4 {
         Sdirk4 {
-            tol: Tolerances { rtol, atol },
+            tol,
             jacobian: None,
             jacobian_evaluations: 0,
         }
@@ -171,7 +171,6 @@ impl<const N: usize> Newton<'_, N> {
         base: &State<N>,
         guess: &State<N>,
     ) -> Result<Option<State<N>>, DynamicsError> {
-        let Tolerances { rtol, atol } = self.tol;
         let mut y = *base + *guess * self.h_gamma;
         let mut last = f64::INFINITY;
         for _ in 0..NEWTON_ITERATIONS {
@@ -182,7 +181,7 @@ impl<const N: usize> Newton<'_, N> {
             };
             let dy = from_vec::<N>(&dy);
             y = y + dy;
-            let size = dy.scaled_rms(&y, &y, rtol, atol);
+            let size = dy.scaled_rms(&y, &y, &self.tol);
             if size > NEWTON_DIVERGING * last {
                 return Ok(None);
             }
@@ -240,7 +239,7 @@ fn step<M: Model<N>, const N: usize>(
         .solve(&to_vec(&e))
         .map(|v| from_vec::<N>(&v))
         .unwrap_or(e);
-    let err = filtered.scaled_rms(x, &x1, tol.rtol, tol.atol);
+    let err = filtered.scaled_rms(x, &x1, &tol);
     let f1 = sys.derivative(ws, t + h, &x1, mode)?;
     Ok(Attempt::Done(StepResult {
         x1,

@@ -17,13 +17,7 @@ pub struct Point<const N: usize> {
     pub mode: Vec<bool>,
 }
 
-/// Relative and absolute tolerances of an adaptive method.
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct Tolerances {
-    pub rtol: f64,
-    /// In the units of each state component (m or rad, m/s or rad/s).
-    pub atol: f64,
-}
+pub use crate::state::Tolerances;
 
 /// One step's result.
 pub struct StepResult<const N: usize> {
