@@ -503,12 +503,14 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Here<'_, '_, M, S, 
         mode: &[bool],
         ws: &mut Workspace<N>,
     ) -> Result<(), DynamicsError> {
+        // The integration has reached t: reported before the row, as the
+        // worker's forwarder reports it when it queues the row.
+        (self.progress)(t);
         self.rec.output(ws, t, x, mode)?;
         if self.rec.block_ready() {
             self.out.deliver(&self.rec.pending)?;
             self.rec.pending.clear();
         }
-        (self.progress)(t);
         Ok(())
     }
 
@@ -847,10 +849,13 @@ fn on_a_worker<'a, M: Model<N>, S: RowSink, const N: usize>(
             last_t: 0.0,
             queued,
         };
-        let run = integrate(&mut fwd).and_then(|run| {
-            fwd.hand_over()?;
-            Ok(run)
-        });
+        let run = match integrate(&mut fwd) {
+            Ok(run) => fwd.hand_over().map(|()| run),
+            // The calls queued before the failure go to the worker too
+            // (or are evaluated here), so that the error of an earlier
+            // row is the one reported, as on one thread.
+            Err(e) => Err(fwd.hand_over().err().unwrap_or(e)),
+        };
         let Forwarder {
             calls,
             blocks,

@@ -7,6 +7,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use awp_runtime::elements::{Element, ExternalForce};
+use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{RowSink, Summary, TimeSeries};
 use awp_runtime::road::Road;
 use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
@@ -211,16 +212,47 @@ fn a_diverging_run_stops_the_same_way_on_a_worker() {
         g: 0.0,
     };
     let sys = System::<PointMass, 1>::new(params, vec![], vec![push], Road::default()).unwrap();
+    // At rtol 1e-6 a step ends within half a picosecond of t = 1 s and
+    // its output row there is the first to fail (on the worker, queued
+    // but not yet handed over when the integration failed later: it used
+    // to be lost, and the integration's error reported); at rtol 1e-7
+    // the integration's own step size fails first.
+    let at = |rtol: f64| Integrator::DormandPrince {
+        rtol,
+        atol: rtol / 100.0,
+        atol_rate: None,
+    };
+    for (integrator, first) in [
+        (at(1e-6), "the output of element `P` is not finite"),
+        (at(1e-7), "the step size fell"),
+    ] {
+        let (one, two) = diverging_runs(&sys, integrator);
+        assert!(one.0.contains(first), "{integrator:?}: {}", one.0);
+        assert!(
+            one.0.starts_with("at t = 0.99") || one.0.starts_with("at t = 1"),
+            "{}",
+            one.0
+        );
+        assert_eq!(one, two, "{integrator:?}");
+    }
+}
+
+/// A diverging run's error and the outputs it reported as reached, with
+/// the rows on the integration's thread and on a worker.
+fn diverging_runs(
+    sys: &System<PointMass, 1>,
+    integrator: Integrator,
+) -> ((String, usize), (String, usize)) {
     let settings = Settings {
         start: Start::State(State::zeros()),
         t_end: 2.0,
         output_rate_hz: 1000.0,
-        integrator: Default::default(),
+        integrator,
     };
     let run = |place| {
         let mut rows = 0;
         let e = simulate_into_with(
-            &sys,
+            sys,
             &settings,
             TimeSeries::new(Vec::new()),
             &mut |_| rows += 1,
@@ -231,11 +263,5 @@ fn a_diverging_run_stops_the_same_way_on_a_worker() {
         .to_string();
         (e, rows)
     };
-    let (one, two) = (run(RowThread::Same), run(RowThread::Worker));
-    assert!(
-        one.0.starts_with("at t = 0.99") || one.0.starts_with("at t = 1"),
-        "{}",
-        one.0
-    );
-    assert_eq!(one, two);
+    (run(RowThread::Same), run(RowThread::Worker))
 }
