@@ -397,7 +397,7 @@ fn a_singular_mass_matrix_stops_with_time_and_state() {
 fn settings_keep_their_json_form_and_select_their_stepper() {
     let cases = [
         (
-            r#"{"method":"dormand_prince","rtol":1e-7,"atol":1e-9}"#,
+            r#"{"method":"dormand_prince","rtol":1e-6,"atol":1e-8}"#,
             Integrator::default(),
             5.0,
             true,

@@ -86,15 +86,15 @@ pub const MIN_RTOL: f64 = 1e-13;
 pub const LOOSE_RTOL: f64 = 1e-3;
 
 /// The default relative tolerance: every channel of the reference curb
-/// run within 3.7e-7 of its range of the reference solution, and every
-/// shipped scenario within 1.2e-4 of its own rtol-1e-11 run (the worst,
-/// compact_awp's stop moment M_f at a stop impact, whose timing error is
-/// proportional to rtol: 1.3e-2 at rtol 3e-6). Loosen it per scenario
-/// where speed matters more (the shipped sweep's rtol 1e-4).
-pub const DEFAULT_RTOL: f64 = 1e-7;
+/// run within 2.3e-6 of its range of the reference solution (issue 10
+/// asks 1e-4), and every output row of every shipped scenario within
+/// 4.4e-6 of its range of its own rtol-1e-10 run (the README's table).
+/// Tighten it per scenario for more digits, loosen it where speed
+/// matters more (the shipped sweep's rtol 1e-4).
+pub const DEFAULT_RTOL: f64 = 1e-6;
 /// The default absolute tolerance of the coordinates (m or rad):
 /// rtol/100.
-pub const DEFAULT_ATOL: f64 = 1e-9;
+pub const DEFAULT_ATOL: f64 = 1e-8;
 /// The rates' absolute tolerance (m/s or rad/s) per unit of the
 /// coordinates' (m or rad) where a scenario gives none (1/s).
 pub const RATE_ATOL_PER_ATOL: f64 = 1.0;
