@@ -56,6 +56,7 @@ pub struct SimSummary {
     pub model: String,
     /// The scenario file.
     pub scenario: String,
+    /// The integrator's settings, the rates' tolerance written out.
     pub integrator: Integrator,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub equilibrium: Option<StartEquilibrium>,

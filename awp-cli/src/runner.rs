@@ -278,7 +278,7 @@ impl<M: Machine<N>, const N: usize> Runner for Entry<M, N> {
         let summary = SimSummary {
             model: M::NAME.to_string(),
             scenario: origin,
-            integrator: settings.integrator,
+            integrator: settings.integrator.resolved(),
             equilibrium: sim.equilibrium.as_ref().map(|eq| StartEquilibrium {
                 q: named(&M::COORDINATES, eq.q.as_slice()),
                 iterations: eq.iterations,

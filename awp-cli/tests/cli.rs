@@ -381,6 +381,9 @@ fn random_roads_bumps_and_time_histories_through_the_command_line() {
     // The bump reaches the front right wheel at (3.0 − 1.25)/2 s.
     assert!(s["channels"]["F_fr"]["t_max"].as_f64().unwrap() > 0.87);
     assert_eq!(s["integrator"]["method"], "sdirk4");
+    // The rates' tolerance the run used is written out, left to its
+    // default (the same number as atol) in the scenario.
+    assert_eq!(s["integrator"]["atol_rate"], s["integrator"]["atol"]);
     // An unknown tyre in `road.wheels` is named with the known ones.
     let bad = std::fs::read_to_string(d.join("roads.json"))
         .unwrap()

@@ -494,6 +494,18 @@ fn the_rates_tolerance_is_their_own_or_the_coordinates_and_refused_when_not_posi
     let default = Integrator::default().tolerances().unwrap();
     assert_eq!(default.atol_rate, RATE_ATOL_PER_ATOL * default.atol);
     assert_eq!(Integrator::Rk4 { step: 1e-3 }.tolerances(), None);
+    // What a run's record states: the rates' tolerance written out.
+    assert_eq!(
+        Integrator::default().resolved(),
+        Integrator::DormandPrince {
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            atol_rate: Some(RATE_ATOL_PER_ATOL * DEFAULT_ATOL),
+        }
+    );
+    assert_eq!(own.resolved(), own);
+    let rk4 = Integrator::Rk4 { step: 1e-3 };
+    assert_eq!(rk4.resolved(), rk4);
     for bad in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
         let e = Integrator::DormandPrince {
             rtol: 1e-6,

@@ -183,6 +183,26 @@ impl Integrator {
         }
     }
 
+    /// These settings with the rates' tolerance written out where they
+    /// leave it to its default: what a run's record states.
+    pub fn resolved(&self) -> Integrator {
+        match (*self, self.tolerances()) {
+            (Integrator::DormandPrince { rtol, atol, .. }, Some(tol)) => {
+                Integrator::DormandPrince {
+                    rtol,
+                    atol,
+                    atol_rate: Some(tol.atol_rate),
+                }
+            }
+            (Integrator::Sdirk4 { rtol, atol, .. }, Some(tol)) => Integrator::Sdirk4 {
+                rtol,
+                atol,
+                atol_rate: Some(tol.atol_rate),
+            },
+            (other, _) => other,
+        }
+    }
+
     /// The stepper these settings select.
     pub fn stepper<M: Model<N>, const N: usize>(&self) -> Box<dyn Stepper<M, N>> {
         match *self {
