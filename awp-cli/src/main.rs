@@ -648,11 +648,7 @@ fn run_sweep(
     let failed = results.rows.iter().filter(|r| !r.is_ok()).count();
     // The results first: a plot that cannot be drawn loses nothing else.
     print_written(&write_all(&out, &sweep_files(&results)?)?)?;
-    if let Some(p) = &sweep.file.plot {
-        let png = render_sweep(&results, &p.x, &p.y)?;
-        print_written(&write_all(&out, &[("sweep.png".to_string(), png)])?)?;
-    }
-    say(&format!(
+    let counts = format!(
         "{} cases ({} failed) of {} in {:.2} s on {} threads: {:.1} cases/s\n",
         results.rows.len(),
         failed,
@@ -660,13 +656,26 @@ fn run_sweep(
         wall,
         pool.current_num_threads(),
         results.rows.len() as f64 / wall
-    ))?;
-    if failed > 0 && failed == results.rows.len() {
+    );
+    if let Some(first) = results
+        .rows
+        .first()
+        .filter(|_| failed == results.rows.len())
+    {
+        // No plot to draw: the cases' error is the news.
+        say(&counts)?;
         return Err(app_err!(
-            "every case failed; sweep.csv gives each one's error"
+            "{}: every case failed (case {}: {}); sweep.csv gives each one's error",
+            path.display(),
+            first.case,
+            first.status
         ));
     }
-    Ok(())
+    if let Some(p) = &sweep.file.plot {
+        let png = render_sweep(&results, &p.x, &p.y)?;
+        print_written(&write_all(&out, &[("sweep.png".to_string(), png)])?)?;
+    }
+    say(&counts)
 }
 
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Result<(), AppError> {

@@ -415,6 +415,11 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
     let origin = path.display().to_string();
     let sweep: SweepFile = from_value(&raw, &origin)?;
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    if let Some(i) = &sweep.integrator {
+        // Every case would fail on it.
+        i.check()
+            .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))?;
+    }
     let base_path = base_dir.join(&sweep.base);
     let mut base = base_scenario(&base_path, &origin)?;
     if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
@@ -431,7 +436,14 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
     let cases = cases(&sweep, &origin)?;
     for name in sweep.vary.keys() {
         let mut probe = base.clone();
-        set_path(&mut probe, name, 0.0).map_err(|e| app_err!("{origin}: at `vary.{name}`: {e}"))?;
+        set_path(&mut probe, name, 0.0).map_err(|e| {
+            let theirs = name.starts_with("integrator.") && sweep.integrator.is_some();
+            match theirs {
+                // The sweep's integrator replaced the base's whole.
+                true => app_err!("{origin}: at `vary.{name}`: no key `{name}` in the sweep's `integrator`, which replaces the base scenario's"),
+                false => app_err!("{origin}: at `vary.{name}`: {e}"),
+            }
+        })?;
     }
     if let Some(p) = &sweep.plot {
         if !sweep.vary.contains_key(&p.x) {

@@ -90,7 +90,8 @@ fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     let d = scratch("lc-fail");
     std::fs::write(
         d.join("lc.json"),
-        r#"{"base": "curb.json", "cases": {"ok": {"t_end": 0.5}, "typo": {"sped": 1.0}, "neg": {"t_end": -1}}}"#,
+        r#"{"base": "curb.json", "cases": {"ok": {"t_end": 0.5}, "typo": {"sped": 1.0}, "neg": {"t_end": -1},
+            "tol": {"integrator": {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8, "atol_rate": 0}}}}"#,
     )
     .unwrap();
     let o = awp(&["loadcases", "lc.json", "--out", "o"], &d);
@@ -101,6 +102,11 @@ fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
         "{e}"
     );
     assert!(e.contains("case `neg` failed: lc.json: case `neg`: curb.json: invalid settings: `t_end` must be > 0"), "{e}");
+    // A case's own integrator is named as the case's, not the base's.
+    assert!(
+        e.contains("case `tol` failed: lc.json: case `tol`: at `integrator`: `atol_rate` must be > 0, got 0"),
+        "{e}"
+    );
     let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();
     assert!(csv.lines().nth(1).unwrap().starts_with("ok,ok,"), "{csv}");
     let envelope = read_json(&d.join("o/envelope.json"));

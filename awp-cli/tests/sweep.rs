@@ -203,6 +203,31 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
     );
     let e = sweep::load(&p).unwrap_err().0;
     assert!(e.contains("vary.integrator.rtol"), "{e}");
+    // The sweep's integrator replaces the base's whole: a key it lacks is
+    // looked for there, and said so.
+    let p = write(
+        &d,
+        "u.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"integrator.atol_rate": {"values": [1e-6]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains("at `vary.integrator.atol_rate`: no key `integrator.atol_rate` in the sweep's `integrator`"),
+        "{e}"
+    );
+    // Settings every case would fail on are refused before any runs.
+    let p = write(
+        &d,
+        "v.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7, "atol_rate": 0},
+            "vary": {"speed": {"values": [1.0]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -376,6 +401,28 @@ fn a_plot_of_no_figure_is_refused_before_any_case_and_a_sweep_of_failures_fails(
     let csv = std::fs::read_to_string(d.join("bad/sweep.csv")).unwrap();
     assert!(csv.starts_with("case,parameters.tyre.R_0,status"), "{csv}");
     assert_eq!(csv.lines().count(), 3);
+    // With a plot too: the cases' error is the message, not the plot's
+    // want of a successful case.
+    write(
+        &d,
+        "bad_plot.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [-1.0, -2.0]}},
+            "plot": {"x": "parameters.tyre.R_0", "y": "F_fl_max"}}"#,
+    );
+    let o = Command::new(awp)
+        .args(["sweep", "bad_plot.json", "--out", "bad_plot"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("bad_plot.json: every case failed (case 0: ") && e.contains("R_0"),
+        "{e}"
+    );
+    assert!(!e.contains("no successful case"), "{e}");
+    assert!(d.join("bad_plot/sweep.csv").exists());
+    assert!(!d.join("bad_plot/sweep.png").exists());
 }
 
 #[test]

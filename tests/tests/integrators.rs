@@ -516,6 +516,18 @@ fn the_rates_tolerance_is_their_own_or_the_coordinates_and_refused_when_not_posi
         .unwrap_err();
         assert!(e.starts_with("`atol_rate` must be > 0"), "{e}");
     }
+    // Below the rounding of any state: refused by name, with the floor.
+    let at = |atol, atol_rate| Integrator::DormandPrince {
+        rtol: 1e-6,
+        atol,
+        atol_rate: Some(atol_rate),
+    };
+    for (i, name) in [(at(1e-8, 1e-25), "atol_rate"), (at(1e-320, 1e-8), "atol")] {
+        let e = i.check().unwrap_err();
+        assert!(e.starts_with(&format!("`{name}`")), "{e}");
+        assert!(e.contains("below 1e-16"), "{e}");
+    }
+    assert!(at(MIN_ATOL, MIN_ATOL).check().is_ok());
 }
 
 #[test]

@@ -152,6 +152,11 @@ impl LoadCases {
             overridden(&mut v, layer.overrides.clone());
         }
         let f = from_value::<ScenarioFile>(&v, &case_origin)?;
+        if let Some(i) = &f.integrator {
+            // Named as the case's, not the base scenario's.
+            i.check()
+                .map_err(|e| app_err!("{case_origin}: at `integrator`: {e}"))?;
+        }
         let mut s =
             Scenario::new(&self.base_path, f).map_err(|e| app_err!("{case_origin}: {}", e.0))?;
         // Its parameters' mistakes name the file they came from.
