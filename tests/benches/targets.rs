@@ -26,6 +26,7 @@ use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{Discard, RowSink, TimeSeries};
 use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
 use criterion::{criterion_group, criterion_main, Criterion};
+use tests::CountRows;
 
 /// Every channel within this fraction of its range of the reference, on
 /// both sides of the comparison (issue 10).
@@ -40,20 +41,6 @@ fn sweep_settings() -> Integrator {
     let text = std::fs::read_to_string(&path).expect("the shipped sweep");
     let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
     serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
-}
-
-/// Rows computed and counted, kept nowhere: the run's work without the
-/// CSV text (which the Python pipeline does not write either).
-struct Count(usize);
-
-impl RowSink for Count {
-    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
-        Ok(())
-    }
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        self.0 += black_box(row).len();
-        Ok(())
-    }
 }
 
 fn settings(integrator: Integrator) -> Settings<5> {
@@ -156,8 +143,8 @@ fn targets(c: &mut Criterion) {
     let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
     let (awp_run, one_thread, worker_gain) = paired(
         40,
-        || run(Integrator::default(), &mut Count(0)),
-        || run_on(Integrator::default(), &mut Count(0), RowThread::Same),
+        || run(Integrator::default(), &mut CountRows(0)),
+        || run_on(Integrator::default(), &mut CountRows(0), RowThread::Same),
     );
     // Target 2: one sweep case, no rows.
     let case = best_of(30, || {
@@ -204,11 +191,11 @@ fn targets(c: &mut Criterion) {
     g.sample_size(30);
     g.bench_function(
         "curb run, default settings, rows computed not written",
-        |b| b.iter(|| run(Integrator::default(), &mut Count(0))),
+        |b| b.iter(|| run(Integrator::default(), &mut CountRows(0))),
     );
     g.bench_function(
         "curb run, default settings, rows computed not written, one thread",
-        |b| b.iter(|| run_on(Integrator::default(), &mut Count(0), RowThread::Same)),
+        |b| b.iter(|| run_on(Integrator::default(), &mut CountRows(0), RowThread::Same)),
     );
     g.bench_function("sweep case (the shipped sweep's settings, no rows)", |b| {
         b.iter(|| run(sweep, &mut Discard))

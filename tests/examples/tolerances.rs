@@ -16,22 +16,10 @@ use std::time::Instant;
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{RowSink, TimeSeries};
 use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
+use tests::CountRows;
 
 /// Interleaved rounds of timing.
 const ROUNDS: usize = 30;
-
-/// Rows counted, kept nowhere.
-struct Count(usize);
-
-impl RowSink for Count {
-    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
-        Ok(())
-    }
-    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
-        self.0 += black_box(row).len();
-        Ok(())
-    }
-}
 
 fn settings(integrator: Integrator) -> Settings<5> {
     Settings {
@@ -96,7 +84,7 @@ fn main() -> ExitCode {
         for (t, &i) in times.iter_mut().zip(&all) {
             let t0 = Instant::now();
             // Each setting ran once above.
-            black_box(run(i, &mut Count(0)).ok());
+            black_box(run(i, &mut CountRows(0)).ok());
             t.push(t0.elapsed().as_secs_f64());
         }
     }

@@ -213,3 +213,17 @@ macro_rules! check_every_machine {
         );
     }};
 }
+
+/// Rows computed and counted, kept nowhere: a run's work without the CSV
+/// text (which the Python baseline does not write either), for timing.
+pub struct CountRows(pub usize);
+
+impl awp_runtime::results::RowSink for CountRows {
+    fn begin(&mut self, _: &[String]) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> std::io::Result<()> {
+        self.0 += std::hint::black_box(row).len();
+        Ok(())
+    }
+}

@@ -120,37 +120,26 @@ impl Default for Integrator {
 impl Integrator {
     /// Why these settings cannot work, if they cannot.
     pub fn check(&self) -> Result<(), String> {
-        match *self {
-            Integrator::DormandPrince {
-                rtol,
-                atol,
-                atol_rate,
-            }
-            | Integrator::Sdirk4 {
-                rtol,
-                atol,
-                atol_rate,
-            } => {
-                if !(rtol > 0.0 && rtol < 1.0) {
-                    return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
+        let Some(tol) = self.tolerances() else {
+            return match *self {
+                Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite()) => {
+                    Err(format!("`step` must be > 0, got {step}"))
                 }
-                if rtol < MIN_RTOL {
-                    return Err(format!(
-                        "`rtol` {rtol:e} is below {MIN_RTOL:e}: no step can meet it in double precision (the step size would fall to 0)"
-                    ));
-                }
-                check_absolute("atol", atol, "m or rad")?;
-                if let Some(a) = atol_rate {
-                    check_absolute("atol_rate", a, "m/s or rad/s")?;
-                }
-            }
-            Integrator::Rk4 { step } => {
-                if !(step > 0.0 && step.is_finite()) {
-                    return Err(format!("`step` must be > 0, got {step}"));
-                }
-            }
+                _ => Ok(()),
+            };
+        };
+        let rtol = tol.rtol;
+        if !(rtol > 0.0 && rtol < 1.0) {
+            return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
         }
-        Ok(())
+        if rtol < MIN_RTOL {
+            return Err(format!(
+                "`rtol` {rtol:e} is below {MIN_RTOL:e}: no step can meet it in double precision (the step size would fall to 0)"
+            ));
+        }
+        check_absolute("atol", tol.atol, "m or rad")?;
+        // Left out, it is atol's (checked just above).
+        check_absolute("atol_rate", tol.atol_rate, "m/s or rad/s")
     }
 
     /// A warning for settings that are allowed but loose enough to give
