@@ -57,6 +57,13 @@ fn check_within(integrator: Integrator, limit: f64) -> Simulation<5> {
     for (a, b) in sim.switch_times.iter().zip(&r.switches) {
         assert!((a - b).abs() < 1e-6, "switch at {a} vs reference {b}");
     }
+    // A tyre never pulls, not even at a switch of its clamp: a step ends
+    // on the switching surface (SDIRK4's repeated step once ended past
+    // it by its own error, and reported F_fl −0.145 N at rtol 1e-4).
+    for tyre in ["F_fl", "F_fr", "F_rl", "F_rr"] {
+        let min = sim.summary.channels[tyre].min;
+        assert!(min >= 0.0, "{integrator:?}: {tyre} min {min} N");
+    }
     // The pins carry no moment about their own axes.
     assert!(
         sim.max_axial_pin_moment < 1e-6,
@@ -78,6 +85,21 @@ fn curb_manoeuvre_with_sdirk4() {
         atol: 1e-9,
         atol_rate: None,
     });
+}
+
+#[test]
+fn curb_manoeuvre_with_sdirk4_at_a_loose_tolerance_ends_its_steps_on_the_switches() {
+    // Loose, so that a step repeated to end on a switch misses the
+    // switching surface by more than rounding (−0.145 N before).
+    let sim = run(Integrator::Sdirk4 {
+        rtol: 1e-4,
+        atol: 1e-6,
+        atol_rate: None,
+    });
+    for tyre in ["F_fl", "F_fr", "F_rl", "F_rr"] {
+        let min = sim.summary.channels[tyre].min;
+        assert!(min >= 0.0, "{tyre} min {min} N");
+    }
 }
 
 #[test]

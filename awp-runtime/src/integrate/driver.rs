@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::chatter::Chatter;
+use super::chatter::{Burst, Chatter};
 use super::control::{self, FAC_MIN, MAX_ERROR, NEWTON_SHRINK, REDO_SHRINK};
 use super::dense::Dense;
 use super::events::{self, Event, Switch, EVENT_TOL};
@@ -297,12 +297,13 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             return Ok(());
         }
         if t_event - t > EVENT_TOL {
-            let h_event = t_event - t;
-            let Some((dense, x1)) = self.step_to_switch(step, switch.theta, h_event)? else {
+            let Some((theta, dense, x1)) = self.step_to_switch(step, &switch, h_try)? else {
                 self.run.statistics.rejected_steps += 1;
-                self.h = h_event * REDO_SHRINK;
+                self.h = (t_event - t) * REDO_SHRINK;
                 return Ok(());
             };
+            let t_event = t + theta * h_try;
+            let h_event = t_event - t;
             let mode = &self.at.mode;
             self.outputs
                 .emit(t, h_event, &dense, t_event, mode, self.ws)?;
@@ -330,57 +331,120 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         self.run.switch_times.push(t);
         self.last_switch = Some((t, switch.which.clone()));
         if let Some(burst) = self.chatter.record(t) {
-            let (e, _) = self.sys.indicator_owner(switch.which[0]);
-            let element = self.sys.elements[e].channel().to_string();
-            let state = state_vec(&self.at.x);
-            // A fixed step that lets the state run away ends the same way;
-            // say so rather than blame the force law.
-            return Err(if self.stepper.adapts() {
-                DynamicsError::Chattering {
-                    t,
-                    element,
-                    count: burst.count,
-                    window: burst.window,
-                    state,
-                }
-            } else {
-                DynamicsError::FixedStepTooLarge {
-                    t,
-                    step: self.h,
-                    element,
-                    count: burst.count,
-                    state,
-                }
-            });
+            return Err(self.chattering(t, switch.which[0], burst));
         }
         self.restart()
     }
 
-    /// The step from the current point to a switch at θ = `theta` of
-    /// `step`, `h_event` (s) long: its interpolant and its end. The part
-    /// of `step`'s own interpolant where that is as accurate as the
+    /// The error of a `burst` of switches ending at `t` (s), the last of
+    /// indicator `i`.
+    fn chattering(&self, t: f64, i: usize, burst: Burst) -> DynamicsError {
+        let (e, _) = self.sys.indicator_owner(i);
+        let element = self.sys.elements[e].channel().to_string();
+        let state = state_vec(&self.at.x);
+        // A fixed step that lets the state run away ends the same way;
+        // say so rather than blame the force law.
+        if self.stepper.adapts() {
+            DynamicsError::Chattering {
+                t,
+                element,
+                count: burst.count,
+                window: burst.window,
+                state,
+            }
+        } else {
+            DynamicsError::FixedStepTooLarge {
+                t,
+                step: self.h,
+                element,
+                count: burst.count,
+                state,
+            }
+        }
+    }
+
+    /// The step from the current point to the `switch` found in `step`
+    /// (of `h_try`, s): where it ends (θ of `step`), its interpolant and
+    /// its end. The
+    /// part of `step`'s own interpolant where that is as accurate as the
     /// method (Dormand–Prince's quartic: the state the switch was located
     /// on, without a step again); otherwise the step repeated to end
-    /// there, `None` if that fails its tolerances (or its Newton
-    /// iteration).
+    /// there, and where its end lies past the switching surface (by its
+    /// own error, not the interpolant's), its length found anew on its
+    /// end's indicator; `None` if a step fails its tolerances (or its
+    /// Newton iteration).
     fn step_to_switch(
         &mut self,
         step: &StepResult<N>,
-        theta: f64,
-        h_event: f64,
-    ) -> Result<Option<(Dense<N>, State<N>)>, DynamicsError> {
+        switch: &Switch,
+        h_try: f64,
+    ) -> Result<Option<(f64, Dense<N>, State<N>)>, DynamicsError> {
+        let theta = switch.theta;
         if let Some(part) = step.dense.part(theta) {
             // The state the switch was located on, bit for bit.
-            return Ok(Some((part, step.dense.at(theta))));
+            return Ok(Some((theta, part, step.dense.at(theta))));
         }
-        Ok(
-            match self.stepper.step(self.sys, self.ws, &self.at, h_event)? {
-                Attempt::Done(r) if !self.stepper.adapts() || r.err <= MAX_ERROR => {
-                    Some((r.dense, r.x1))
+        let Some(r) = self.repeated(theta, h_try)? else {
+            return Ok(None);
+        };
+        let i = switch.which[0];
+        let old = self.at.mode[i];
+        self.sys
+            .indicators(self.ws, self.at.t + theta * h_try, &r.x1);
+        if (self.ws.indicators[i] > 0.0) == old || !self.stepper.adapts() {
+            return Ok(Some((theta, r.dense, r.x1)));
+        }
+        let Some(found) = self.crossing_of_repeated(i, theta, h_try)? else {
+            return Ok(None);
+        };
+        Ok(self.repeated(found, h_try)?.map(|r| (found, r.dense, r.x1)))
+    }
+
+    /// Where in [0, `theta_hi`] of a step of `h_try` (s) from the current
+    /// point the step repeated to end there has indicator `i` first on
+    /// its new side, as [`events::crossing`] finds a switch on an
+    /// interpolant; `None` if a step fails its tolerances.
+    fn crossing_of_repeated(
+        &mut self,
+        i: usize,
+        theta_hi: f64,
+        h_try: f64,
+    ) -> Result<Option<f64>, DynamicsError> {
+        let old = self.at.mode[i];
+        let mut error = None;
+        let mut g = |theta: f64| {
+            let (t, x) = if theta == 0.0 {
+                (self.at.t, self.at.x)
+            } else {
+                match self.repeated(theta, h_try) {
+                    Ok(Some(r)) => (self.at.t + theta * h_try, r.x1),
+                    Ok(None) => return None,
+                    Err(e) => {
+                        error = Some(e);
+                        return None;
+                    }
                 }
-                _ => None,
-            },
-        )
+            };
+            self.sys.indicators(self.ws, t, &x);
+            Some(self.ws.indicators[i])
+        };
+        let found = events::crossing(&mut g, old, theta_hi, h_try);
+        match error {
+            Some(e) => Err(e),
+            None => Ok(found),
+        }
+    }
+
+    /// The step from the current point repeated to end at θ = `theta` of
+    /// one of `h_try` (s); `None` if it fails its tolerances (or its
+    /// Newton iteration).
+    fn repeated(&mut self, theta: f64, h_try: f64) -> Result<Option<StepResult<N>>, DynamicsError> {
+        // Its length as the switch's time gives it.
+        let h = (self.at.t + theta * h_try) - self.at.t;
+        Ok(match self.stepper.step(self.sys, self.ws, &self.at, h)? {
+            Attempt::Done(r) if !self.stepper.adapts() || r.err <= MAX_ERROR => Some(r),
+            _ => None,
+        })
     }
 
     /// Accepts the step of `h_try` (s), which may end on `stop` (s).

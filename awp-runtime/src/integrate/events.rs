@@ -152,9 +152,10 @@ fn locate<M: Model<N>, const N: usize>(
         let mut g = |theta: f64| {
             let x = span.dense.at(theta);
             sys.indicators(ws, span.t + theta * span.h, &x);
-            ws.indicators[i]
+            Some(ws.indicators[i])
         };
-        let b = crossing(&mut g, mode[i], theta_hi, span.h);
+        // The interpolant is there at every θ.
+        let b = crossing(&mut g, mode[i], theta_hi, span.h).unwrap_or(theta_hi);
         roots.push((b, i));
         best = best.min(b);
     }
@@ -168,11 +169,17 @@ fn locate<M: Model<N>, const N: usize>(
 
 /// Where in [0, `theta_hi`] the sign of `g` first differs from `old`
 /// (`true`: positive), by the Illinois method, to [`EVENT_TOL`] of a step
-/// of size `h` (s): the bracket's end on the new side.
-fn crossing(g: &mut impl FnMut(f64) -> f64, old: bool, theta_hi: f64, h: f64) -> f64 {
+/// of size `h` (s): the bracket's end on the new side; `None` as soon as
+/// `g` has no value.
+pub(crate) fn crossing(
+    g: &mut impl FnMut(f64) -> Option<f64>,
+    old: bool,
+    theta_hi: f64,
+    h: f64,
+) -> Option<f64> {
     let side = |v: f64| (v > 0.0) == old;
     let (mut a, mut b) = (0.0f64, theta_hi);
-    let mut ga = g(a);
+    let mut ga = g(a)?;
     if !side(ga) {
         // Already on the new side at the start (round-off at a switch).
         ga = if old {
@@ -181,7 +188,7 @@ fn crossing(g: &mut impl FnMut(f64) -> f64, old: bool, theta_hi: f64, h: f64) ->
             -f64::MIN_POSITIVE
         };
     }
-    let mut gb = g(b);
+    let mut gb = g(b)?;
     let mut last = 0;
     for _ in 0..MAX_ITERATIONS {
         if (b - a) * h <= EVENT_TOL {
@@ -191,7 +198,7 @@ fn crossing(g: &mut impl FnMut(f64) -> f64, old: bool, theta_hi: f64, h: f64) ->
         if c <= a || c >= b || !c.is_finite() {
             c = 0.5 * (a + b);
         }
-        let gc = g(c);
+        let gc = g(c)?;
         if side(gc) {
             a = c;
             ga = gc;
@@ -208,7 +215,7 @@ fn crossing(g: &mut impl FnMut(f64) -> f64, old: bool, theta_hi: f64, h: f64) ->
             last = -1;
         }
     }
-    b
+    Some(b)
 }
 
 /// Flips the branches of the indicators `which` in `mode` at `t` (s) and
@@ -250,12 +257,20 @@ mod tests {
     fn illinois_finds_a_crossing_to_the_event_tolerance() {
         // g(θ) = θ − 0.3 over a 1 s step: positive → negative at θ = 0.3
         // when starting from the negative side (old = false).
-        let mut g = |theta: f64| theta - 0.3;
-        let b = crossing(&mut g, false, 1.0, 1.0);
+        let mut g = |theta: f64| Some(theta - 0.3);
+        let b = crossing(&mut g, false, 1.0, 1.0).unwrap();
         assert!(b >= 0.3 && b - 0.3 <= EVENT_TOL, "{b}");
         // A strongly curved indicator, from the positive side.
-        let mut g = |theta: f64| (0.7f64 - theta).powi(3);
-        let b = crossing(&mut g, true, 1.0, 1.0);
+        let mut g = |theta: f64| Some((0.7f64 - theta).powi(3));
+        let b = crossing(&mut g, true, 1.0, 1.0).unwrap();
         assert!(b >= 0.7 && b - 0.7 <= 1e-9, "{b}");
+        // An indicator that cannot be evaluated ends the search at once.
+        let mut calls = 0;
+        let mut g = |theta: f64| {
+            calls += 1;
+            (theta < 0.5).then_some(theta - 0.3)
+        };
+        assert_eq!(crossing(&mut g, false, 1.0, 1.0), None);
+        assert_eq!(calls, 2);
     }
 }
