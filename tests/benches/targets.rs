@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{Discard, RowSink, TimeSeries};
-use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
+use awp_runtime::simulate::{simulate_into_with, RowThread};
 use criterion::{criterion_group, criterion_main, Criterion};
 use tests::CountRows;
 
@@ -41,15 +41,6 @@ fn sweep_settings() -> Integrator {
     let text = std::fs::read_to_string(&path).expect("the shipped sweep");
     let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
     serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
-}
-
-fn settings(integrator: Integrator) -> Settings<5> {
-    Settings {
-        start: Start::StaticEquilibrium,
-        t_end: 5.0,
-        output_rate_hz: 1000.0,
-        integrator,
-    }
 }
 
 /// The best of `n` timings of `f`.
@@ -130,9 +121,15 @@ fn targets(c: &mut Criterion) {
     let sweep = sweep_settings();
     let run_on = |integrator, sink: &mut dyn RowSink, rows: RowThread| {
         black_box(
-            simulate_into_with(&sys, &settings(integrator), sink, &mut |_| {}, rows)
-                .unwrap()
-                .rows,
+            simulate_into_with(
+                &sys,
+                &tests::reference_settings(integrator),
+                sink,
+                &mut |_| {},
+                rows,
+            )
+            .unwrap()
+            .rows,
         );
     };
     let run = |integrator, sink: &mut dyn RowSink| run_on(integrator, sink, RowThread::Auto);

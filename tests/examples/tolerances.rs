@@ -15,20 +15,11 @@ use std::time::Instant;
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{RowSink, TimeSeries};
-use awp_runtime::simulate::{simulate_into_with, RowThread, Settings, Start};
+use awp_runtime::simulate::{simulate_into_with, RowThread};
 use tests::CountRows;
 
 /// Interleaved rounds of timing.
 const ROUNDS: usize = 30;
-
-fn settings(integrator: Integrator) -> Settings<5> {
-    Settings {
-        start: Start::StaticEquilibrium,
-        t_end: 5.0,
-        output_rate_hz: 1000.0,
-        integrator,
-    }
-}
 
 /// The integrators of the command line's triples, or why there are none.
 fn integrators() -> Result<Vec<Integrator>, String> {
@@ -63,9 +54,15 @@ fn main() -> ExitCode {
     let reference = tests::reference::reference();
     // The run's right-hand sides, or its error.
     let run = |i: Integrator, sink: &mut dyn RowSink| {
-        simulate_into_with(&sys, &settings(i), sink, &mut |_| {}, RowThread::Auto)
-            .map(|s| s.statistics.rhs_evaluations)
-            .map_err(|e| e.to_string())
+        simulate_into_with(
+            &sys,
+            &tests::reference_settings(i),
+            sink,
+            &mut |_| {},
+            RowThread::Auto,
+        )
+        .map(|s| s.statistics.rhs_evaluations)
+        .map_err(|e| e.to_string())
     };
     for (k, &i) in all.iter().enumerate() {
         let mut series = TimeSeries::new(Vec::new());

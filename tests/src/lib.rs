@@ -124,6 +124,19 @@ pub fn reference_system() -> awp_runtime::System<models::MediumAwp, 5> {
     awp_cli::machine::scenario_system(&scenario).unwrap()
 }
 
+/// The reference curb manoeuvre's settings (SPEC §5: from the static
+/// equilibrium, 5 s, outputs at 1 kHz) with `integrator`.
+pub fn reference_settings(
+    integrator: awp_runtime::integrate::Integrator,
+) -> awp_runtime::simulate::Settings<5> {
+    awp_runtime::simulate::Settings {
+        start: awp_runtime::simulate::Start::StaticEquilibrium,
+        t_end: 5.0,
+        output_rate_hz: 1000.0,
+        integrator,
+    }
+}
+
 /// Channels whose largest value lies on a kink or a plateau: the
 /// stability margin is the least of the distances to the support
 /// polygon's edges, flat at half the track while the centre of pressure

@@ -4,7 +4,7 @@
 //! natural frequencies and the switch times too.
 
 use awp_runtime::integrate::Integrator;
-use awp_runtime::simulate::{simulate, Settings, Simulation, Start};
+use awp_runtime::simulate::{simulate, Simulation};
 use awp_runtime::{equilibrium, linear, System};
 use models::MediumAwp;
 
@@ -15,13 +15,7 @@ fn system() -> System<MediumAwp, 5> {
 }
 
 fn run(integrator: Integrator) -> Simulation<5> {
-    let settings = Settings {
-        start: Start::StaticEquilibrium,
-        t_end: 5.0,
-        output_rate_hz: 1000.0,
-        integrator,
-    };
-    simulate(&system(), &settings).unwrap()
+    simulate(&system(), &tests::reference_settings(integrator)).unwrap()
 }
 
 /// Every channel within this fraction of its range of the reference at

@@ -4,15 +4,10 @@
 
 use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{Discard, RowSink};
-use awp_runtime::simulate::{simulate_into, simulate_into_with, RowThread, Settings, Start};
+use awp_runtime::simulate::{simulate_into, simulate_into_with, RowThread, Settings};
 
 fn settings() -> Settings<5> {
-    Settings {
-        start: Start::StaticEquilibrium,
-        t_end: 5.0,
-        output_rate_hz: 1000.0,
-        integrator: Integrator::default(),
-    }
+    tests::reference_settings(Integrator::default())
 }
 
 /// A sink that keeps rows and spends a known time on each.
