@@ -365,14 +365,13 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
 
     /// The step from the current point to the `switch` found in `step`
     /// (of `h_try`, s): where it ends (θ of `step`), its interpolant and
-    /// its end. The
-    /// part of `step`'s own interpolant where that is as accurate as the
-    /// method (Dormand–Prince's quartic: the state the switch was located
-    /// on, without a step again); otherwise the step repeated to end
-    /// there, and where its end lies past the switching surface (by its
-    /// own error, not the interpolant's), its length found anew on its
-    /// end's indicator; `None` if a step fails its tolerances (or its
-    /// Newton iteration).
+    /// its end. The part of `step`'s own interpolant where that is as
+    /// accurate as the method (Dormand–Prince's quartic: the state the
+    /// switch was located on, without a step again); otherwise the step
+    /// repeated to end there, and where its end lies past the switching
+    /// surface (by its own error, not the interpolant's), its length
+    /// found anew on its end's indicator; `None` if a step fails its
+    /// tolerances (or its Newton iteration).
     fn step_to_switch(
         &mut self,
         step: &StepResult<N>,
@@ -387,51 +386,73 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
         let Some(r) = self.repeated(theta, h_try)? else {
             return Ok(None);
         };
-        let i = switch.which[0];
-        let old = self.at.mode[i];
-        self.sys
-            .indicators(self.ws, self.at.t + theta * h_try, &r.x1);
-        if (self.ws.indicators[i] > 0.0) == old || !self.stepper.adapts() {
+        if !self.stepper.adapts() {
             return Ok(Some((theta, r.dense, r.x1)));
         }
-        let Some(found) = self.crossing_of_repeated(i, theta, h_try)? else {
+        let i = switch.which[0];
+        let g = self.indicator_at(i, theta * h_try, &r.x1);
+        if (g > 0.0) == self.at.mode[i] {
+            return Ok(Some((theta, r.dense, r.x1)));
+        }
+        let Some((found, r)) = self.crossing_of_repeated(i, (theta, g, r), h_try)? else {
             return Ok(None);
         };
-        Ok(self.repeated(found, h_try)?.map(|r| (found, r.dense, r.x1)))
+        Ok(Some((found, r.dense, r.x1)))
     }
 
-    /// Where in [0, `theta_hi`] of a step of `h_try` (s) from the current
-    /// point the step repeated to end there has indicator `i` first on
-    /// its new side, as [`events::crossing`] finds a switch on an
-    /// interpolant; `None` if a step fails its tolerances.
+    /// Indicator `i` at `h` (s) after the current point, in state `x`.
+    fn indicator_at(&mut self, i: usize, h: f64, x: &State<N>) -> f64 {
+        self.sys.indicators(self.ws, self.at.t + h, x);
+        self.ws.indicators[i]
+    }
+
+    /// Where in [0, θ_hi] of a step of `h_try` (s) from the current point
+    /// the step repeated to end there has indicator `i` first on its new
+    /// side, as [`events::crossing`] finds a switch on an interpolant, and
+    /// that step; `hi` is θ_hi, the indicator there and the step ending
+    /// there. `None` if a step fails its tolerances.
     fn crossing_of_repeated(
         &mut self,
         i: usize,
-        theta_hi: f64,
+        hi: (f64, f64, StepResult<N>),
         h_try: f64,
-    ) -> Result<Option<f64>, DynamicsError> {
+    ) -> Result<Option<(f64, StepResult<N>)>, DynamicsError> {
+        let (theta_hi, g_hi, r_hi) = hi;
         let old = self.at.mode[i];
         let mut error = None;
+        // The latest step ending on the new side: the bracket's end.
+        let mut newest = (theta_hi, r_hi);
         let mut g = |theta: f64| {
-            let (t, x) = if theta == 0.0 {
-                (self.at.t, self.at.x)
-            } else {
-                match self.repeated(theta, h_try) {
-                    Ok(Some(r)) => (self.at.t + theta * h_try, r.x1),
-                    Ok(None) => return None,
-                    Err(e) => {
-                        error = Some(e);
-                        return None;
-                    }
+            if theta == 0.0 {
+                let x = self.at.x;
+                return Some(self.indicator_at(i, 0.0, &x));
+            }
+            if theta == theta_hi {
+                return Some(g_hi);
+            }
+            let r = match self.repeated(theta, h_try) {
+                Ok(Some(r)) => r,
+                Ok(None) => return None,
+                Err(e) => {
+                    error = Some(e);
+                    return None;
                 }
             };
-            self.sys.indicators(self.ws, t, &x);
-            Some(self.ws.indicators[i])
+            let g = self.indicator_at(i, theta * h_try, &r.x1);
+            if (g > 0.0) != old {
+                newest = (theta, r);
+            }
+            Some(g)
         };
         let found = events::crossing(&mut g, old, theta_hi, h_try);
-        match error {
-            Some(e) => Err(e),
-            None => Ok(found),
+        if let Some(e) = error {
+            return Err(e);
+        }
+        match found {
+            // The bracket's end moves only to new-side points: the newest.
+            Some(b) if b == newest.0 => Ok(Some(newest)),
+            Some(b) => Ok(self.repeated(b, h_try)?.map(|r| (b, r))),
+            None => Ok(None),
         }
     }
 

@@ -181,21 +181,15 @@ impl Integrator {
     /// These settings with the rates' tolerance written out where they
     /// leave it to its default: what a run's record states.
     pub fn resolved(&self) -> Integrator {
-        match (*self, self.tolerances()) {
-            (Integrator::DormandPrince { rtol, atol, .. }, Some(tol)) => {
-                Integrator::DormandPrince {
-                    rtol,
-                    atol,
-                    atol_rate: Some(tol.atol_rate),
-                }
-            }
-            (Integrator::Sdirk4 { rtol, atol, .. }, Some(tol)) => Integrator::Sdirk4 {
-                rtol,
-                atol,
-                atol_rate: Some(tol.atol_rate),
-            },
-            (other, _) => other,
+        let mut out = *self;
+        if let (
+            Integrator::DormandPrince { atol_rate, .. } | Integrator::Sdirk4 { atol_rate, .. },
+            Some(tol),
+        ) = (&mut out, self.tolerances())
+        {
+            *atol_rate = Some(tol.atol_rate);
         }
+        out
     }
 
     /// The stepper these settings select.
@@ -224,7 +218,7 @@ fn check_absolute(name: &str, value: f64, unit: &str) -> Result<(), String> {
     }
     if value < MIN_ATOL {
         return Err(format!(
-            "`{name}` {value:e} is below {MIN_ATOL:e} {unit}: below the rounding of a machine's states, no step can meet it (the step size would fall to 0)"
+            "`{name}` {value:e} is below {MIN_ATOL:e} {unit}: below the rounding of a machine's states, steps fail it until their size falls to 0, or the run grinds"
         ));
     }
     Ok(())
