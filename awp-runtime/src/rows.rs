@@ -516,6 +516,11 @@ impl<M: Model<N>, S: RowSink, const N: usize> Monitor<N> for Here<'_, '_, M, S, 
 
     fn step(&mut self, step: &StepSpan<N>, ws: &mut Workspace<N>) -> Result<(), DynamicsError> {
         self.out.keep_going(step.t)?;
+        if !self.rec.wants_rows {
+            // No outputs between the start and the end (the run observes
+            // none): the steps' ends tell how far it is.
+            (self.progress)(step.t + step.h);
+        }
         self.rec.step(step, ws)
     }
 }

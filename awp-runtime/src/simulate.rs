@@ -324,9 +324,16 @@ fn record<M: Model<N>, S: RowSink, const N: usize>(
         width,
     };
     let place = (rows, OutputTimes::count(&times));
+    // A sink without rows sees only the start's: the integration need not
+    // interpolate the state at every output time for nothing.
+    let start_only = vec![0.0];
+    let observed: &dyn OutputTimes = match wants_rows {
+        true => &times,
+        false => &start_only,
+    };
     let (run, rec, out, row_rhs) = record_rows(rec, out, progress, place, |monitor| {
         let (t_end, integrator) = (settings.t_end, settings.integrator);
-        integrate(sys, ws, 0.0, x0, t_end, &times, integrator, monitor)
+        integrate(sys, ws, 0.0, x0, t_end, observed, integrator, monitor)
     })?;
     let Recorder {
         rows,
