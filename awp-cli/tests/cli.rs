@@ -137,6 +137,19 @@ fn a_key_given_twice_names_line_and_column() {
         &["twice.json: malformed JSON at line 5, column 9: the key `speed` is given twice"],
     );
     assert!(!d.join("out").exists());
+    // The integrator's settings are read by key, not as one buffered
+    // enum: a wrong value names its own key.
+    let integrator =
+        r#""integrator": { "method": "dormand_prince", "rtol": 1e-6, "atol": "tight" },"#;
+    std::fs::write(
+        d.join("i.json"),
+        curb.replace("\"t_end\": 5.0,", &format!("\"t_end\": 5.0, {integrator}")),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "i.json"], &d),
+        &["i.json: at `integrator.atol`: invalid type: string \"tight\", expected f64"],
+    );
     let params = std::fs::read_to_string(d.join("medium_awp.json")).unwrap();
     std::fs::write(
         d.join("medium_awp.json"),

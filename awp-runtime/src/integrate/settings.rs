@@ -1,0 +1,349 @@
+//! An integrator's settings ([`Integrator`]): the defaults, what is
+//! refused and what is warned of, and how a scenario writes them.
+//!
+//! They are read as one plain map of every key any method takes, so that
+//! a value of the wrong type is named by its own path
+//! (`integrator.atol_rate`), then checked against the method's keys. (Read
+//! directly as an internally tagged enum, the settings are buffered before
+//! the method is known, and a wrong value is named only as `integrator`.)
+
+use serde::{Deserialize, Serialize};
+
+use crate::state::Tolerances;
+
+/// Which integrator, with its settings.
+#[derive(Copy, Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+#[serde(try_from = "Written")]
+pub enum Integrator {
+    /// Adaptive explicit Dormand–Prince 5(4).
+    DormandPrince {
+        rtol: f64,
+        /// Absolute tolerance of the coordinates (m or rad).
+        atol: f64,
+        /// Absolute tolerance of the rates (m/s or rad/s); absent,
+        /// [`RATE_ATOL_PER_ATOL`] × `atol`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        atol_rate: Option<f64>,
+    },
+    /// Classic RK4 with a fixed step (s).
+    Rk4 { step: f64 },
+    /// Adaptive implicit SDIRK4 (L-stable), for stiff settings.
+    Sdirk4 {
+        rtol: f64,
+        /// As Dormand–Prince's.
+        atol: f64,
+        /// As Dormand–Prince's.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        atol_rate: Option<f64>,
+    },
+}
+
+/// The tightest relative tolerance an adaptive method accepts: a few
+/// hundred ulps, below which rounding alone exceeds the error estimate.
+pub const MIN_RTOL: f64 = 1e-13;
+
+/// The tightest absolute tolerance (m or rad, m/s or rad/s) an adaptive
+/// method accepts: a component near zero carries rounding noise of about
+/// 1e-16 of the state's size. On the reference curb SDIRK4, whose Newton
+/// iteration converges in the same norm, takes 1.6 times as long with
+/// `atol_rate` 1e-16 as with 1e-8, 6 times at 1e-18 and 1000 times at
+/// 1e-20; Dormand–Prince's step size falls to 0 at 1e-25.
+pub const MIN_ATOL: f64 = 1e-16;
+
+/// Above this rtol a run is warned of as loose: on the reference curb,
+/// rtol 1e-3 already puts a channel a few tenths of a percent of its
+/// range off, rtol 1e-1 several times its range.
+pub const LOOSE_RTOL: f64 = 1e-3;
+
+/// The default relative tolerance: every channel of the reference curb
+/// run within 2.3e-6 of its range of the reference solution (issue 10
+/// asks 1e-4), and every output row of every shipped scenario within
+/// 4.4e-6 of its range of its own rtol-1e-10 run (the README's table).
+/// Tighten it per scenario for more digits, loosen it where speed
+/// matters more (the shipped sweep's rtol 1e-4).
+pub const DEFAULT_RTOL: f64 = 1e-6;
+/// The default absolute tolerance of the coordinates (m or rad):
+/// rtol/100.
+pub const DEFAULT_ATOL: f64 = 1e-8;
+/// The rates' absolute tolerance (m/s or rad/s) per unit of the
+/// coordinates' (m or rad) where a scenario gives none (1/s).
+pub const RATE_ATOL_PER_ATOL: f64 = 1.0;
+
+impl Default for Integrator {
+    fn default() -> Integrator {
+        Integrator::DormandPrince {
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            atol_rate: None,
+        }
+    }
+}
+
+impl Integrator {
+    /// Why these settings cannot work, if they cannot.
+    pub fn check(&self) -> Result<(), String> {
+        let Some(tol) = self.tolerances() else {
+            return match *self {
+                Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite()) => {
+                    Err(format!("`step` must be > 0, got {step}"))
+                }
+                _ => Ok(()),
+            };
+        };
+        let rtol = tol.rtol;
+        if !(rtol > 0.0 && rtol < 1.0) {
+            return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
+        }
+        if rtol < MIN_RTOL {
+            return Err(format!(
+                "`rtol` {rtol:e} is below {MIN_RTOL:e}: no step can meet it in double precision (the step size would fall to 0)"
+            ));
+        }
+        check_absolute("atol", tol.atol, "m or rad")?;
+        // Left out, it is atol's (checked just above).
+        check_absolute("atol_rate", tol.atol_rate, "m/s or rad/s")
+    }
+
+    /// A warning for settings that are allowed but loose enough to give
+    /// numbers far from converged: an adaptive method's rtol above
+    /// [`LOOSE_RTOL`].
+    pub fn looseness(&self) -> Option<String> {
+        match *self {
+            Integrator::DormandPrince { rtol, .. } | Integrator::Sdirk4 { rtol, .. }
+                if rtol > LOOSE_RTOL =>
+            {
+                Some(format!(
+                    "`rtol` {rtol} is loose (above {LOOSE_RTOL:e}): the results may be far from converged; the default is {DEFAULT_RTOL:e}, and a run at half the tolerance shows how far"
+                ))
+            }
+            _ => None,
+        }
+    }
+}
+
+impl Integrator {
+    /// An adaptive method's tolerances, the rates' filled in where the
+    /// settings leave it out; `None` for a fixed step.
+    pub fn tolerances(&self) -> Option<Tolerances> {
+        match *self {
+            Integrator::DormandPrince {
+                rtol,
+                atol,
+                atol_rate,
+            }
+            | Integrator::Sdirk4 {
+                rtol,
+                atol,
+                atol_rate,
+            } => Some(tolerances(rtol, atol, atol_rate)),
+            Integrator::Rk4 { .. } => None,
+        }
+    }
+
+    /// These settings with the rates' tolerance written out where they
+    /// leave it to its default: what a run's record states.
+    pub fn resolved(&self) -> Integrator {
+        let mut out = *self;
+        if let (
+            Integrator::DormandPrince { atol_rate, .. } | Integrator::Sdirk4 { atol_rate, .. },
+            Some(tol),
+        ) = (&mut out, self.tolerances())
+        {
+            *atol_rate = Some(tol.atol_rate);
+        }
+        out
+    }
+}
+
+/// Why the absolute tolerance `name` = `value` (in `unit`) cannot work, if
+/// it cannot.
+fn check_absolute(name: &str, value: f64, unit: &str) -> Result<(), String> {
+    if !(value > 0.0 && value.is_finite()) {
+        return Err(format!("`{name}` must be > 0, got {value}"));
+    }
+    if value < MIN_ATOL {
+        return Err(format!(
+            "`{name}` {value:e} is below {MIN_ATOL:e} {unit}: below the rounding of a machine's states, steps fail it until their size falls to 0, or the run grinds"
+        ));
+    }
+    Ok(())
+}
+
+/// The tolerances of a scenario's settings, the rates' filled in where
+/// they leave it out.
+pub(super) fn tolerances(rtol: f64, atol: f64, atol_rate: Option<f64>) -> Tolerances {
+    Tolerances {
+        rtol,
+        atol,
+        atol_rate: atol_rate.unwrap_or(RATE_ATOL_PER_ATOL * atol),
+    }
+}
+
+/// The methods by their written names.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum Method {
+    DormandPrince,
+    Rk4,
+    Sdirk4,
+}
+
+impl Method {
+    /// The written name.
+    fn name(self) -> &'static str {
+        match self {
+            Method::DormandPrince => "dormand_prince",
+            Method::Rk4 => "rk4",
+            Method::Sdirk4 => "sdirk4",
+        }
+    }
+
+    /// The keys the method takes beside `method`.
+    fn keys(self) -> &'static [&'static str] {
+        match self {
+            Method::DormandPrince | Method::Sdirk4 => &["rtol", "atol", "atol_rate"],
+            Method::Rk4 => &["step"],
+        }
+    }
+}
+
+/// The written form of [`Integrator`]: the method and every key any
+/// method takes.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Written {
+    method: Method,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    atol_rate: Option<f64>,
+    step: Option<f64>,
+}
+
+impl Written {
+    /// The keys given, with their values.
+    fn given(&self) -> [(&'static str, Option<f64>); 4] {
+        [
+            ("rtol", self.rtol),
+            ("atol", self.atol),
+            ("atol_rate", self.atol_rate),
+            ("step", self.step),
+        ]
+    }
+}
+
+/// `value` of the key `name`, which the method needs.
+fn required(value: Option<f64>, name: &str) -> Result<f64, String> {
+    value.ok_or_else(|| format!("missing field `{name}`"))
+}
+
+impl TryFrom<Written> for Integrator {
+    type Error = String;
+
+    fn try_from(w: Written) -> Result<Integrator, String> {
+        let keys = w.method.keys();
+        if let Some((name, _)) = w
+            .given()
+            .into_iter()
+            .find(|(name, v)| v.is_some() && !keys.contains(name))
+        {
+            let expected: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+            return Err(format!(
+                "unknown field `{name}` for method `{}`, expected one of {}",
+                w.method.name(),
+                expected.join(", ")
+            ));
+        }
+        Ok(match w.method {
+            Method::DormandPrince => Integrator::DormandPrince {
+                rtol: required(w.rtol, "rtol")?,
+                atol: required(w.atol, "atol")?,
+                atol_rate: w.atol_rate,
+            },
+            Method::Sdirk4 => Integrator::Sdirk4 {
+                rtol: required(w.rtol, "rtol")?,
+                atol: required(w.atol, "atol")?,
+                atol_rate: w.atol_rate,
+            },
+            Method::Rk4 => Integrator::Rk4 {
+                step: required(w.step, "step")?,
+            },
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error of reading `json` as an integrator, with its path.
+    fn error(json: &str) -> String {
+        let de = &mut serde_json::Deserializer::from_str(json);
+        let e = serde_path_to_error::deserialize::<_, Integrator>(de).unwrap_err();
+        format!("at `{}`: {}", e.path(), e.inner())
+    }
+
+    #[test]
+    fn every_mistake_is_named_by_its_key() {
+        let cases = [
+            (
+                r#"{"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8, "atol_rate": "abc"}"#,
+                "at `atol_rate`: invalid type: string \"abc\", expected f64",
+            ),
+            (
+                r#"{"method": "rk4", "step": true}"#,
+                "at `step`: invalid type: boolean `true`, expected f64",
+            ),
+            (
+                r#"{"method": "dormand_prince", "rtol": 1e-6}"#,
+                "missing field `atol`",
+            ),
+            (
+                r#"{"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8, "step": 1e-3}"#,
+                "unknown field `step` for method `dormand_prince`, expected one of `rtol`, `atol`, `atol_rate`",
+            ),
+            (
+                r#"{"method": "rk4", "step": 1e-3, "rtol": 1e-6}"#,
+                "unknown field `rtol` for method `rk4`, expected one of `step`",
+            ),
+            (
+                r#"{"method": "sdirk4", "rtol": 1e-6, "atol": 1e-8, "atl": 1e-8}"#,
+                "at `atl`: unknown field `atl`",
+            ),
+            (r#"{"method": "dopri"}"#, "at `method`: unknown variant `dopri`"),
+            (r#"{"rtol": 1e-6, "atol": 1e-8}"#, "missing field `method`"),
+        ];
+        for (json, expected) in cases {
+            let got = error(json);
+            assert!(
+                got.contains(expected),
+                "{json}: got {got}, expected {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_written_form_reads_back_what_is_written() {
+        for integrator in [
+            Integrator::default(),
+            Integrator::DormandPrince {
+                rtol: 1e-4,
+                atol: 1e-6,
+                atol_rate: Some(3e-5),
+            },
+            Integrator::Rk4 { step: 1e-3 },
+            Integrator::Sdirk4 {
+                rtol: 1e-5,
+                atol: 1e-7,
+                atol_rate: None,
+            },
+        ] {
+            let text = serde_json::to_string(&integrator).unwrap();
+            assert_eq!(
+                serde_json::from_str::<Integrator>(&text).unwrap(),
+                integrator,
+                "{text}"
+            );
+        }
+    }
+}
