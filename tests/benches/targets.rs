@@ -12,6 +12,10 @@
 //!    summary from the solution's steps), as cases per minute on the
 //!    machine's cores; target ≥ 100,000 a minute on 2 cores;
 //!
+//! each beside its integration alone (the steps with their events, no
+//! rows, no summary): the least a run can take however its rows and
+//! summary are computed or spread over cores;
+//!
 //! and the model compiler's time for 5 (the reference) and 16 (a chain)
 //! coordinates beside them. The Python side runs only if its environment
 //! is installed (`tests/benches/baseline/install.sh`); otherwise the
@@ -22,10 +26,14 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use awp_runtime::integrate::Integrator;
+use awp_runtime::equilibrium::static_equilibrium;
+use awp_runtime::integrate::{integrate, Integrator};
 use awp_runtime::results::{Discard, RowSink, TimeSeries};
 use awp_runtime::simulate::{simulate_into_with, RowThread};
+use awp_runtime::system::Workspace;
+use awp_runtime::State;
 use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::SVector;
 use tests::CountRows;
 
 /// Every channel within this fraction of its range of the reference, on
@@ -143,6 +151,35 @@ fn targets(c: &mut Criterion) {
         || run(Integrator::default(), &mut CountRows(0)),
         || run_on(Integrator::default(), &mut CountRows(0), RowThread::Same),
     );
+    // The integration alone at the defaults (no rows, no summary): the
+    // floor of a run however its rows are spread over cores.
+    let eq = static_equilibrium(&sys, 0.0, SVector::zeros()).unwrap();
+    let x0 = State {
+        q: eq.q,
+        qd: SVector::zeros(),
+    };
+    let integration_alone = |integrator| {
+        best_of(30, || {
+            let mut ws = sys.workspace();
+            let mut nothing = |_: f64, _: &State<5>, _: &[bool], _: &mut Workspace<5>| Ok(());
+            let start_only = vec![0.0];
+            black_box(
+                integrate(
+                    &sys,
+                    &mut ws,
+                    0.0,
+                    x0,
+                    5.0,
+                    &start_only,
+                    integrator,
+                    &mut nothing,
+                )
+                .unwrap(),
+            );
+        })
+    };
+    let run_floor = integration_alone(Integrator::default());
+    let case_floor = integration_alone(sweep);
     // Target 2: one sweep case, no rows.
     let case = best_of(30, || {
         run(sweep, &mut Discard);
@@ -155,6 +192,10 @@ fn targets(c: &mut Criterion) {
         "  awp default run: {:.2} ms (the rows on a worker thread beside the integration; {:.2} ms all on one thread; run by run, one thread takes {worker_gain:.2}x as long), worst channel {channel} {awp_deviation:.2e} of range",
         awp_run.as_secs_f64() * 1e3,
         one_thread.as_secs_f64() * 1e3
+    );
+    println!(
+        "  of which the integration alone (no rows, no summary): {:.2} ms, the least a run can take however its rows are spread",
+        run_floor.as_secs_f64() * 1e3
     );
     match python() {
         Ok(p) => {
@@ -169,17 +210,20 @@ fn targets(c: &mut Criterion) {
                 p["worst_deviation"].as_f64().unwrap_or(f64::NAN)
             );
             println!(
-                "  target 1: awp is {:.1}x the Python pipeline ({:.1}x on one thread, as Python runs; target 100x)",
+                "  target 1: awp is {:.1}x the Python pipeline ({:.1}x on one thread, as Python runs; target 100x); the integration alone is {:.1}x",
                 total / awp_run.as_secs_f64(),
-                total / one_thread.as_secs_f64()
+                total / one_thread.as_secs_f64(),
+                total / run_floor.as_secs_f64()
             );
         }
         Err(why) => println!("  target 1: no ratio: {why}"),
     }
     println!(
-        "  target 2: one sweep case {:.2} ms: {:.0} cases a minute on {cores} cores (target 100,000 on 2)",
+        "  target 2: one sweep case {:.2} ms: {:.0} cases a minute on {cores} cores (target 100,000 on 2); its integration alone {:.2} ms, {:.0} a minute",
         case.as_secs_f64() * 1e3,
-        per_minute
+        per_minute,
+        case_floor.as_secs_f64() * 1e3,
+        60.0 / case_floor.as_secs_f64() * cores as f64
     );
     derivation_times();
     println!();
