@@ -597,3 +597,78 @@ fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
         other => panic!("{:?}", other.map(|s| s.statistics)),
     }
 }
+
+/// A 500 kg mass off the ground (no gravity) driven up by 5000 N while it
+/// moves down at 1 m/s: y = 0.545 − t + 5·t² dips 5 mm into a tyre of
+/// R_0 = 0.5 m between t = 0.068 and 0.132 s and leaves it again, the
+/// tyre's branches frozen off, within a step of 0.3 s whose end is clear
+/// of the ground. Dormand–Prince's stage at θ = 0.3 (t = 0.09 s) sees the
+/// dip; the switch is located on the dense output (exact here: the
+/// motion is quadratic) at the tyre law's first sign change, where
+/// k·d + c·ḋ = 0: t² − 0.18·t + 0.007 = 0. The dense output's own probes
+/// (θ = 1/3) find it as well.
+#[test]
+fn a_dip_inside_one_step_is_seen_by_the_stages_and_located_on_the_dense_output() {
+    let (k, c) = (2.0e5, 2.0e3);
+    let tyre = Wheel {
+        channel: "F".into(),
+        marker: 0,
+        side: Side::Left,
+        x: 0.0,
+        tyre: TyreLaw { k, c, r0: 0.5 },
+    };
+    let push: Element<1> = Arc::new(ExternalForce {
+        channel: "P".into(),
+        marker: 0,
+        force: Arc::new(|_| Vector3::new(0.0, 5000.0, 0.0)),
+    });
+    let params = PointMassParams {
+        model: None,
+        m: 500.0,
+        g: 0.0,
+    };
+    let sys = System::<PointMass, 1>::new(params, vec![tyre], vec![push], Road::flat(1)).unwrap();
+    let mut ws = sys.workspace();
+    let x = State {
+        q: SVector::<f64, 1>::new(0.545),
+        qd: SVector::<f64, 1>::new(-1.0),
+    };
+    let mode = sys.mode_at(&mut ws, 0.0, &x, false);
+    assert!(
+        mode.iter().all(|&m| !m),
+        "off the ground at the start: {mode:?}"
+    );
+    let f = sys.derivative(&mut ws, 0.0, &x, &mode).unwrap();
+    let at = Point {
+        t: 0.0,
+        x,
+        f,
+        mode: mode.clone(),
+    };
+    let h = 0.3;
+    let mut dp = DormandPrince::new(Tolerances {
+        rtol: 1e-6,
+        atol: 1e-8,
+        atol_rate: 1e-8,
+    });
+    let Attempt::Done(mut step) =
+        Stepper::<PointMass, 1>::step(&mut dp, &sys, &mut ws, &at, h).unwrap()
+    else {
+        panic!("an explicit step has no Newton iteration to fail");
+    };
+    let looks = step.looks.expect("Dormand–Prince keeps its stages' signs");
+    assert_eq!(looks.theta, [0.3, 0.8]);
+    assert!((0..mode.len()).any(|i| looks.positive(0, i)), "{looks:?}");
+    assert!((0..mode.len()).all(|i| !looks.positive(1, i)), "{looks:?}");
+    let clamp_on = (0.18 - (0.18f64 * 0.18 - 4.0 * 0.007).sqrt()) / 2.0;
+    for (label, looks) in [("stages", Some(looks)), ("dense output", None)] {
+        step.looks = looks;
+        let switch = events::find(&sys, &mut ws, (0.0, h), &step, &mode, &[])
+            .unwrap_or_else(|| panic!("{label}: the dip is missed"));
+        let t = switch.theta * h;
+        assert!(
+            (t - clamp_on).abs() < 1e-9,
+            "{label}: switch at {t} s, expected {clamp_on} s"
+        );
+    }
+}

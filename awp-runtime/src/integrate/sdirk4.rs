@@ -252,6 +252,7 @@ fn step<M: Model<N>, const N: usize>(
             f1,
             h,
         },
+        looks: None,
     }))
 }
 
