@@ -150,6 +150,28 @@ fn a_key_given_twice_names_line_and_column() {
         &awp(&["simulate", "i.json"], &d),
         &["i.json: at `integrator.atol`: invalid type: string \"tight\", expected f64"],
     );
+    // An array of the values is not the object of settings.
+    let array = r#""integrator": ["rk4", null, null, null, 1e-3],"#;
+    std::fs::write(
+        d.join("a.json"),
+        curb.replace("\"t_end\": 5.0,", &format!("\"t_end\": 5.0, {array}")),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "a.json"], &d),
+        &["a.json: at `integrator`: invalid type: sequence, expected an object of settings"],
+    );
+    // A fixed step that would take billions of steps is refused up front.
+    let tiny = r#""integrator": {"method": "rk4", "step": 1e-9},"#;
+    std::fs::write(
+        d.join("k.json"),
+        curb.replace("\"t_end\": 5.0,", &format!("\"t_end\": 5.0, {tiny}")),
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "k.json"], &d),
+        &["k.json: invalid settings: at `integrator`: `step` 1e-9 s takes 5000000000 steps over `t_end` 5 s, more than the 1e8 a run may take"],
+    );
     let params = std::fs::read_to_string(d.join("medium_awp.json")).unwrap();
     std::fs::write(
         d.join("medium_awp.json"),
@@ -700,6 +722,21 @@ fn a_loose_tolerance_is_warned_of() {
         "{}",
         stderr(&o)
     );
+    // Loose absolute tolerances too, each named with its unit.
+    let abs = short.replace(
+        "\"t_end\"",
+        r#""integrator": {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-4, "atol_rate": 2}, "t_end""#,
+    );
+    std::fs::write(d.join("abs.json"), abs).unwrap();
+    let o = awp(&["simulate", "abs.json", "--out", "abs", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for expected in [
+        "warning: `atol` 1e-4 m or rad is loose (above 1e-5)",
+        "warning: `atol_rate` 2e0 m/s or rad/s is loose (above 1e0)",
+    ] {
+        assert!(stderr(&o).contains(expected), "{expected}: {}", stderr(&o));
+    }
+    assert!(!stderr(&o).contains("`rtol`"), "{}", stderr(&o));
 }
 
 #[test]

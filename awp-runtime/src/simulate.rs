@@ -78,6 +78,11 @@ const OUTPUT_COUNT_SLACK: f64 = 1e-9;
 /// for the reference machine (a row of its 27 channels is about 0.54 kB).
 pub const MAX_OUTPUT_ROWS: f64 = 1e8;
 
+/// The most steps a fixed-step run may take, refused before any work:
+/// RK4's steps on the reference machine take about 2 µs each, so 1e8 are
+/// several minutes without a row to show for them past the outputs.
+pub const MAX_FIXED_STEPS: f64 = 1e8;
+
 /// The bytes of a CSV row per channel, about, for the estimate in the
 /// message that refuses too many rows.
 const CSV_BYTES_PER_VALUE: f64 = 20.0;
@@ -274,7 +279,18 @@ fn check_settings<M: Model<N>, const N: usize>(
     settings
         .integrator
         .check()
-        .map_err(SimulationError::Settings)
+        .map_err(|e| SimulationError::Settings(format!("at `integrator`: {e}")))?;
+    if let Integrator::Rk4 { step } = settings.integrator {
+        let steps = settings.t_end / step;
+        if steps > MAX_FIXED_STEPS {
+            return Err(SimulationError::Settings(format!(
+                "at `integrator`: `step` {step:e} s takes {} steps over `t_end` {} s, more than the {MAX_FIXED_STEPS:.0e} a run may take; use a larger step or an adaptive method",
+                count_text(steps),
+                settings.t_end
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The state at t = 0, and the equilibrium when the run starts from it.

@@ -7,7 +7,10 @@
 //! directly as an internally tagged enum, the settings are buffered before
 //! the method is known, and a wrong value is named only as `integrator`.)
 
-use serde::{Deserialize, Serialize};
+use std::fmt;
+
+use serde::de::{self, value::MapAccessDeserializer, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::state::Tolerances;
 
@@ -55,6 +58,17 @@ pub const MIN_ATOL: f64 = 1e-16;
 /// rtol 1e-3 already puts a channel a few tenths of a percent of its
 /// range off, rtol 1e-1 several times its range.
 pub const LOOSE_RTOL: f64 = 1e-3;
+
+/// Above this atol (m or rad) a run is warned of as loose: on the
+/// reference curb at rtol 1e-6, atol 1e-5 puts the front axle's roll rate
+/// 3e-3 of its range off (as rtol 1e-3 does), 1e-4 3e-2, 1e-3 half its
+/// range.
+pub const LOOSE_ATOL: f64 = 1e-5;
+
+/// Above this atol_rate (m/s or rad/s) a run is warned of as loose: on
+/// the reference curb at rtol 1e-6 and atol 1e-8, atol_rate 1e-2 puts the
+/// front axle's roll rate 7.5e-4 of its range off, 1 1.7e-3.
+pub const LOOSE_ATOL_RATE: f64 = 1.0;
 
 /// The default relative tolerance: every channel of the reference curb
 /// run within 2.3e-6 of its range of the reference solution (issue 10
@@ -105,20 +119,39 @@ impl Integrator {
         check_absolute("atol_rate", tol.atol_rate, "m/s or rad/s")
     }
 
-    /// A warning for settings that are allowed but loose enough to give
+    /// Warnings for settings that are allowed but loose enough to give
     /// numbers far from converged: an adaptive method's rtol above
-    /// [`LOOSE_RTOL`].
-    pub fn looseness(&self) -> Option<String> {
-        match *self {
-            Integrator::DormandPrince { rtol, .. } | Integrator::Sdirk4 { rtol, .. }
-                if rtol > LOOSE_RTOL =>
-            {
-                Some(format!(
-                    "`rtol` {rtol} is loose (above {LOOSE_RTOL:e}): the results may be far from converged; the default is {DEFAULT_RTOL:e}, and a run at half the tolerance shows how far"
-                ))
-            }
-            _ => None,
+    /// [`LOOSE_RTOL`], atol above [`LOOSE_ATOL`], atol_rate above
+    /// [`LOOSE_ATOL_RATE`].
+    pub fn looseness(&self) -> Vec<String> {
+        let Some(tol) = self.tolerances() else {
+            return Vec::new();
+        };
+        let hint = "a run at half the tolerance shows how far";
+        let mut warnings = Vec::new();
+        if tol.rtol > LOOSE_RTOL {
+            warnings.push(format!(
+                "`rtol` {} is loose (above {LOOSE_RTOL:e}): the results may be far from converged; the default is {DEFAULT_RTOL:e}, and {hint}",
+                tol.rtol
+            ));
         }
+        for (name, value, limit, unit, default) in [
+            ("atol", tol.atol, LOOSE_ATOL, "m or rad", DEFAULT_ATOL),
+            (
+                "atol_rate",
+                tol.atol_rate,
+                LOOSE_ATOL_RATE,
+                "m/s or rad/s",
+                DEFAULT_ATOL,
+            ),
+        ] {
+            if value > limit {
+                warnings.push(format!(
+                    "`{name}` {value:e} {unit} is loose (above {limit:e}): the results may be far from converged; the default is {default:e}, and {hint}"
+                ));
+            }
+        }
+        warnings
     }
 }
 
@@ -181,21 +214,23 @@ pub(super) fn tolerances(rtol: f64, atol: f64, atol_rate: Option<f64>) -> Tolera
 }
 
 /// The methods by their written names.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
 enum Method {
     DormandPrince,
     Rk4,
     Sdirk4,
 }
 
+/// Every method's written name.
+const METHOD_NAMES: [&str; 3] = ["dormand_prince", "rk4", "sdirk4"];
+
 impl Method {
     /// The written name.
     fn name(self) -> &'static str {
         match self {
-            Method::DormandPrince => "dormand_prince",
-            Method::Rk4 => "rk4",
-            Method::Sdirk4 => "sdirk4",
+            Method::DormandPrince => METHOD_NAMES[0],
+            Method::Rk4 => METHOD_NAMES[1],
+            Method::Sdirk4 => METHOD_NAMES[2],
         }
     }
 
@@ -208,19 +243,68 @@ impl Method {
     }
 }
 
-/// The written form of [`Integrator`]: the method and every key any
-/// method takes.
+/// A method is written as its name, a string (nothing else: serde's
+/// derive would take `{"rk4": null}` too).
+impl<'de> Deserialize<'de> for Method {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
+        let name = String::deserialize(d)?;
+        [Method::DormandPrince, Method::Rk4, Method::Sdirk4]
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| de::Error::unknown_variant(&name, &METHOD_NAMES))
+    }
+}
+
+/// A number given under a key: `null` is not one (absent is the way to
+/// leave a key out).
+fn number<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    f64::deserialize(d).map(Some)
+}
+
+/// The keys of the written form of [`Integrator`]: the method and every
+/// key any method takes.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Written {
+struct Keys {
     method: Method,
+    #[serde(default, deserialize_with = "number")]
     rtol: Option<f64>,
+    #[serde(default, deserialize_with = "number")]
     atol: Option<f64>,
+    #[serde(default, deserialize_with = "number")]
     atol_rate: Option<f64>,
+    #[serde(default, deserialize_with = "number")]
     step: Option<f64>,
 }
 
-impl Written {
+/// The written form of [`Integrator`]: an object of [`Keys`] (serde's
+/// derive would take an array of their values too).
+struct Written(Keys);
+
+impl<'de> Deserialize<'de> for Written {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Written, D::Error> {
+        d.deserialize_map(AnObject)
+    }
+}
+
+/// Reads [`Written`] from an object only.
+struct AnObject;
+
+impl<'de> Visitor<'de> for AnObject {
+    type Value = Written;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(
+            r#"an object of settings, e.g. {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8}"#,
+        )
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Written, A::Error> {
+        Keys::deserialize(MapAccessDeserializer::new(map)).map(Written)
+    }
+}
+
+impl Keys {
     /// The keys given, with their values.
     fn given(&self) -> [(&'static str, Option<f64>); 4] {
         [
@@ -240,7 +324,7 @@ fn required(value: Option<f64>, name: &str) -> Result<f64, String> {
 impl TryFrom<Written> for Integrator {
     type Error = String;
 
-    fn try_from(w: Written) -> Result<Integrator, String> {
+    fn try_from(Written(w): Written) -> Result<Integrator, String> {
         let keys = w.method.keys();
         if let Some((name, _)) = w
             .given()
@@ -310,7 +394,13 @@ mod tests {
                 r#"{"method": "sdirk4", "rtol": 1e-6, "atol": 1e-8, "atl": 1e-8}"#,
                 "at `atl`: unknown field `atl`",
             ),
-            (r#"{"method": "dopri"}"#, "at `method`: unknown variant `dopri`"),
+            (r#"{"method": "dopri"}"#, "at `method`: unknown variant `dopri`, expected one of `dormand_prince`, `rk4`, `sdirk4`"),
+            (r#"{"method": 4}"#, "at `method`: invalid type: integer `4`, expected a string"),
+            (r#"{"method": {"rk4": null}, "step": 1e-3}"#, "at `method`: invalid type: map, expected a string"),
+            (r#"["rk4", null, null, null, 1e-3]"#, "invalid type: sequence, expected an object of settings"),
+            (r#""rk4""#, "invalid type: string \"rk4\", expected an object of settings"),
+            (r#"{"method": "dormand_prince", "rtol": null, "atol": 1e-8}"#, "at `rtol`: invalid type: null, expected f64"),
+            (r#"{"method": "rk4", "step": 1e-3, "atol_rate": null}"#, "at `atol_rate`: invalid type: null, expected f64"),
             (r#"{"rtol": 1e-6, "atol": 1e-8}"#, "missing field `method`"),
         ];
         for (json, expected) in cases {
