@@ -21,6 +21,10 @@ use awp_runtime::results::CsvRows;
 use awp_runtime::simulate::RowThread;
 use clap::{Parser, Subcommand, ValueEnum};
 
+/// A run whose every case failed shows this many of the other cases'
+/// errors beside the first's.
+const FAILURES_SHOWN: usize = 10;
+
 /// Dynamic loads on aerial work platforms: models, equations, simulations.
 #[derive(Parser)]
 #[command(name = "awp", version, about)]
@@ -519,17 +523,34 @@ fn run_loadcases(
         .to_vec();
     let staging = Staging::new(&out, &fixed)?;
     let results = pool.install(|| cases.run());
-    let envelope = awp_cli::loadcases::envelope(&results);
+    let Some(envelope) = awp_cli::loadcases::envelope(&results) else {
+        // Nothing to show but the errors: an earlier run's envelope in
+        // `out` is not replaced by a table of them.
+        let failures: Vec<String> = results
+            .iter()
+            .map(|r| format!("case `{}` failed: {}", r.name, r.status))
+            .collect();
+        let first = results
+            .first()
+            .map(|r| format!("; `{}`: {}", r.name, r.status));
+        return Err(app_err!(
+            "{}: every case failed{}; nothing was written ({} keeps what it had){}",
+            file.display(),
+            first.unwrap_or_default(),
+            out.display(),
+            other_failures(failures.get(1..).unwrap_or_default())
+        ));
+    };
     let mut files = vec![(
         "cases.csv".to_string(),
         awp_cli::loadcases::cases_csv(&results).into_bytes(),
     )];
-    if let Some(e) = &envelope {
-        files.push(("envelope.json".to_string(), pretty(e)?.into_bytes()));
-        files.push(("envelope.csv".to_string(), e.to_csv().into_bytes()));
-        if !no_plots {
-            files.extend(awp_cli::loadcases::chart::envelope_charts(&results, e)?);
-        }
+    files.push(("envelope.json".to_string(), pretty(&envelope)?.into_bytes()));
+    files.push(("envelope.csv".to_string(), envelope.to_csv().into_bytes()));
+    if !no_plots {
+        files.extend(awp_cli::loadcases::chart::envelope_charts(
+            &results, &envelope,
+        )?);
     }
     // An earlier run's envelope and charts that this one does not replace
     // would sit beside results they are not part of.
@@ -543,21 +564,30 @@ fn run_loadcases(
             eprintln!("warning: case `{}`: {w}", r.name);
         }
     }
-    let Some(e) = envelope else {
-        let first = results
-            .first()
-            .map(|r| format!("; `{}`: {}", r.name, r.status));
-        return Err(app_err!(
-            "{}: every case failed{}; cases.csv gives each one's error",
-            file.display(),
-            first.unwrap_or_default()
-        ));
-    };
     let failed: Vec<_> = results.iter().filter(|r| r.status != "ok").collect();
     for r in &failed {
         eprintln!("warning: case `{}` failed: {}", r.name, r.status);
     }
-    say(&tables::envelope(&e, results.len(), failed.len()))
+    say(&tables::envelope(&envelope, results.len(), failed.len()))
+}
+
+/// The failures beyond the first of a run whose every case failed, as
+/// lines to follow the error that names the first: up to
+/// [`FAILURES_SHOWN`], then how many more; nothing without others.
+fn other_failures(others: &[String]) -> String {
+    if others.is_empty() {
+        return String::new();
+    }
+    let mut text = String::from("; the other cases:");
+    for f in others.iter().take(FAILURES_SHOWN) {
+        text.push_str("\n  ");
+        text.push_str(f);
+    }
+    if others.len() > FAILURES_SHOWN {
+        let more = others.len() - FAILURES_SHOWN;
+        text.push_str(&format!("\n  … and {more} more"));
+    }
+    text
 }
 
 /// `awp fatigue`: reads the series, counts every channel, writes
@@ -646,6 +676,26 @@ fn run_sweep(
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     let failed = results.rows.iter().filter(|r| !r.is_ok()).count();
+    if let Some(first) = results
+        .rows
+        .first()
+        .filter(|_| failed == results.rows.len())
+    {
+        // Nothing to show but the errors: an earlier sweep's results in
+        // `out` are not replaced by a table of them.
+        let others: Vec<String> = results.rows[1..]
+            .iter()
+            .map(|r| format!("case {}: {}", r.case, r.status))
+            .collect();
+        return Err(app_err!(
+            "{}: every case failed (case {}: {}); nothing was written ({} keeps what it had){}",
+            path.display(),
+            first.case,
+            first.status,
+            out.display(),
+            other_failures(&others)
+        ));
+    }
     // The results first: a plot that cannot be drawn loses nothing else.
     print_written(&write_all(&out, &sweep_files(&results)?)?)?;
     let counts = format!(
@@ -657,20 +707,6 @@ fn run_sweep(
         pool.current_num_threads(),
         results.rows.len() as f64 / wall
     );
-    if let Some(first) = results
-        .rows
-        .first()
-        .filter(|_| failed == results.rows.len())
-    {
-        // No plot to draw: the cases' error is the news.
-        say(&counts)?;
-        return Err(app_err!(
-            "{}: every case failed (case {}: {}); sweep.csv gives each one's error",
-            path.display(),
-            first.case,
-            first.status
-        ));
-    }
     if let Some(p) = &sweep.file.plot {
         let png = render_sweep(&results, &p.x, &p.y)?;
         print_written(&write_all(&out, &[("sweep.png".to_string(), png)])?)?;

@@ -215,15 +215,15 @@ fn a_matrix_combines_levels_in_order_and_a_level_may_name_a_parameter_file() {
         "matrix": {"a": {"x": 3, "y": {"parameters": "gone.json"}}}
     });
     std::fs::write(d.join("bad.json"), bad.to_string()).unwrap();
+    // Every case fails: nothing is written, and the error names each.
     assert_clean_error(
         &awp(&["loadcases", "bad.json", "--out", "b", "--no-plots"], &d),
-        &["bad.json: every case failed; `x`: bad.json: case `x`: at `matrix.a.x`: expected an object of overrides, found a number"],
+        &[
+            "bad.json: every case failed; `x`: bad.json: case `x`: at `matrix.a.x`: expected an object of overrides, found a number; nothing was written (b keeps what it had); the other cases:",
+            "\n  case `y` failed: bad.json: case `y`: at `matrix.a.y`: at `parameters`: cannot read",
+        ],
     );
-    let csv = std::fs::read_to_string(d.join("b/cases.csv")).unwrap();
-    assert!(
-        csv.contains("bad.json: case `y`: at `matrix.a.y`: at `parameters`: cannot read"),
-        "{csv}"
-    );
+    assert!(!d.join("b").exists());
 }
 
 #[test]
@@ -267,7 +267,9 @@ fn a_parameter_file_replaces_the_base_parameters_and_stale_results_go() {
     };
     assert!(figure(2) < figure(1), "{csv}");
     assert!(d.join("o/envelope_pin_f_Fy.png").is_file());
-    // Every case failing now: the earlier envelope and charts go.
+    // Every case failing now (a one-key typo): the earlier results stay,
+    // byte for byte.
+    let before: Vec<(String, Vec<u8>)> = folder_contents(&d.join("o"));
     let bad = serde_json::json!({
         "base": models.join("medium_awp/curb.json"),
         "cases": {"neg": {"t_end": -1}}
@@ -275,12 +277,12 @@ fn a_parameter_file_replaces_the_base_parameters_and_stale_results_go() {
     std::fs::write(d.join("bad.json"), bad.to_string()).unwrap();
     assert_clean_error(
         &awp(&["loadcases", "bad.json", "--out", "o"], &d),
-        &["every case failed"],
+        &[
+            "every case failed",
+            "nothing was written (o keeps what it had)",
+        ],
     );
-    assert!(d.join("o/cases.csv").is_file());
-    for gone in ["envelope.json", "envelope.csv", "envelope_pin_f_Fy.png"] {
-        assert!(!d.join("o").join(gone).exists(), "{gone}");
-    }
+    assert_eq!(folder_contents(&d.join("o")), before);
     // An output that is a file is refused before any case runs.
     std::fs::write(d.join("taken"), "x").unwrap();
     assert_clean_error(
@@ -314,4 +316,15 @@ fn a_parameter_file_replaces_the_base_parameters_and_stale_results_go() {
         &awp(&["loadcases", "p.json"], &d),
         &["at `base`:", "is not a scenario"],
     );
+}
+
+/// Every file of `dir` by name with its bytes, in name order.
+fn folder_contents(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+        .collect();
+    files.sort();
+    files
 }

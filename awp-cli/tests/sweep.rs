@@ -384,7 +384,8 @@ fn a_plot_of_no_figure_is_refused_before_any_case_and_a_sweep_of_failures_fails(
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(e.contains("at `plot.y`: `F_fl_mx` is not a figure of this sweep; the figures are F_fl_max, F_fl_min"), "{e}");
     assert!(!d.join("typo").exists());
-    // Every case fails: the rows are written, and the command fails.
+    // Every case fails: nothing is written, and the command fails naming
+    // each case's error.
     write(
         &d,
         "bad.json",
@@ -397,10 +398,12 @@ fn a_plot_of_no_figure_is_refused_before_any_case_and_a_sweep_of_failures_fails(
         .unwrap();
     let e = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(1), "{e}");
-    assert!(e.contains("every case failed"), "{e}");
-    let csv = std::fs::read_to_string(d.join("bad/sweep.csv")).unwrap();
-    assert!(csv.starts_with("case,parameters.tyre.R_0,status"), "{csv}");
-    assert_eq!(csv.lines().count(), 3);
+    assert!(e.contains("every case failed (case 0: "), "{e}");
+    assert!(
+        e.contains("nothing was written (bad keeps what it had); the other cases:\n  case 1: "),
+        "{e}"
+    );
+    assert!(!d.join("bad").exists());
     // With a plot too: the cases' error is the message, not the plot's
     // want of a successful case.
     write(
@@ -421,8 +424,7 @@ fn a_plot_of_no_figure_is_refused_before_any_case_and_a_sweep_of_failures_fails(
         "{e}"
     );
     assert!(!e.contains("no successful case"), "{e}");
-    assert!(d.join("bad_plot/sweep.csv").exists());
-    assert!(!d.join("bad_plot/sweep.png").exists());
+    assert!(!d.join("bad_plot").exists());
 }
 
 #[test]
