@@ -666,6 +666,9 @@ fn run_sweep(
     };
     let pool = sweep::pool(threads)?;
     let sweep = sweep::load(path)?;
+    for w in sweep.warnings() {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     let model = sweep.base.get("model").and_then(|m| m.as_str());
     // A known model's name only: the folder name is then a plain one.
     let model = model.filter(|m| runner::find(m).is_ok());

@@ -358,6 +358,17 @@ pub struct Sweep {
     pub cases: Vec<Vec<f64>>,
 }
 
+impl Sweep {
+    /// Warnings for the integrator every case runs with (the sweep's own,
+    /// or else the base's) where it is loose: said once, not per case.
+    pub fn warnings(&self) -> Vec<String> {
+        let integrator = self.base.get("integrator").cloned();
+        let settings = integrator
+            .and_then(|i| serde_json::from_value::<awp_runtime::integrate::Integrator>(i).ok());
+        settings.map(|i| i.looseness()).unwrap_or_default()
+    }
+}
+
 /// The most worker threads a sweep may ask for (each has its own stack;
 /// 100 000 used to fail after half a minute with "Resource temporarily
 /// unavailable").

@@ -86,6 +86,32 @@ fn merge(base: &mut Value, top: &Value) {
 }
 
 #[test]
+fn a_case_may_switch_the_integrators_method_or_change_one_setting() {
+    let d = scratch("lc-method");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let with = r#""t_end": 0.5, "integrator": {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8, "atol_rate": 1e-7},"#;
+    std::fs::write(d.join("dp.json"), curb.replace("\"t_end\": 5.0,", with)).unwrap();
+    // A `method` replaces the base's integrator whole (its `atol_rate`
+    // does not carry over to RK4); without one the keys merge.
+    std::fs::write(
+        d.join("lc.json"),
+        r#"{"base": "dp.json", "cases": {"rk4": {"integrator": {"method": "rk4", "step": 1e-3}},
+            "sdirk4": {"integrator": {"method": "sdirk4", "rtol": 1e-5, "atol": 1e-7}},
+            "tight": {"integrator": {"rtol": 1e-7}}}}"#,
+    )
+    .unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("failed"), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();
+    assert_eq!(
+        csv.lines().filter(|l| l.contains(",ok,")).count(),
+        3,
+        "{csv}"
+    );
+}
+
+#[test]
 fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     let d = scratch("lc-fail");
     std::fs::write(

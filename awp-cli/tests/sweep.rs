@@ -546,3 +546,45 @@ fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() 
         }
     }
 }
+
+#[test]
+fn a_loose_integrator_is_warned_of_once_for_the_whole_sweep() {
+    let d = dir("loose");
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"values": [1.5, 1.6]}},
+            "integrator": {"method": "dormand_prince", "rtol": 1e-2, "atol": 1e-6}}"#,
+    );
+    assert_eq!(sweep::load(&p).unwrap().warnings().len(), 1);
+    let o = Command::new(env!("CARGO_BIN_EXE_awp"))
+        .args(["sweep", "s.json", "--out", "o"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "{e}");
+    assert_eq!(
+        e.matches("warning: s.json: `rtol` 0.01 is loose").count(),
+        1,
+        "{e}"
+    );
+    // The base's own integrator when the sweep gives none.
+    let base = std::fs::read_to_string(d.join("curb.json"))
+        .unwrap()
+        .replace(
+            "\"t_end\": 1.5,",
+            r#""t_end": 1.5, "integrator": {"method": "sdirk4", "rtol": 1e-6, "atol": 1e-3},"#,
+        );
+    write(&d, "loose_base.json", &base);
+    let p = write(
+        &d,
+        "b.json",
+        r#"{"base": "loose_base.json", "vary": {"speed": {"values": [1.5]}}}"#,
+    );
+    let w = sweep::load(&p).unwrap().warnings();
+    assert!(
+        w.len() == 1 && w[0].starts_with("`atol` 1e-3 m or rad is loose"),
+        "{w:?}"
+    );
+}

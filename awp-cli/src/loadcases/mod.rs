@@ -65,9 +65,12 @@ pub struct LoadCases {
 
 /// `top` over `base` as a parameter file over the one it extends
 /// ([`crate::extends::merge`]: `null` removes a key), except that an
-/// object with a `type` (a road profile) replaces the one below whole.
+/// object with a `type` (a road profile) or a `method` (an integrator)
+/// replaces the one below whole: its keys are those of its kind.
 fn overridden(base: &mut Value, top: Value) {
-    crate::extends::merge_where(base, top, &|t| !t.contains_key("type"));
+    let whole =
+        |t: &serde_json::Map<String, Value>| t.contains_key("type") || t.contains_key("method");
+    crate::extends::merge_where(base, top, &|t| !whole(t));
 }
 
 /// Reads a load-case file, its base scenario, and every layer of its
