@@ -320,11 +320,10 @@ impl<M: Model<N>, const N: usize> System<M, N> {
     /// for an evaluation there to find (a static equilibrium's iteration).
     pub fn indicators(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
         let at = Self::point(ws, t, x);
-        if ws.evaluated.kinematics_hold(&at) {
-            return self.indicators_just_evaluated(ws, t, x);
-        }
         let mut out = std::mem::take(&mut ws.indicators);
-        let k = if ws.evaluated.keeps_acceleration() {
+        let k = if ws.evaluated.kinematics_hold(&at) {
+            kinematics(t, x, &ws.markers, &ws.road)
+        } else if ws.evaluated.keeps_acceleration() {
             M::markers(&self.params, &x.q, &x.qd, &mut ws.probe_markers);
             self.road_at(&at, &mut ws.probe_road);
             kinematics(t, x, &ws.probe_markers, &ws.probe_road)
@@ -336,17 +335,6 @@ impl<M: Model<N>, const N: usize> System<M, N> {
             e.indicators(&k, &mut out[span.clone()]);
         }
         ws.indicators = out;
-    }
-
-    /// All indicators at (t, x) into `ws.indicators`, from the workspace's
-    /// markers and road inputs as they are: those of (t, x) when a
-    /// right-hand side has just been evaluated there (a stage of a step),
-    /// which spares [`System::indicators`]' check of the point.
-    pub fn indicators_just_evaluated(&self, ws: &mut Workspace<N>, t: f64, x: &State<N>) {
-        let k = kinematics(t, x, &ws.markers, &ws.road);
-        for (e, span) in self.elements.iter().zip(&self.spans) {
-            e.indicators(&k, &mut ws.indicators[span.clone()]);
-        }
     }
 
     /// The branches of every law at (t, x): indicator > 0 (or ≥ 0 with

@@ -3,9 +3,9 @@
 
 use super::control::{self, PiControl};
 use super::dense::Dense;
-use super::stepper::{Attempt, Looks, Point, StepResult, Stepper, Tolerances};
+use super::stepper::{Attempt, Point, StepResult, Stepper, Tolerances};
 use crate::system::{DynamicsError, System, Workspace};
-use crate::{Model, State};
+use crate::Model;
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -123,12 +123,13 @@ fn step<M: Model<N>, const N: usize>(
     let (t, x, mode) = (at.t, &at.x, &at.mode[..]);
     let k1 = at.f;
     let k2 = sys.derivative(ws, t + C2 * h, &(*x + k1 * (h * A21)), mode)?;
-    let x3 = *x + (k1 * A31 + k2 * A32) * h;
-    let k3 = sys.derivative(ws, t + C3 * h, &x3, mode)?;
-    let look3 = look(sys, ws, t + C3 * h, &x3, mode);
-    let x4 = *x + (k1 * A41 + k2 * A42 + k3 * A43) * h;
-    let k4 = sys.derivative(ws, t + C4 * h, &x4, mode)?;
-    let look4 = look(sys, ws, t + C4 * h, &x4, mode);
+    let k3 = sys.derivative(ws, t + C3 * h, &(*x + (k1 * A31 + k2 * A32) * h), mode)?;
+    let k4 = sys.derivative(
+        ws,
+        t + C4 * h,
+        &(*x + (k1 * A41 + k2 * A42 + k3 * A43) * h),
+        mode,
+    )?;
     let k5 = sys.derivative(
         ws,
         t + C5 * h,
@@ -154,24 +155,5 @@ fn step<M: Model<N>, const N: usize>(
         f1: k7,
         err,
         dense: Dense::DormandPrince([*x, r2, r3, r4, r5]),
-        looks: look3.zip(look4).map(|(p3, p4)| Looks {
-            theta: [C3, C4],
-            positive: [p3, p4],
-        }),
     })
-}
-
-/// The indicators' signs at a stage (t, x) just evaluated, for the events'
-/// probes (none without branches).
-fn look<M: Model<N>, const N: usize>(
-    sys: &System<M, N>,
-    ws: &mut Workspace<N>,
-    t: f64,
-    x: &State<N>,
-    mode: &[bool],
-) -> Option<u64> {
-    match mode.is_empty() {
-        true => None,
-        false => Looks::signs(sys, ws, t, x),
-    }
 }

@@ -213,7 +213,6 @@ impl<'s, 'o, 'a, M: Model<N>, const N: usize> Driver<'s, 'o, 'a, M, N> {
             f1: self.at.f,
             err,
             dense: Dense::Rest(x),
-            looks: None,
         })
     }
 

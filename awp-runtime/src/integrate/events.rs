@@ -14,8 +14,7 @@ pub const EVENT_TOL: f64 = 1e-12;
 /// Indicators whose crossings lie within this (s) of the earliest one
 /// switch together with it.
 const SIMULTANEOUS: f64 = 2.0 * EVENT_TOL;
-/// Where in a step (as fractions θ of it) the indicators are checked on
-/// the dense output when the step kept no signs of its own stages: the
+/// Where in a step (as fractions θ of it) the indicators are checked: the
 /// end and two interior points, so that an indicator that dips across zero
 /// and back within one step is not missed.
 const PROBES: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
@@ -105,62 +104,36 @@ pub fn find<M: Model<N>, const N: usize>(
         h,
         dense: &step.dense,
     };
-    let (theta_hi, changed) = detect(sys, ws, &span, step, mode, ignored)?;
+    let (theta_hi, changed) = detect(sys, ws, &span, &step.x1, mode, ignored)?;
     Some(locate(sys, ws, &span, theta_hi, mode, &changed))
 }
 
-/// The first probe where some indicators differ from `mode`, and those:
-/// where the step kept its stages' signs ([`Looks`]), each stage that saw
-/// a change confirmed on the dense output, then the end; otherwise the
-/// dense output at [`PROBES`].
+/// The first probe where some indicators differ from `mode`, and those.
 fn detect<M: Model<N>, const N: usize>(
     sys: &System<M, N>,
     ws: &mut Workspace<N>,
     span: &Span<N>,
-    step: &StepResult<N>,
+    x1: &crate::State<N>,
     mode: &[bool],
     ignored: &[usize],
 ) -> Option<(f64, Vec<usize>)> {
     if mode.is_empty() {
         return None;
     }
-    let Some(looks) = &step.looks else {
-        return PROBES.into_iter().find_map(|theta| {
-            let xs = match theta == 1.0 {
-                true => step.x1,
-                false => span.dense.at(theta),
-            };
-            probe(sys, ws, span, (theta, &xs), mode, ignored)
-        });
-    };
-    for (k, &theta) in looks.theta.iter().enumerate() {
-        let seen = |i: usize| looks.positive(k, i) != mode[i] && !ignored.contains(&i);
-        if (0..mode.len()).any(seen) {
-            let xs = span.dense.at(theta);
-            if let Some(found) = probe(sys, ws, span, (theta, &xs), mode, ignored) {
-                return Some(found);
-            }
+    for theta in PROBES {
+        let xs = if theta == 1.0 {
+            *x1
+        } else {
+            span.dense.at(theta)
+        };
+        sys.indicators(ws, span.t + theta * span.h, &xs);
+        let differs = |i: &usize| (ws.indicators[*i] > 0.0) != mode[*i] && !ignored.contains(i);
+        // Asked first without collecting: almost every probe finds none.
+        if (0..mode.len()).any(|i| differs(&i)) {
+            return Some((theta, (0..mode.len()).filter(differs).collect()));
         }
     }
-    probe(sys, ws, span, (1.0, &step.x1), mode, ignored)
-}
-
-/// The indicators at θ of the step (the state `xs` there) that differ from
-/// `mode`, if any do.
-fn probe<M: Model<N>, const N: usize>(
-    sys: &System<M, N>,
-    ws: &mut Workspace<N>,
-    span: &Span<N>,
-    (theta, xs): (f64, &crate::State<N>),
-    mode: &[bool],
-    ignored: &[usize],
-) -> Option<(f64, Vec<usize>)> {
-    sys.indicators(ws, span.t + theta * span.h, xs);
-    let differs = |i: &usize| (ws.indicators[*i] > 0.0) != mode[*i] && !ignored.contains(i);
-    // Asked first without collecting: almost every probe finds none.
-    (0..mode.len())
-        .any(|i| differs(&i))
-        .then(|| (theta, (0..mode.len()).filter(differs).collect()))
+    None
 }
 
 /// The earliest sign change of the `changed` indicators within the step

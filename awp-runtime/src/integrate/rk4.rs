@@ -75,6 +75,5 @@ fn step<M: Model<N>, const N: usize>(
             f1,
             h,
         },
-        looks: None,
     })
 }

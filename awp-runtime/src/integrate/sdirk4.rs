@@ -252,7 +252,6 @@ fn step<M: Model<N>, const N: usize>(
             f1,
             h,
         },
-        looks: None,
     }))
 }
 

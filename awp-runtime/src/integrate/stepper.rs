@@ -28,51 +28,6 @@ pub struct StepResult<const N: usize> {
     /// methods).
     pub err: f64,
     pub dense: Dense<N>,
-    /// The indicators' signs at interior points of the step where the
-    /// method evaluated the right-hand side anyway (Dormand–Prince's
-    /// stages), for the events' probes; `None`: the probes read the dense
-    /// output.
-    pub looks: Option<Looks>,
-}
-
-/// A step's stages keep the indicators' signs when there are at most this
-/// many indicators (one bit each).
-pub const MAX_LOOKED: usize = 64;
-
-/// The signs of every indicator at two interior points θ of a step, as
-/// the method's stages had them: bit i of `positive[k]` is whether
-/// indicator i was > 0 at `theta[k]`. A stage's state is the method's
-/// lower-order estimate, not the dense output: a sign change seen there is
-/// confirmed on the dense output before a switch is located.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Looks {
-    pub theta: [f64; 2],
-    pub positive: [u64; 2],
-}
-
-impl Looks {
-    /// The indicators' signs at (t, x), where the workspace has just
-    /// evaluated the right-hand side (its markers and road inputs serve
-    /// them: [`System::indicators_just_evaluated`]); `None` beyond
-    /// [`MAX_LOOKED`] indicators.
-    pub fn signs<M: Model<N>, const N: usize>(
-        sys: &System<M, N>,
-        ws: &mut Workspace<N>,
-        t: f64,
-        x: &State<N>,
-    ) -> Option<u64> {
-        sys.indicators_just_evaluated(ws, t, x);
-        (ws.indicators.len() <= MAX_LOOKED).then(|| {
-            let bits = ws.indicators.iter().enumerate();
-            bits.fold(0, |m, (i, &v)| m | (u64::from(v > 0.0) << i))
-        })
-    }
-
-    /// Whether indicator `i` was > 0 at look `k`.
-    #[inline]
-    pub fn positive(&self, k: usize, i: usize) -> bool {
-        (self.positive[k] >> i) & 1 == 1
-    }
 }
 
 /// Outcome of an attempted step: an implicit method's Newton iteration may
