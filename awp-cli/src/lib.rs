@@ -46,6 +46,7 @@ pub mod runner;
 pub mod saved;
 pub mod scenario;
 pub mod sweep;
+pub mod sweep_accuracy;
 pub mod table;
 pub mod tables;
 pub mod traces;

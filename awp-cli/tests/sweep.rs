@@ -509,41 +509,16 @@ fn a_sweep_cases_figures_are_those_of_the_case_run_alone_at_a_tight_tolerance() 
         serde_json::json!({"method": "dormand_prince", "rtol": 1e-10, "atol": 1e-12});
     let (loose, tight) = (sweep_at(&shipped["integrator"]), sweep_at(&tight_settings));
     assert_eq!(loose.rows.len(), CASES);
-    let names = tight.figure_names();
-    let channel = |n: &str| {
-        ["_min", "_max", "_absmax"]
-            .iter()
-            .find_map(|s| n.strip_suffix(s))
-            .unwrap_or(n)
-            .to_string()
-    };
-    for name in &names {
-        let value = |r: &SweepResults, i: usize| r.rows[i].figures[name];
-        let scale = if name.ends_with("_lift_off_s") {
-            t_end
-        } else {
-            let same: Vec<&String> = names
-                .iter()
-                .filter(|n| channel(n) == channel(name))
-                .collect();
-            (0..tight.rows.len())
-                .flat_map(|i| same.iter().map(move |n| (i, n)))
-                .map(|(i, n)| tight.rows[i].figures[*n].abs())
-                .fold(0.0, f64::max)
-        };
-        if scale == 0.0 {
-            continue;
-        }
-        for i in 0..tight.rows.len() {
-            assert_eq!(loose.rows[i].values, tight.rows[i].values);
-            let err = (value(&loose, i) - value(&tight, i)).abs() / scale;
-            assert!(
-                err <= LIMIT,
-                "case {i}: {name} {} at the sweep's settings vs {} at rtol 1e-10: {err:.2e} of its scale",
-                value(&loose, i),
-                value(&tight, i)
-            );
-        }
+    let found = awp_cli::sweep_accuracy::deviations(&loose, &tight, t_end).unwrap();
+    assert!(found.len() > 20, "{found:?}");
+    for f in &found {
+        assert!(
+            f.deviation <= LIMIT,
+            "case {}: {} at the sweep's settings is {:.2e} of its scale off rtol 1e-10",
+            f.case,
+            f.figure,
+            f.deviation
+        );
     }
 }
 
