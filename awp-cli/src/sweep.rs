@@ -358,6 +358,60 @@ pub struct Sweep {
     pub cases: Vec<Vec<f64>>,
 }
 
+/// The integrator as a scenario holds it, to read with its key's path.
+#[derive(Deserialize)]
+struct IntegratorOf {
+    integrator: awp_runtime::integrate::Integrator,
+}
+
+/// Every case's integrator (the base's, after the sweep's replaced it,
+/// with the case's varied `integrator.…` values), read and checked before
+/// any case runs: every case would fail on a mistake in it, and a varied
+/// value out of range would fail its cases one by one. A mistake in the
+/// integrator as written names `written_in` (the sweep file or the base
+/// scenario); a varied value that makes it wrong names the sweep file,
+/// the key and the case.
+fn check_integrators(
+    base: &Value,
+    (sweep, cases): (&SweepFile, &[Vec<f64>]),
+    origin: &str,
+    written_in: &str,
+) -> Result<(), AppError> {
+    let Some(written) = base.get("integrator") else {
+        return Ok(());
+    };
+    let varied: Vec<(usize, &str)> = (sweep.vary.keys().enumerate())
+        .filter_map(|(k, n)| n.strip_prefix("integrator.").map(|key| (k, key)))
+        .collect();
+    let read = |v: Value, at: &str| {
+        let of: IntegratorOf = from_value(&serde_json::json!({ "integrator": v }), at)?;
+        of.integrator
+            .check()
+            .map_err(|e| app_err!("{at}: at `integrator`: {e}"))
+    };
+    if varied.is_empty() {
+        return read(written.clone(), written_in);
+    }
+    for (i, values) in cases.iter().enumerate() {
+        let mut v = written.clone();
+        for &(k, key) in &varied {
+            v[key] = values[k].into();
+        }
+        read(v, written_in).map_err(|e| {
+            let keys: Vec<String> = varied
+                .iter()
+                .map(|&(k, key)| format!("`integrator.{key}` {}", values[k]))
+                .collect();
+            let why = e.0.strip_prefix(&format!("{written_in}: ")).unwrap_or(&e.0);
+            app_err!(
+                "{origin}: at `vary`: case {i} ({}) cannot run: {why}",
+                keys.join(", ")
+            )
+        })?;
+    }
+    Ok(())
+}
+
 impl Sweep {
     /// Warnings for the integrator every case runs with (the sweep's own,
     /// or else the base's) where it is loose: said once, not per case.
@@ -426,11 +480,6 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
     let origin = path.display().to_string();
     let sweep: SweepFile = from_value(&raw, &origin)?;
     let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    if let Some(i) = &sweep.integrator {
-        // Every case would fail on it.
-        i.check()
-            .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))?;
-    }
     let base_path = base_dir.join(&sweep.base);
     let mut base = base_scenario(&base_path, &origin)?;
     if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
@@ -449,13 +498,22 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
         let mut probe = base.clone();
         set_path(&mut probe, name, 0.0).map_err(|e| {
             let theirs = name.starts_with("integrator.") && sweep.integrator.is_some();
-            match theirs {
-                // The sweep's integrator replaced the base's whole.
-                true => app_err!("{origin}: at `vary.{name}`: no key `{name}` in the sweep's `integrator`, which replaces the base scenario's"),
-                false => app_err!("{origin}: at `vary.{name}`: {e}"),
-            }
+            // The sweep's integrator replaced the base's whole.
+            let e = match theirs {
+                true => e.replace(
+                    "in the base scenario",
+                    "in the sweep's `integrator`, which replaces the base scenario's",
+                ),
+                false => e,
+            };
+            app_err!("{origin}: at `vary.{name}`: {e}")
         })?;
     }
+    let written_in = match sweep.integrator.is_some() {
+        true => origin.clone(),
+        false => base_path.display().to_string(),
+    };
+    check_integrators(&base, (&sweep, &cases), &origin, &written_in)?;
     if let Some(p) = &sweep.plot {
         if !sweep.vary.contains_key(&p.x) {
             return Err(app_err!(

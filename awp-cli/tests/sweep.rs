@@ -186,15 +186,22 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
         r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
             "vary": {"integrator.rtol": {"values": [1e-4, -1.0]}}}"#,
     );
-    let r = sweep::load(&p).unwrap().run((0, 1), &|| {});
-    assert_eq!(r.rows[0].status, "ok");
+    // A value out of range is refused before any case runs, naming it.
+    let e = sweep::load(&p).unwrap_err().0;
     assert!(
-        r.rows[1]
-            .status
-            .contains("`rtol` must be between 0 and 1, got -1"),
-        "{}",
-        r.rows[1].status
+        e.ends_with("s.json: at `vary`: case 1 (`integrator.rtol` -1) cannot run: at `integrator`: `rtol` must be between 0 and 1, got -1"),
+        "{e}"
     );
+    let p = write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"integrator.rtol": {"values": [1e-3, 1e-7]}}}"#,
+    );
+    let r = sweep::load(&p).unwrap().run((0, 1), &|| {});
+    assert!(r.rows.iter().all(|r| r.is_ok()), "{:?}", r.rows);
+    // The varied tolerance is the one each case runs at.
+    assert_ne!(r.rows[0].figures["F_fl_max"], r.rows[1].figures["F_fl_max"]);
     // Without a sweep integrator, a base without one has no such key.
     let p = write(
         &d,
@@ -226,6 +233,48 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
     let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0"),
+        "{e}"
+    );
+    // So are the base's, named by the base's file and the key's path.
+    let base = std::fs::read_to_string(d.join("curb.json")).unwrap().replace(
+        "\"t_end\": 1.5,",
+        r#""t_end": 1.5, "integrator": {"method": "dormand_prince", "rtol": "tight", "atol": 1e-7},"#,
+    );
+    write(&d, "bad_base.json", &base);
+    let p = write(
+        &d,
+        "w.json",
+        r#"{"base": "bad_base.json", "vary": {"speed": {"values": [1.0]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.ends_with(
+            "bad_base.json: at `integrator.rtol`: invalid type: string \"tight\", expected f64"
+        ),
+        "{e}"
+    );
+    // A varied setting out of range for some cases: named with the case.
+    let p = write(
+        &d,
+        "x.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"integrator.rtol": {"values": [1e-5, -1e-5]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.ends_with("x.json: at `vary`: case 1 (`integrator.rtol` -0.00001) cannot run: at `integrator`: `rtol` must be between 0 and 1, got -0.00001"),
+        "{e}"
+    );
+    // Varying the method, which is not a number, says so of the sweep's.
+    let p = write(
+        &d,
+        "y.json",
+        r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"integrator.method": {"values": [1.0]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.ends_with("at `vary.integrator.method`: `integrator.method` is not a number in the sweep's `integrator`, which replaces the base scenario's"),
         "{e}"
     );
 }
