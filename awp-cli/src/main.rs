@@ -505,7 +505,7 @@ fn write_replacing(
 
 /// `awp loadcases`: runs every case, writes the envelope and the cases'
 /// figures all or nothing, prints the envelope; every case failing is an
-/// error (after writing cases.csv with their errors).
+/// error naming their errors, and writes nothing.
 fn run_loadcases(
     file: &Path,
     out: Option<PathBuf>,
@@ -667,7 +667,7 @@ fn run_sweep(
     let pool = sweep::pool(threads)?;
     let sweep = sweep::load(path)?;
     for w in sweep.warnings() {
-        eprintln!("warning: {}: {w}", path.display());
+        eprintln!("warning: {w}");
     }
     let model = sweep.base.get("model").and_then(|m| m.as_str());
     // A known model's name only: the folder name is then a plain one.
@@ -679,13 +679,14 @@ fn run_sweep(
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     let failed = results.rows.iter().filter(|r| !r.is_ok()).count();
-    if let Some(first) = results
+    let all_failed = results
         .rows
         .first()
-        .filter(|_| failed == results.rows.len())
-    {
-        // Nothing to show but the errors: an earlier sweep's results in
-        // `out` are not replaced by a table of them.
+        .filter(|_| failed == results.rows.len());
+    // A whole sweep with nothing to show but its errors writes nothing: an
+    // earlier sweep's results in `out` are not replaced by a table of
+    // them. A shard writes its rows whatever they are, for the merge.
+    if let Some(first) = all_failed.filter(|_| shard == (0, 1)) {
         let others: Vec<String> = results.rows[1..]
             .iter()
             .map(|r| format!("case {}: {}", r.case, r.status))
@@ -710,6 +711,18 @@ fn run_sweep(
         pool.current_num_threads(),
         results.rows.len() as f64 / wall
     );
+    if let Some(first) = all_failed {
+        // No plot to draw: the cases' error is the news.
+        say(&counts)?;
+        return Err(app_err!(
+            "{}: every case of shard {}/{} failed (case {}: {}); its sweep.csv gives each one's error",
+            path.display(),
+            shard.0,
+            shard.1,
+            first.case,
+            first.status
+        ));
+    }
     if let Some(p) = &sweep.file.plot {
         let png = render_sweep(&results, &p.x, &p.y)?;
         print_written(&write_all(&out, &[("sweep.png".to_string(), png)])?)?;

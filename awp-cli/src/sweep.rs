@@ -6,6 +6,7 @@ use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use awp_runtime::integrate::Integrator;
 use awp_runtime::results::{ChannelSummary, RowSink};
 use awp_runtime::simulate::{RowThread, STABILITY_CHANNELS};
 use indexmap::IndexMap;
@@ -73,7 +74,7 @@ pub struct SweepFile {
     pub design: Design,
     /// Overrides the base scenario's integrator for every case.
     #[serde(default)]
-    pub integrator: Option<awp_runtime::integrate::Integrator>,
+    pub integrator: Option<Integrator>,
     #[serde(default)]
     pub plot: Option<PlotSpec>,
     /// Damage-equivalent loads of every pin component among the figures
@@ -356,70 +357,126 @@ pub struct Sweep {
     pub base_path: PathBuf,
     pub base: Value,
     pub cases: Vec<Vec<f64>>,
+    /// Loose integrator settings among the cases, each named by its file.
+    warnings: Vec<String>,
 }
 
 /// The integrator as a scenario holds it, to read with its key's path.
 #[derive(Deserialize)]
 struct IntegratorOf {
-    integrator: awp_runtime::integrate::Integrator,
+    integrator: Integrator,
 }
 
+/// Loose integrators named one by one at most, the rest counted.
+const LOOSE_SHOWN: usize = 3;
+
 /// Every case's integrator (the base's, after the sweep's replaced it,
-/// with the case's varied `integrator.…` values), read and checked before
-/// any case runs: every case would fail on a mistake in it, and a varied
-/// value out of range would fail its cases one by one. A mistake in the
-/// integrator as written names `written_in` (the sweep file or the base
-/// scenario); a varied value that makes it wrong names the sweep file,
-/// the key and the case.
+/// with the case's varied `integrator.…` values and `t_end`), read and
+/// checked before any case runs: every case would fail on a mistake in
+/// it, and a varied value out of range would fail its cases one by one.
+/// A mistake in the integrator as written names `written_in` (the sweep
+/// file or the base scenario); a varied value that makes it wrong names
+/// the sweep file, the key and the case. Returns the warnings for loose
+/// settings, each named by its file.
 fn check_integrators(
     base: &Value,
     (sweep, cases): (&SweepFile, &[Vec<f64>]),
     origin: &str,
     written_in: &str,
-) -> Result<(), AppError> {
-    let Some(written) = base.get("integrator") else {
-        return Ok(());
+) -> Result<Vec<String>, AppError> {
+    let Some(written) = base.get("integrator").filter(|v| !v.is_null()) else {
+        return Ok(Vec::new());
     };
-    let varied: Vec<(usize, &str)> = (sweep.vary.keys().enumerate())
+    let as_written: IntegratorOf =
+        from_value(&serde_json::json!({ "integrator": written }), written_in)?;
+    let keys: Vec<&String> = sweep.vary.keys().collect();
+    let varied: Vec<(usize, &str)> = (keys.iter().enumerate())
         .filter_map(|(k, n)| n.strip_prefix("integrator.").map(|key| (k, key)))
         .collect();
-    let read = |v: Value, at: &str| {
-        let of: IntegratorOf = from_value(&serde_json::json!({ "integrator": v }), at)?;
-        of.integrator
-            .check()
-            .map_err(|e| app_err!("{at}: at `integrator`: {e}"))
-    };
-    if varied.is_empty() {
-        return read(written.clone(), written_in);
+    let t_end_at = keys.iter().position(|n| n.as_str() == "t_end");
+    let base_t_end = base.get("t_end").and_then(Value::as_f64);
+    let mut loose = Loose::default();
+    if varied.is_empty() && t_end_at.is_none() {
+        let i = as_written.integrator;
+        check_one(&i, base_t_end).map_err(|e| app_err!("{written_in}: at `integrator`: {e}"))?;
+        loose.note(&i);
+        return Ok(loose.warnings(written_in));
     }
-    for (i, values) in cases.iter().enumerate() {
+    for (c, values) in cases.iter().enumerate() {
         let mut v = written.clone();
         for &(k, key) in &varied {
             v[key] = values[k].into();
         }
-        read(v, written_in).map_err(|e| {
-            let keys: Vec<String> = varied
-                .iter()
-                .map(|&(k, key)| format!("`integrator.{key}` {}", values[k]))
+        let t_end = t_end_at.map(|k| values[k]).or(base_t_end);
+        let named = |e: String| {
+            let given: Vec<String> = (varied.iter().map(|&(k, _)| k).chain(t_end_at))
+                .map(|k| format!("`{}` {}", keys[k], values[k]))
                 .collect();
-            let why = e.0.strip_prefix(&format!("{written_in}: ")).unwrap_or(&e.0);
-            app_err!(
-                "{origin}: at `vary`: case {i} ({}) cannot run: {why}",
-                keys.join(", ")
-            )
-        })?;
+            let given = given.join(", ");
+            app_err!("{origin}: at `vary`: case {c} ({given}) cannot run: at `integrator`: {e}")
+        };
+        let i = serde_json::from_value(v).map_err(|e| named(e.to_string()))?;
+        check_one(&i, t_end).map_err(named)?;
+        loose.note(&i);
     }
-    Ok(())
+    Ok(loose.warnings(origin))
+}
+
+/// Why `integrator` cannot run to `t_end` (s, where known), if it cannot.
+fn check_one(integrator: &Integrator, t_end: Option<f64>) -> Result<(), String> {
+    integrator.check()?;
+    match t_end {
+        Some(t) => awp_runtime::simulate::check_fixed_steps(integrator, t),
+        None => Ok(()),
+    }
+}
+
+/// The cases' warnings for loose settings: each distinct one with the
+/// number of cases it is of, and the number of cases looked at.
+#[derive(Default)]
+struct Loose {
+    distinct: Vec<(String, usize)>,
+    cases: usize,
+}
+
+impl Loose {
+    /// One case's integrator.
+    fn note(&mut self, integrator: &Integrator) {
+        self.cases += 1;
+        for w in integrator.looseness() {
+            match self.distinct.iter_mut().find(|(d, _)| *d == w) {
+                Some((_, n)) => *n += 1,
+                None => self.distinct.push((w, 1)),
+            }
+        }
+    }
+
+    /// The warnings, each named by `file` (and by its number of cases
+    /// where the cases differ): at most [`LOOSE_SHOWN`], the rest counted.
+    fn warnings(self, file: &str) -> Vec<String> {
+        let one = self.cases == 1;
+        let mut out: Vec<String> = (self.distinct.iter().take(LOOSE_SHOWN))
+            .map(|(w, n)| match (one, *n) {
+                (true, _) => format!("{file}: {w}"),
+                (false, 1) => format!("{file}: in 1 case: {w}"),
+                (false, n) => format!("{file}: in {n} cases: {w}"),
+            })
+            .collect();
+        if self.distinct.len() > LOOSE_SHOWN {
+            let more = self.distinct.len() - LOOSE_SHOWN;
+            out.push(format!(
+                "{file}: and {more} more loose settings among the cases"
+            ));
+        }
+        out
+    }
 }
 
 impl Sweep {
-    /// Warnings for the integrator every case runs with (the sweep's own,
-    /// or else the base's) where it is loose: said once, not per case.
-    pub fn warnings(&self) -> Vec<String> {
-        let integrator = self.base.get("integrator").cloned();
-        let settings = integrator
-            .and_then(|i| serde_json::from_value::<awp_runtime::integrate::Integrator>(i).ok());
-        settings.map(|i| i.looseness()).unwrap_or_default()
+    /// Warnings for loose integrator settings among the cases, each named
+    /// by the file that holds them: said once, not per case.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 }
 
@@ -513,7 +570,7 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
         true => origin.clone(),
         false => base_path.display().to_string(),
     };
-    check_integrators(&base, (&sweep, &cases), &origin, &written_in)?;
+    let warnings = check_integrators(&base, (&sweep, &cases), &origin, &written_in)?;
     if let Some(p) = &sweep.plot {
         if !sweep.vary.contains_key(&p.x) {
             return Err(app_err!(
@@ -533,6 +590,7 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
         base_path,
         base,
         cases,
+        warnings,
     };
     sweep.check_plot(&origin)?;
     Ok(sweep)

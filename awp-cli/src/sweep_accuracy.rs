@@ -70,6 +70,17 @@ pub fn deviations(
         ));
     }
     let names = reference.figure_names();
+    if let Some((r, name)) = reference.rows.iter().find_map(|r| {
+        names
+            .iter()
+            .find(|n| !r.figures.contains_key(*n))
+            .map(|n| (r, n))
+    }) {
+        return Err(format!(
+            "the reference's case {} has no figure `{name}`",
+            r.case
+        ));
+    }
     let scale = |name: &str| {
         if name.ends_with(TIME_OFF) {
             return t_end;

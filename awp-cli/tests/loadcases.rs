@@ -97,16 +97,19 @@ fn a_case_may_switch_the_integrators_method_or_change_one_setting() {
         d.join("lc.json"),
         r#"{"base": "dp.json", "cases": {"rk4": {"integrator": {"method": "rk4", "step": 1e-3}},
             "sdirk4": {"integrator": {"method": "sdirk4", "rtol": 1e-5, "atol": 1e-7}},
-            "tight": {"integrator": {"rtol": 1e-7}}}}"#,
+            "tight": {"integrator": {"rtol": 1e-7}},
+            "nulled": {"integrator": {"method": "rk4", "step": 1e-3, "rtol": null, "atol": null, "atol_rate": null}}}}"#,
     )
     .unwrap();
     let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("failed"), "{}", stderr(&o));
+    // The nulls that switched the method while it merged key by key
+    // remove nothing from a whole integrator.
     let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();
     assert_eq!(
         csv.lines().filter(|l| l.contains(",ok,")).count(),
-        3,
+        4,
         "{csv}"
     );
 }

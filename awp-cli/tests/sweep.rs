@@ -235,12 +235,24 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
         e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0"),
         "{e}"
     );
+}
+
+#[test]
+fn every_cases_integrator_is_checked_before_any_runs() {
+    let d = dir("integrators");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let base_with = |name: &str, integrator: &str| {
+        let text = curb.replace(
+            "\"t_end\": 1.5,",
+            &format!("\"t_end\": 1.5, \"integrator\": {integrator},"),
+        );
+        write(&d, name, &text);
+    };
     // So are the base's, named by the base's file and the key's path.
-    let base = std::fs::read_to_string(d.join("curb.json")).unwrap().replace(
-        "\"t_end\": 1.5,",
-        r#""t_end": 1.5, "integrator": {"method": "dormand_prince", "rtol": "tight", "atol": 1e-7},"#,
+    base_with(
+        "bad_base.json",
+        r#"{"method": "dormand_prince", "rtol": "tight", "atol": 1e-7}"#,
     );
-    write(&d, "bad_base.json", &base);
     let p = write(
         &d,
         "w.json",
@@ -275,6 +287,41 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
     let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with("at `vary.integrator.method`: `integrator.method` is not a number in the sweep's `integrator`, which replaces the base scenario's"),
+        "{e}"
+    );
+    // The base's own mistake is the base's even where a key is varied.
+    base_with(
+        "typo_base.json",
+        r#"{"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7, "atl": 1e-7}"#,
+    );
+    let p = write(
+        &d,
+        "z.json",
+        r#"{"base": "typo_base.json", "vary": {"integrator.rtol": {"values": [1e-5]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains("typo_base.json: at `integrator.atl`: unknown field `atl`"),
+        "{e}"
+    );
+    // A null integrator is the default, as for a single run.
+    base_with("null_base.json", "null");
+    let p = write(
+        &d,
+        "n.json",
+        r#"{"base": "null_base.json", "vary": {"speed": {"values": [1.0]}}}"#,
+    );
+    assert!(sweep::load(&p).unwrap().warnings().is_empty());
+    // A fixed step too fine for its case's run, `t_end` varied too.
+    base_with("rk4_base.json", r#"{"method": "rk4", "step": 1e-3}"#);
+    let p = write(
+        &d,
+        "k.json",
+        r#"{"base": "rk4_base.json", "vary": {"integrator.step": {"values": [1e-3, 1e-9]}, "t_end": {"values": [1.5, 2.0]}}}"#,
+    );
+    let e = sweep::load(&p).unwrap_err().0;
+    assert!(
+        e.contains("k.json: at `vary`: case 2 (`integrator.step` 0.000000001, `t_end` 1.5) cannot run: at `integrator`: `step` 1e-9 s takes 1500000000 steps over `t_end` 1.5 s"),
         "{e}"
     );
 }
@@ -606,9 +653,72 @@ fn a_loose_integrator_is_warned_of_once_for_the_whole_sweep() {
         "b.json",
         r#"{"base": "loose_base.json", "vary": {"speed": {"values": [1.5]}}}"#,
     );
-    let w = sweep::load(&p).unwrap().warnings();
+    let s = sweep::load(&p).unwrap();
+    let w = s.warnings();
     assert!(
-        w.len() == 1 && w[0].starts_with("`atol` 1e-3 m or rad is loose"),
+        w.len() == 1 && w[0].ends_with("loose_base.json: `atol` 1e-3 m or rad is loose (above 1e-5): the results may be far from converged; the default is 1e-8, and a run at half the tolerance shows how far"),
         "{w:?}"
     );
+    // Varied: each case's own settings count, a loose placeholder that
+    // every case replaces does not.
+    let varied = |values: &str| {
+        let text = format!(
+            r#"{{"base": "curb.json", "integrator": {{"method": "dormand_prince", "rtol": 0.5, "atol": 1e-6}},
+                "vary": {{"integrator.rtol": {{"values": {values}}}}}}}"#
+        );
+        let p = write(&d, "v.json", &text);
+        sweep::load(&p).unwrap().warnings().to_vec()
+    };
+    assert!(varied("[1e-5, 1e-6]").is_empty());
+    let w = varied("[1e-2, 2e-2, 1e-2, 1e-5]");
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!(
+        w[1].contains("v.json: in 1 case: `rtol` 0.02 is loose"),
+        "{w:?}"
+    );
+    assert!(w[0].ends_with("v.json: in 2 cases: `rtol` 0.01 is loose (above 1e-3): the results may be far from converged; the default is 1e-6, and a run at half the tolerance shows how far"), "{w:?}");
+}
+
+#[test]
+fn a_shard_whose_cases_all_fail_still_writes_them_for_the_merge() {
+    let d = dir("failed-shard");
+    // Case 0 fails (a negative radius), case 1 runs: shard 0/2 holds only
+    // the failure.
+    write(
+        &d,
+        "s.json",
+        r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [-1.0, 0.5]}}}"#,
+    );
+    let awp = env!("CARGO_BIN_EXE_awp");
+    let shard = |k: usize| {
+        Command::new(awp)
+            .args([
+                "sweep",
+                "s.json",
+                "--shard",
+                &format!("{k}/2"),
+                "--out",
+                &format!("part{k}"),
+            ])
+            .current_dir(&d)
+            .output()
+            .unwrap()
+    };
+    let o = shard(0);
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("s.json: every case of shard 0/2 failed (case 0: "),
+        "{e}"
+    );
+    assert!(d.join("part0/sweep.json").is_file());
+    assert!(shard(1).status.success());
+    let o = Command::new(awp)
+        .args(["sweep-merge", "part0", "part1", "--out", "all"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(d.join("all/sweep.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "{csv}");
 }

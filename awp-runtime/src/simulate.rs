@@ -276,19 +276,25 @@ fn check_settings<M: Model<N>, const N: usize>(
             count_text(rows),
         )));
     }
-    settings
-        .integrator
+    let integrator = &settings.integrator;
+    integrator
         .check()
-        .map_err(|e| SimulationError::Settings(format!("at `integrator`: {e}")))?;
-    if let Integrator::Rk4 { step } = settings.integrator {
-        let steps = settings.t_end / step;
-        if steps > MAX_FIXED_STEPS {
-            return Err(SimulationError::Settings(format!(
-                "at `integrator`: `step` {step:e} s takes {} steps over `t_end` {} s, more than the {MAX_FIXED_STEPS:.0e} a run may take; use a larger step or an adaptive method",
-                count_text(steps),
-                settings.t_end
-            )));
-        }
+        .and_then(|()| check_fixed_steps(integrator, settings.t_end))
+        .map_err(|e| SimulationError::Settings(format!("at `integrator`: {e}")))
+}
+
+/// Why a fixed-step `integrator` cannot run to `t_end` (s), if it
+/// cannot: more than [`MAX_FIXED_STEPS`] steps.
+pub fn check_fixed_steps(integrator: &Integrator, t_end: f64) -> Result<(), String> {
+    let Integrator::Rk4 { step } = *integrator else {
+        return Ok(());
+    };
+    let steps = t_end / step;
+    if steps > MAX_FIXED_STEPS {
+        return Err(format!(
+            "`step` {step:e} s takes {} steps over `t_end` {t_end} s, more than the {MAX_FIXED_STEPS:.0e} a run may take; use a larger step or an adaptive method",
+            count_text(steps),
+        ));
     }
     Ok(())
 }

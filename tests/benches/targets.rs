@@ -32,7 +32,9 @@ use awp_runtime::results::{Discard, RowSink, TimeSeries};
 use awp_runtime::simulate::{simulate_into_with, RowThread};
 use awp_runtime::system::Workspace;
 use awp_runtime::State;
+use awp_runtime::System;
 use criterion::{criterion_group, criterion_main, Criterion};
+use models::MediumAwp;
 use nalgebra::SVector;
 use tests::CountRows;
 
@@ -123,70 +125,16 @@ fn derivation_times() {
     }
 }
 
-fn targets(c: &mut Criterion) {
-    let sys = tests::reference_system();
-    let reference = tests::reference::reference();
-    let sweep = sweep_settings();
-    let run_on = |integrator, sink: &mut dyn RowSink, rows: RowThread| {
-        black_box(
-            simulate_into_with(
-                &sys,
-                &tests::reference_settings(integrator),
-                sink,
-                &mut |_| {},
-                rows,
-            )
-            .unwrap()
-            .rows,
-        );
-    };
-    let run = |integrator, sink: &mut dyn RowSink| run_on(integrator, sink, RowThread::Auto);
-
-    // Target 1: accuracy first, then time.
-    let mut series = TimeSeries::new(Vec::new());
-    run(Integrator::default(), &mut series);
-    let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
-    let (awp_run, one_thread, worker_gain) = paired(
-        40,
-        || run(Integrator::default(), &mut CountRows(0)),
-        || run_on(Integrator::default(), &mut CountRows(0), RowThread::Same),
-    );
-    // The integration alone at the defaults (no rows, no summary): the
-    // floor of a run however its rows are spread over cores.
-    let eq = static_equilibrium(&sys, 0.0, SVector::zeros()).unwrap();
-    let x0 = State {
-        q: eq.q,
-        qd: SVector::zeros(),
-    };
-    let integration_alone = |integrator| {
-        best_of(30, || {
-            let mut ws = sys.workspace();
-            let mut nothing = |_: f64, _: &State<5>, _: &[bool], _: &mut Workspace<5>| Ok(());
-            let start_only = vec![0.0];
-            black_box(
-                integrate(
-                    &sys,
-                    &mut ws,
-                    0.0,
-                    x0,
-                    5.0,
-                    &start_only,
-                    integrator,
-                    &mut nothing,
-                )
-                .unwrap(),
-            );
-        })
-    };
-    let run_floor = integration_alone(Integrator::default());
-    let case_floor = integration_alone(sweep);
-    // Target 2: one sweep case, no rows.
-    let case = best_of(30, || {
-        run(sweep, &mut Discard);
-    });
+/// The targets' lines: the default run (best, on one thread, their
+/// ratio run by run) and its worst channel, the floors and the sweep
+/// case, with the Python pipeline's ratios where it is installed.
+fn report(
+    (awp_run, one_thread, worker_gain): (Duration, Duration, f64),
+    (channel, awp_deviation): (&str, f64),
+    (run_floor, case, case_floor): (Duration, Duration, Duration),
+) {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let per_minute = 60.0 / case.as_secs_f64() * cores as f64;
-
     println!("\nissue 10 targets (accuracy: every channel within {ACCURACY:e} of its range of the reference)");
     println!(
         "  awp default run: {:.2} ms (the rows on a worker thread beside the integration; {:.2} ms all on one thread; run by run, one thread takes {worker_gain:.2}x as long), worst channel {channel} {awp_deviation:.2e} of range",
@@ -224,6 +172,75 @@ fn targets(c: &mut Criterion) {
         per_minute,
         case_floor.as_secs_f64() * 1e3,
         60.0 / case_floor.as_secs_f64() * cores as f64
+    );
+}
+
+/// The least a run of the reference curb with `integrator` can take: its
+/// integration alone (the steps and their events, no rows, no summary),
+/// from the static equilibrium; best of 30.
+fn integration_alone(sys: &System<MediumAwp, 5>, integrator: Integrator) -> Duration {
+    let eq = static_equilibrium(sys, 0.0, SVector::zeros()).unwrap();
+    let x0 = State {
+        q: eq.q,
+        qd: SVector::zeros(),
+    };
+    let t_end = tests::reference_settings(integrator).t_end;
+    best_of(30, || {
+        let mut ws = sys.workspace();
+        let mut nothing = |_: f64, _: &State<5>, _: &[bool], _: &mut Workspace<5>| Ok(());
+        let start_only = vec![0.0];
+        let run = integrate(
+            sys,
+            &mut ws,
+            0.0,
+            x0,
+            t_end,
+            &start_only,
+            integrator,
+            &mut nothing,
+        );
+        black_box(run.unwrap());
+    })
+}
+
+fn targets(c: &mut Criterion) {
+    let sys = tests::reference_system();
+    let reference = tests::reference::reference();
+    let sweep = sweep_settings();
+    let run_on = |integrator, sink: &mut dyn RowSink, rows: RowThread| {
+        black_box(
+            simulate_into_with(
+                &sys,
+                &tests::reference_settings(integrator),
+                sink,
+                &mut |_| {},
+                rows,
+            )
+            .unwrap()
+            .rows,
+        );
+    };
+    let run = |integrator, sink: &mut dyn RowSink| run_on(integrator, sink, RowThread::Auto);
+
+    // Target 1: accuracy first, then time.
+    let mut series = TimeSeries::new(Vec::new());
+    run(Integrator::default(), &mut series);
+    let (channel, awp_deviation) = tests::reference::worst(&series, &reference);
+    let (awp_run, one_thread, worker_gain) = paired(
+        40,
+        || run(Integrator::default(), &mut CountRows(0)),
+        || run_on(Integrator::default(), &mut CountRows(0), RowThread::Same),
+    );
+    let run_floor = integration_alone(&sys, Integrator::default());
+    let case_floor = integration_alone(&sys, sweep);
+    // Target 2: one sweep case, no rows.
+    let case = best_of(30, || {
+        run(sweep, &mut Discard);
+    });
+    report(
+        (awp_run, one_thread, worker_gain),
+        (&channel, awp_deviation),
+        (run_floor, case, case_floor),
     );
     derivation_times();
     println!();

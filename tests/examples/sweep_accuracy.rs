@@ -51,7 +51,9 @@ fn audit() -> Result<bool, String> {
     if let Some(n) = cases {
         file["design"]["latin_hypercube"]["samples"] = n.into();
     }
-    let t_end = 5.0;
+    let curb = std::fs::read_to_string(models.join("curb.json")).map_err(|e| e.to_string())?;
+    let curb: serde_json::Value = serde_json::from_str(&curb).map_err(|e| e.to_string())?;
+    let t_end = curb["t_end"].as_f64().ok_or("curb.json has no `t_end`")?;
     let pool = sweep::pool(None).map_err(|e| e.0)?;
     let settings = file["integrator"].clone();
     let mut run = |integrator: serde_json::Value| -> Result<(SweepResults, f64), String> {

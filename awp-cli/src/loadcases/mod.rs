@@ -68,9 +68,33 @@ pub struct LoadCases {
 /// object with a `type` (a road profile) or a `method` (an integrator)
 /// replaces the one below whole: its keys are those of its kind.
 fn overridden(base: &mut Value, top: Value) {
-    let whole =
-        |t: &serde_json::Map<String, Value>| t.contains_key("type") || t.contains_key("method");
-    crate::extends::merge_where(base, top, &|t| !whole(t));
+    crate::extends::merge_where(base, without_nulls_where_whole(top), &|t| !whole(t));
+}
+
+/// Whether an override replaces the object below whole: a road profile
+/// (`type`) or an integrator (`method`).
+fn whole(t: &serde_json::Map<String, Value>) -> bool {
+    t.contains_key("type") || t.contains_key("method")
+}
+
+/// `top` without the `null`s of the objects that replace the one below
+/// whole: a `null` there removed a key of the one below (the way to
+/// switch an integrator's method while it merged key by key), and a whole
+/// object has no key below to remove.
+fn without_nulls_where_whole(top: Value) -> Value {
+    match top {
+        Value::Object(map) => {
+            let drop_nulls = whole(&map);
+            let kept = map
+                .into_iter()
+                .filter(|(_, v)| !(drop_nulls && v.is_null()));
+            Value::Object(
+                kept.map(|(k, v)| (k, without_nulls_where_whole(v)))
+                    .collect(),
+            )
+        }
+        v => v,
+    }
 }
 
 /// Reads a load-case file, its base scenario, and every layer of its

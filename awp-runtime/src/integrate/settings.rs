@@ -121,8 +121,9 @@ impl Integrator {
 
     /// Warnings for settings that are allowed but loose enough to give
     /// numbers far from converged: an adaptive method's rtol above
-    /// [`LOOSE_RTOL`], atol above [`LOOSE_ATOL`], atol_rate above
-    /// [`LOOSE_ATOL_RATE`].
+    /// [`LOOSE_RTOL`], atol above [`LOOSE_ATOL`], a given atol_rate above
+    /// [`LOOSE_ATOL_RATE`] (one left out follows atol, whose warning says
+    /// it).
     pub fn looseness(&self) -> Vec<String> {
         let Some(tol) = self.tolerances() else {
             return Vec::new();
@@ -135,17 +136,25 @@ impl Integrator {
                 tol.rtol
             ));
         }
+        // Left out, atol_rate follows atol: the warning of atol says it.
+        let given_rate = match *self {
+            Integrator::DormandPrince { atol_rate, .. } | Integrator::Sdirk4 { atol_rate, .. } => {
+                atol_rate
+            }
+            Integrator::Rk4 { .. } => None,
+        };
+        let default_rate = RATE_ATOL_PER_ATOL * DEFAULT_ATOL;
         for (name, value, limit, unit, default) in [
-            ("atol", tol.atol, LOOSE_ATOL, "m or rad", DEFAULT_ATOL),
+            ("atol", Some(tol.atol), LOOSE_ATOL, "m or rad", DEFAULT_ATOL),
             (
                 "atol_rate",
-                tol.atol_rate,
+                given_rate,
                 LOOSE_ATOL_RATE,
                 "m/s or rad/s",
-                DEFAULT_ATOL,
+                default_rate,
             ),
         ] {
-            if value > limit {
+            if let Some(value) = value.filter(|&v| v > limit) {
                 warnings.push(format!(
                     "`{name}` {value:e} {unit} is loose (above {limit:e}): the results may be far from converged; the default is {default:e}, and {hint}"
                 ));
@@ -409,6 +418,39 @@ mod tests {
                 got.contains(expected),
                 "{json}: got {got}, expected {expected}"
             );
+        }
+    }
+
+    #[test]
+    fn loose_settings_are_warned_of_by_key() {
+        let dp = |rtol, atol, atol_rate| Integrator::DormandPrince {
+            rtol,
+            atol,
+            atol_rate,
+        };
+        let keys = |i: Integrator| -> Vec<String> {
+            let warnings = i.looseness();
+            warnings
+                .iter()
+                .map(|w| w.split(' ').next().unwrap().to_string())
+                .collect()
+        };
+        let cases = [
+            (dp(1e-6, 1e-8, None), vec![]),
+            (dp(1e-6, 1e-5, Some(1.0)), vec![]),
+            (dp(2e-3, 1e-8, None), vec!["`rtol`"]),
+            (dp(1e-6, 2e-5, None), vec!["`atol`"]),
+            // Left out, atol_rate follows atol and is not warned of again.
+            (dp(1e-6, 2.0, None), vec!["`atol`"]),
+            (dp(1e-6, 1e-8, Some(2.0)), vec!["`atol_rate`"]),
+            (
+                dp(0.5, 1e-3, Some(5.0)),
+                vec!["`rtol`", "`atol`", "`atol_rate`"],
+            ),
+            (Integrator::Rk4 { step: 1.0 }, vec![]),
+        ];
+        for (i, expected) in cases {
+            assert_eq!(keys(i), expected, "{i:?}");
         }
     }
 
