@@ -193,6 +193,15 @@ fn sweep<'py>(
         Source::Value(v, p) => sweeps::from_json(v, &p),
     }
     .map_err(failed)?;
+    // A loose integrator once for the whole sweep, as the command line.
+    for w in loaded.warnings() {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &std::ffi::CString::new(w.as_str())?,
+            1,
+        )?;
+    }
     let pool = sweeps::pool(threads).map_err(failed)?;
     let results = py.detach(|| pool.install(|| loaded.run((0, 1), &|| {})));
     if let Some(first) = results

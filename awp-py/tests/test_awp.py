@@ -275,6 +275,18 @@ def test_a_runs_warnings_are_python_warnings(curb):
         awp.simulate(scenario, base_dir=curb.parent)
 
 
+def test_a_loose_sweep_integrator_is_one_python_warning(curb):
+    sweep = {
+        "base": str(curb),
+        "vary": {"speed": {"values": [1.0, 1.5]}},
+        "integrator": {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-4},
+    }
+    with pytest.warns(UserWarning, match="`atol` 1e-4 m or rad is loose") as caught:
+        result = awp.sweep(sweep, threads=2)
+    assert result["status"] == ["ok"] * 2
+    assert len([w for w in caught if "is loose" in str(w.message)]) == 1
+
+
 def test_sweep_and_compare_mistakes(curb):
     with pytest.raises(awp.AwpError, match=r"every case of the sweep failed; case 0: "):
         awp.sweep({"base": str(curb), "vary": {"t_end": {"values": [-1.0, -2.0]}}})
