@@ -559,10 +559,23 @@ fn run_loadcases(
     let done = write_replacing(staging, &files, &stale)?;
     print_written(&done.written)?;
     print_removed(&done.removed)?;
+    // A warning many cases share (a loose integrator of the base) once,
+    // with the cases it is of.
+    let mut shared: Vec<(&String, Vec<&str>)> = Vec::new();
     for r in &results {
         for w in &r.warnings {
-            eprintln!("warning: case `{}`: {w}", r.name);
+            match shared.iter_mut().find(|(s, _)| *s == w) {
+                Some((_, cases)) => cases.push(&r.name),
+                None => shared.push((w, vec![&r.name])),
+            }
         }
+    }
+    for (w, cases) in shared {
+        let which = match cases.len() {
+            1 => "case",
+            _ => "cases",
+        };
+        eprintln!("warning: {which} {}: {w}", abbreviated_list(&cases));
     }
     let failed: Vec<_> = results.iter().filter(|r| r.status != "ok").collect();
     for r in &failed {

@@ -357,3 +357,26 @@ fn folder_contents(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
     files.sort();
     files
 }
+
+#[test]
+fn a_warning_the_cases_share_is_given_once_with_their_names() {
+    let d = scratch("lc-shared-warning");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let loose =
+        r#""t_end": 0.5, "integrator": {"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-4},"#;
+    std::fs::write(d.join("loose.json"), curb.replace("\"t_end\": 5.0,", loose)).unwrap();
+    std::fs::write(
+        d.join("lc.json"),
+        r#"{"base": "loose.json", "cases": {"slow": {"speed": 1.0}, "fast": {"speed": 2.0},
+            "tight": {"integrator": {"atol": 1e-8}}}}"#,
+    )
+    .unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert_eq!(e.matches("is loose").count(), 1, "{e}");
+    assert!(
+        e.contains("warning: cases `slow`, `fast`: `atol` 1e-4 m or rad is loose"),
+        "{e}"
+    );
+}
