@@ -20,6 +20,22 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
+/// `awp sweep SWEEP --shard K/N --out partK` in `d`.
+fn shard(d: &Path, sweep: &str, k: usize, n: usize) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_awp"))
+        .args([
+            "sweep",
+            sweep,
+            "--shard",
+            &format!("{k}/{n}"),
+            "--out",
+            &format!("part{k}"),
+        ])
+        .current_dir(d)
+        .output()
+        .unwrap()
+}
+
 fn write(d: &Path, name: &str, text: &str) -> PathBuf {
     let p = d.join(name);
     std::fs::write(&p, text).unwrap();
@@ -352,18 +368,7 @@ fn shards_merge_into_the_whole_sweep() {
     // The same through the command line.
     let awp = env!("CARGO_BIN_EXE_awp");
     for k in 0..2 {
-        let o = Command::new(awp)
-            .args([
-                "sweep",
-                "s.json",
-                "--shard",
-                &format!("{k}/2"),
-                "--out",
-                &format!("part{k}"),
-            ])
-            .current_dir(&d)
-            .output()
-            .unwrap();
+        let o = shard(&d, "s.json", k, 2);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let o = Command::new(awp)
@@ -690,21 +695,7 @@ fn a_shard_whose_cases_all_fail_still_writes_them_for_the_merge() {
         r#"{"base": "curb.json", "vary": {"parameters.tyre.R_0": {"values": [-1.0, 0.5]}}}"#,
     );
     let awp = env!("CARGO_BIN_EXE_awp");
-    let shard = |k: usize| {
-        Command::new(awp)
-            .args([
-                "sweep",
-                "s.json",
-                "--shard",
-                &format!("{k}/2"),
-                "--out",
-                &format!("part{k}"),
-            ])
-            .current_dir(&d)
-            .output()
-            .unwrap()
-    };
-    let o = shard(0);
+    let o = shard(&d, "s.json", 0, 2);
     let e = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(
@@ -712,7 +703,7 @@ fn a_shard_whose_cases_all_fail_still_writes_them_for_the_merge() {
         "{e}"
     );
     assert!(d.join("part0/sweep.json").is_file());
-    assert!(shard(1).status.success());
+    assert!(shard(&d, "s.json", 1, 2).status.success());
     let o = Command::new(awp)
         .args(["sweep-merge", "part0", "part1", "--out", "all"])
         .current_dir(&d)
