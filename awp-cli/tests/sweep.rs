@@ -36,6 +36,11 @@ fn shard(d: &Path, sweep: &str, k: usize, n: usize) -> std::process::Output {
         .unwrap()
 }
 
+/// The error of loading the sweep `text`, written as `name` in `d`.
+fn refused(d: &Path, name: &str, text: &str) -> String {
+    sweep::load(&write(d, name, text)).unwrap_err().0
+}
+
 fn write(d: &Path, name: &str, text: &str) -> PathBuf {
     let p = d.join(name);
     std::fs::write(&p, text).unwrap();
@@ -83,12 +88,11 @@ fn grid_and_latin_hypercube_designs() {
 #[test]
 fn mistakes_in_a_sweep_file_are_named() {
     let d = dir("mistakes");
-    let p = write(
+    let e = refused(
         &d,
         "a.json",
         r#"{"base": "curb.json", "vary": {"parameters.tyre.kt": {"values": [1.0]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains(
             "at `vary.parameters.tyre.kt`: no key `parameters.tyre.kt` in the base scenario"
@@ -117,36 +121,33 @@ fn absurd_case_counts_are_refused_before_any_work() {
     // 2^64 grid cases used to abort with "memory allocation failed".
     let d = dir("absurd");
     let axis = r#"{"range": [1.0, 2.0], "steps": 65536}"#;
-    let p = write(
+    let e = refused(
         &d,
         "grid.json",
         &format!(
             r#"{{"base": "curb.json", "vary": {{"speed": {axis}, "parameters.tyre.k_t": {axis}, "parameters.tyre.c_t": {axis}, "parameters.tyre.R0": {axis}}}}}"#
         ),
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains(
             "grid.json: at `vary`: the grid has 1.845e19 cases, more than the 1e6 a sweep may have"
         ),
         "{e}"
     );
-    let p = write(
+    let e = refused(
         &d,
         "steps.json",
         r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0], "steps": 18446744073709551615}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains("at `vary.speed.steps`: 18446744073709551615 steps, more than the 1e6"),
         "{e}"
     );
-    let p = write(
+    let e = refused(
         &d,
         "lhs.json",
         r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0]}}, "design": {"latin_hypercube": {"samples": 1000000000, "seed": 1}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains("samples`: must be from 1 to 1e6, got 1000000000"),
         "{e}"
@@ -219,34 +220,31 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
     // The varied tolerance is the one each case runs at.
     assert_ne!(r.rows[0].figures["F_fl_max"], r.rows[1].figures["F_fl_max"]);
     // Without a sweep integrator, a base without one has no such key.
-    let p = write(
+    let e = refused(
         &d,
         "t.json",
         r#"{"base": "curb.json", "vary": {"integrator.rtol": {"values": [1e-4]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(e.contains("vary.integrator.rtol"), "{e}");
     // The sweep's integrator replaces the base's whole: a key it lacks is
     // looked for there, and said so.
-    let p = write(
+    let e = refused(
         &d,
         "u.json",
         r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
             "vary": {"integrator.atol_rate": {"values": [1e-6]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains("at `vary.integrator.atol_rate`: no key `integrator.atol_rate` in the sweep's `integrator`"),
         "{e}"
     );
     // Settings every case would fail on are refused before any runs.
-    let p = write(
+    let e = refused(
         &d,
         "v.json",
         r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7, "atol_rate": 0},
             "vary": {"speed": {"values": [1.0]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0"),
         "{e}"
@@ -269,12 +267,11 @@ fn every_cases_integrator_is_checked_before_any_runs() {
         "bad_base.json",
         r#"{"method": "dormand_prince", "rtol": "tight", "atol": 1e-7}"#,
     );
-    let p = write(
+    let e = refused(
         &d,
         "w.json",
         r#"{"base": "bad_base.json", "vary": {"speed": {"values": [1.0]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with(
             "bad_base.json: at `integrator.rtol`: invalid type: string \"tight\", expected f64"
@@ -282,25 +279,23 @@ fn every_cases_integrator_is_checked_before_any_runs() {
         "{e}"
     );
     // A varied setting out of range for some cases: named with the case.
-    let p = write(
+    let e = refused(
         &d,
         "x.json",
         r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
             "vary": {"integrator.rtol": {"values": [1e-5, -1e-5]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with("x.json: at `vary`: case 1 (`integrator.rtol` -0.00001) cannot run: at `integrator`: `rtol` must be between 0 and 1, got -0.00001"),
         "{e}"
     );
     // Varying the method, which is not a number, says so of the sweep's.
-    let p = write(
+    let e = refused(
         &d,
         "y.json",
         r#"{"base": "curb.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
             "vary": {"integrator.method": {"values": [1.0]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.ends_with("at `vary.integrator.method`: `integrator.method` is not a number in the sweep's `integrator`, which replaces the base scenario's"),
         "{e}"
@@ -310,12 +305,11 @@ fn every_cases_integrator_is_checked_before_any_runs() {
         "typo_base.json",
         r#"{"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7, "atl": 1e-7}"#,
     );
-    let p = write(
+    let e = refused(
         &d,
         "z.json",
         r#"{"base": "typo_base.json", "vary": {"integrator.rtol": {"values": [1e-5]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains("typo_base.json: at `integrator.atl`: unknown field `atl`"),
         "{e}"
@@ -330,12 +324,11 @@ fn every_cases_integrator_is_checked_before_any_runs() {
     assert!(sweep::load(&p).unwrap().warnings().is_empty());
     // A fixed step too fine for its case's run, `t_end` varied too.
     base_with("rk4_base.json", r#"{"method": "rk4", "step": 1e-3}"#);
-    let p = write(
+    let e = refused(
         &d,
         "k.json",
         r#"{"base": "rk4_base.json", "vary": {"integrator.step": {"values": [1e-3, 1e-9]}, "t_end": {"values": [1.5, 2.0]}}}"#,
     );
-    let e = sweep::load(&p).unwrap_err().0;
     assert!(
         e.contains("k.json: at `vary`: case 2 (`integrator.step` 0.000000001, `t_end` 1.5) cannot run: at `integrator`: `step` 1e-9 s takes 1500000000 steps over `t_end` 1.5 s"),
         "{e}"
