@@ -142,6 +142,26 @@ fn beats(sign: f64, v: f64, best: f64) -> bool {
     !v.is_nan() && (best.is_nan() || sign * v > sign * best)
 }
 
+/// A value `v` at `t` (s) offered to one extreme of `sign`, its value,
+/// time and kept steps: kept if it beats it. The steps kept so far still
+/// hold it if it is at the same time (a channel that jumps at a switch,
+/// its value with the new branches beating the old): the step that ends
+/// there may hold the solution's extreme just before.
+fn offer_to<const N: usize>(
+    sign: f64,
+    (value, t_best, kept): (&mut f64, &mut f64, &mut Kept<N>),
+    t: f64,
+    v: f64,
+) {
+    if beats(sign, v, *value) {
+        if (t - *t_best).abs() > SPAN_TOL {
+            kept.steps.clear();
+        }
+        *value = v;
+        *t_best = t;
+    }
+}
+
 /// The running extremes of the channels of a row (all but the first, the
 /// time).
 ///
@@ -227,33 +247,51 @@ impl<const N: usize> Extremes<N> {
         self
     }
 
-    /// A value `v` at `t` (s) for extreme `i`: kept if it beats it. The
-    /// steps kept so far still hold it if it is at the same time (a
-    /// channel that jumps at a switch, its value with the new branches
-    /// beating the old): the step that ends there may hold the solution's
-    /// extreme just before.
+    /// A value `v` at `t` (s) for extreme `i`: kept if it beats it
+    /// ([`offer_to`]).
     fn offer(&mut self, i: usize, t: f64, v: f64) {
-        if beats(sign_of(i), v, self.value[i]) {
-            if (t - self.t[i]).abs() > SPAN_TOL {
-                self.kept[i].steps.clear();
-            }
-            self.value[i] = v;
-            self.t[i] = t;
-        }
+        offer_to(
+            sign_of(i),
+            (&mut self.value[i], &mut self.t[i], &mut self.kept[i]),
+            t,
+            v,
+        );
     }
 
     /// A row of values at time `row[0]` (s): an output, or a step's end.
     pub fn observe(&mut self, row: &[f64]) {
         let t = row[0];
         self.points.extend_from_slice(&row[..self.width]);
-        for (c, &v) in row[1..].iter().enumerate().take(self.channels()) {
-            // Most rows beat neither extreme: a NaN value, or an extreme
-            // still NaN, fails this and gets the exact test.
-            if !self.tracked[c] || (v >= self.value[2 * c] && v <= self.value[2 * c + 1]) {
+        let Extremes {
+            value,
+            t: times,
+            kept,
+            tracked,
+            ..
+        } = self;
+        let columns = row[1..].iter().zip(tracked.iter());
+        let extremes = value
+            .chunks_exact_mut(2)
+            .zip(times.chunks_exact_mut(2))
+            .zip(kept.chunks_exact_mut(2));
+        for ((&v, &tracked), ((value, times), kept)) in columns.zip(extremes) {
+            // Most rows beat neither extreme; a value below the minimum
+            // cannot beat the maximum, nor one above the maximum the
+            // minimum, unless that extreme is still NaN. The negated
+            // tests are true for a NaN on either side (one comparison
+            // each, where `v < lo || lo.is_nan()` is two); a NaN value
+            // then beats neither.
+            if !tracked {
                 continue;
             }
-            self.offer(2 * c, t, v);
-            self.offer(2 * c + 1, t, v);
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let (below, above) = (!(v >= value[0]), !(v <= value[1]));
+            if below {
+                offer_to(-1.0, (&mut value[0], &mut times[0], &mut kept[0]), t, v);
+            }
+            if above {
+                offer_to(1.0, (&mut value[1], &mut times[1], &mut kept[1]), t, v);
+            }
         }
     }
 
