@@ -416,19 +416,28 @@ impl<const N: usize> Extremes<N> {
             tracked,
             ..
         } = self;
-        let rows: [&[f64]; 3] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
-        for c in (0..value.len() / 2).filter(|&c| tracked[c]) {
-            let v = rows.map(|r| r[c + 1]);
-            let i = match v[1] {
-                m if m > v[0] && m > v[2] => 2 * c + 1,
-                m if m < v[0] && m < v[2] => 2 * c,
+        let [a, m, b] = [0, 1, 2].map(|j| &points[order[j] * w..(order[j] + 1) * w]);
+        let times = [a[0], m[0], b[0]];
+        // The points' spacing is every channel's: points a rounding apart
+        // predict no channel's peak.
+        if !evenly_spread(&times.map(|t| (t, 0.0))) {
+            return;
+        }
+        let n = tracked.len();
+        let (a, m, b) = (&a[1..=n], &m[1..=n], &b[1..=n]);
+        for c in (0..n).filter(|&c| tracked[c]) {
+            let (a, m, b) = (a[c], m[c], b[c]);
+            let i = match m {
+                m if m > a && m > b => 2 * c + 1,
+                m if m < a && m < b => 2 * c,
                 _ => continue,
             };
             let sign = sign_of(i);
-            let p = [0, 1, 2].map(|j| (rows[j][0], sign * v[j]));
-            if !evenly_spread(&p) {
-                continue;
-            }
+            let p = [
+                (times[0], sign * a),
+                (times[1], sign * m),
+                (times[2], sign * b),
+            ];
             if let Some(theta) = vertex(p) {
                 kept[i].predict(sign, value[i], sign * parabola_at(p, theta), steps);
             }
