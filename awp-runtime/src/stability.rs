@@ -67,29 +67,46 @@ fn still_the_hull(points: &[[f64; 2]], hull: &[usize]) -> bool {
     if n < 3 || hull.iter().any(|&i| i >= points.len()) {
         return false;
     }
-    let edge = |k: usize| (points[hull[k]], points[hull[(k + 1) % n]]);
-    let convex = (0..n).all(|k| {
-        let (a, b) = edge(k);
-        cross(a, b, points[hull[(k + 2) % n]]) > 0.0
-    });
-    let inside = |p: [f64; 2]| (0..n).all(|k| cross(edge(k).0, edge(k).1, p) > 0.0);
-    convex
-        && (points.len() == n
-            || (0..points.len())
-                .filter(|i| !hull.contains(i))
-                .all(|i| inside(points[i])))
+    let at = |k: usize| points[hull[k]];
+    // Each vertex strictly left of the edge of the two before it, round
+    // the polygon (the vertices carried along rather than indexed modulo
+    // n: this runs at every row).
+    let (mut a, mut b) = (at(n - 2), at(n - 1));
+    for k in 0..n {
+        let c = at(k);
+        if cross(a, b, c) <= 0.0 {
+            return false;
+        }
+        (a, b) = (b, c);
+    }
+    let inside = |p: [f64; 2]| {
+        let mut a = at(n - 1);
+        (0..n).all(|k| {
+            let b = at(k);
+            let left = cross(a, b, p) > 0.0;
+            a = b;
+            left
+        })
+    };
+    points.len() == n
+        || (0..points.len())
+            .filter(|i| !hull.contains(i))
+            .all(|i| inside(points[i]))
 }
 
 /// Turns a counter-clockwise hull to start at its lowest point by (x, z),
 /// where the monotone chain starts it.
 fn start_at_lowest(points: &[[f64; 2]], hull: &mut [usize]) {
-    let lowest = (0..hull.len()).min_by(|&a, &b| {
-        let (p, q) = (points[hull[a]], points[hull[b]]);
-        p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1]))
-    });
-    if let Some(k) = lowest {
-        hull.rotate_left(k);
+    let lower =
+        |p: [f64; 2], q: [f64; 2]| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])).is_lt();
+    // The first of equally low points, as `min_by` picks.
+    let mut lowest = 0;
+    for k in 1..hull.len() {
+        if lower(points[hull[k]], points[hull[lowest]]) {
+            lowest = k;
+        }
     }
+    hull.rotate_left(lowest);
 }
 
 /// The convex hull of `points` into `scratch.hull` by Andrew's monotone
@@ -187,8 +204,10 @@ fn margin_in(points: &[[f64; 2]], hull: &[usize], cop: [f64; 2]) -> Support {
         };
     }
     let mut best = (f64::INFINITY, [0, 0]);
-    for k in 0..hull.len() {
-        let (a, b) = (hull[k], hull[(k + 1) % hull.len()]);
+    let n = hull.len();
+    for k in 0..n {
+        // Edge k runs from vertex k to vertex k + 1 (the last to the first).
+        let (a, b) = (hull[k], hull[if k + 1 < n { k + 1 } else { 0 }]);
         // Machine sizes, far from overflow: no need for hypot's care.
         let (dx, dz) = (points[b][0] - points[a][0], points[b][1] - points[a][1]);
         let length = (dx * dx + dz * dz).sqrt();
