@@ -23,9 +23,11 @@ use std::sync::{Mutex, MutexGuard};
 use crate::app_err;
 use crate::error::AppError;
 
-/// The write buffer of a streamed file (B): a 2.6 MB time series in a
-/// few writes rather than hundreds.
-const STREAM_BUFFER: usize = 1 << 20;
+/// The write buffer of a streamed file (B): a 2.8 MB time series in a
+/// dozen writes rather than hundreds. Each write also starts the disk on
+/// what it wrote ([`start_writeback`]), so the smaller the buffer, the
+/// less the sync at the close waits for: the buffer's last contents.
+const STREAM_BUFFER: usize = 1 << 18;
 
 /// What an interrupted write leaves behind, registered while it exists so
 /// that a signal handler can undo it.
@@ -213,13 +215,39 @@ pub struct StagedFile {
 
 impl Write for StagedFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.out.write(buf)
+        let before = self.out.buffer().len();
+        let n = self.out.write(buf)?;
+        if self.out.buffer().len() < before + n {
+            // The buffer (or `buf` itself) went to the file.
+            start_writeback(self.out.get_ref());
+        }
+        Ok(n)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
     }
 }
+
+/// Starts the disk writing what is in the file so far, without waiting
+/// for it: the file is synced at its close (all-or-nothing: it must be on
+/// the disk before it replaces the earlier one), and a time series
+/// written out while it was computed leaves that sync only its tail to
+/// wait for (the reference curb's 2.8 MB: 6.5 ms of sync at the close
+/// before). Advice only: an error here is the sync's to report.
+#[cfg(target_os = "linux")]
+fn start_writeback(file: &File) {
+    use std::os::fd::AsRawFd;
+    // SAFETY: `file` is open for the whole call, which only schedules
+    // the writing of its pages (offset 0, length 0: the whole file).
+    unsafe {
+        libc::sync_file_range(file.as_raw_fd(), 0, 0, libc::SYNC_FILE_RANGE_WRITE);
+    }
+}
+
+/// Elsewhere the sync at the close writes the whole file.
+#[cfg(not(target_os = "linux"))]
+fn start_writeback(_: &File) {}
 
 /// What a commit did: the files written, the earlier ones removed, and
 /// the earlier ones that could not be removed (with why).
