@@ -342,10 +342,38 @@ pub(crate) fn add_marker_force<const N: usize>(
     }
 }
 
+/// Q += Jᵀ·F for a force F = `f`·e_y (ground axes, up) at a marker: a
+/// tyre's. The same as [`add_marker_force`] of (0, f, 0), whose other
+/// two products are zeros (of a finite Jacobian), without them.
+#[inline]
+pub(crate) fn add_marker_vertical_force<const N: usize>(
+    m: &MarkerKinematics<N>,
+    f: f64,
+    q_force: &mut SVector<f64, N>,
+) {
+    for j in 0..N {
+        q_force[j] += m.jacobian[(1, j)] * f;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::test_support::vertical_marker;
     use super::*;
+
+    #[test]
+    fn a_vertical_force_adds_what_the_general_force_adds() {
+        // A Jacobian with every entry set, and forces of either sign.
+        let mut m = vertical_marker(0.3, 0.1);
+        m.jacobian = SMatrix::<f64, 3, 2>::from_row_slice(&[0.7, -1.3, 2.9, 0.4, -5.1, 1e-3]);
+        for f in [1.0, -2.5e4, 3.7e-6] {
+            let start = SVector::<f64, 2>::new(-12.5, 0.25);
+            let (mut general, mut vertical) = (start, start);
+            add_marker_force(&m, &Vector3::new(0.0, f, 0.0), &mut general);
+            add_marker_vertical_force(&m, f, &mut vertical);
+            assert_eq!(general, vertical, "f = {f}");
+        }
+    }
 
     #[test]
     fn an_axial_force_between_coincident_markers_adds_no_derivative() {

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, SVector, Vector3};
 
 use super::law::{
-    add_marker_force, BodyLoad, Evaluation, ForceElement, ForceJacobian, IndicatorMeaning,
+    add_marker_vertical_force, BodyLoad, Evaluation, ForceElement, ForceJacobian, IndicatorMeaning,
     Kinematics, MarkerDependence,
 };
 
@@ -127,7 +127,7 @@ impl<const N: usize> ForceElement<N> for Tyre {
         };
         let force = Vector3::new(0.0, f, 0.0);
         if f != 0.0 {
-            add_marker_force(&k.markers[self.marker], &force, q_force);
+            add_marker_vertical_force(&k.markers[self.marker], f, q_force);
         }
         // The frozen branch extends the law linearly past its switch (what
         // lets the integrator locate it); the channel reports the law
