@@ -9,7 +9,7 @@
 
 use std::fmt;
 
-use serde::de::{self, value::MapAccessDeserializer, MapAccess, Visitor};
+use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::state::Tolerances;
@@ -264,25 +264,19 @@ impl<'de> Deserialize<'de> for Method {
     }
 }
 
-/// A number given under a key: `null` is not one (absent is the way to
-/// leave a key out).
-fn number<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
-    f64::deserialize(d).map(Some)
-}
+/// The keys that take a number, in [`Keys::given`]'s order.
+const VALUE_KEYS: [&str; 4] = ["rtol", "atol", "atol_rate", "step"];
+
+/// Every key of the written form, while its method is not known yet.
+const ALL_KEYS: [&str; 5] = ["method", "rtol", "atol", "atol_rate", "step"];
 
 /// The keys of the written form of [`Integrator`]: the method and every
 /// key any method takes.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 struct Keys {
     method: Method,
-    #[serde(default, deserialize_with = "number")]
     rtol: Option<f64>,
-    #[serde(default, deserialize_with = "number")]
     atol: Option<f64>,
-    #[serde(default, deserialize_with = "number")]
     atol_rate: Option<f64>,
-    #[serde(default, deserialize_with = "number")]
     step: Option<f64>,
 }
 
@@ -299,6 +293,49 @@ impl<'de> Deserialize<'de> for Written {
 /// Reads [`Written`] from an object only.
 struct AnObject;
 
+/// A key as read: `method`, or the index of one of [`VALUE_KEYS`].
+enum Key {
+    Method,
+    Value(usize),
+}
+
+/// Reads a key, refused at the key itself (so named by its path,
+/// `integrator.step`) when it is not one of the method's, once the method
+/// has been read (every method's keys are taken before: the method's own
+/// are then checked when the object is whole, [`Integrator::try_from`]).
+struct KeyOf(Option<Method>);
+
+impl<'de> DeserializeSeed<'de> for KeyOf {
+    type Value = Key;
+
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Key, D::Error> {
+        let name = String::deserialize(d)?;
+        if name == "method" {
+            return Ok(Key::Method);
+        }
+        match self.0 {
+            Some(method) if !method.keys().contains(&name.as_str()) => {
+                Err(de::Error::custom(not_the_methods(&name, method)))
+            }
+            _ => VALUE_KEYS
+                .iter()
+                .position(|k| *k == name)
+                .map(Key::Value)
+                .ok_or_else(|| de::Error::unknown_field(&name, &ALL_KEYS)),
+        }
+    }
+}
+
+/// The error of a key `name` that `method` does not take.
+fn not_the_methods(name: &str, method: Method) -> String {
+    let expected: Vec<String> = method.keys().iter().map(|k| format!("`{k}`")).collect();
+    format!(
+        "unknown field `{name}` for method `{}`, expected one of {}",
+        method.name(),
+        expected.join(", ")
+    )
+}
+
 impl<'de> Visitor<'de> for AnObject {
     type Value = Written;
 
@@ -308,20 +345,44 @@ impl<'de> Visitor<'de> for AnObject {
         )
     }
 
-    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Written, A::Error> {
-        Keys::deserialize(MapAccessDeserializer::new(map)).map(Written)
+    /// Each value read as its key says: the method a string, the others
+    /// numbers (`null` is not one: absent is the way to leave a key out).
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Written, A::Error> {
+        let mut method = None;
+        let mut values = [None; VALUE_KEYS.len()];
+        while let Some(key) = map.next_key_seed(KeyOf(method))? {
+            match key {
+                Key::Method if method.is_some() => {
+                    return Err(de::Error::duplicate_field("method"))
+                }
+                Key::Method => method = Some(map.next_value::<Method>()?),
+                Key::Value(k) if values[k].is_some() => {
+                    return Err(de::Error::duplicate_field(VALUE_KEYS[k]))
+                }
+                Key::Value(k) => values[k] = Some(map.next_value::<f64>()?),
+            }
+        }
+        let method = method.ok_or_else(|| de::Error::missing_field("method"))?;
+        let [rtol, atol, atol_rate, step] = values;
+        Ok(Written(Keys {
+            method,
+            rtol,
+            atol,
+            atol_rate,
+            step,
+        }))
     }
 }
 
 impl Keys {
     /// The keys given, with their values.
     fn given(&self) -> [(&'static str, Option<f64>); 4] {
-        [
-            ("rtol", self.rtol),
-            ("atol", self.atol),
-            ("atol_rate", self.atol_rate),
-            ("step", self.step),
-        ]
+        let values = [self.rtol, self.atol, self.atol_rate, self.step];
+        let mut given = VALUE_KEYS.map(|k| (k, None));
+        for (g, v) in given.iter_mut().zip(values) {
+            g.1 = v;
+        }
+        given
     }
 }
 
@@ -334,18 +395,14 @@ impl TryFrom<Written> for Integrator {
     type Error = String;
 
     fn try_from(Written(w): Written) -> Result<Integrator, String> {
+        // Keys written before the method, which were not checked then.
         let keys = w.method.keys();
         if let Some((name, _)) = w
             .given()
             .into_iter()
             .find(|(name, v)| v.is_some() && !keys.contains(name))
         {
-            let expected: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
-            return Err(format!(
-                "unknown field `{name}` for method `{}`, expected one of {}",
-                w.method.name(),
-                expected.join(", ")
-            ));
+            return Err(not_the_methods(name, w.method));
         }
         Ok(match w.method {
             Method::DormandPrince => Integrator::DormandPrince {
@@ -393,15 +450,11 @@ mod tests {
             ),
             (
                 r#"{"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8, "step": 1e-3}"#,
-                "unknown field `step` for method `dormand_prince`, expected one of `rtol`, `atol`, `atol_rate`",
+                "at `step`: unknown field `step` for method `dormand_prince`, expected one of `rtol`, `atol`, `atol_rate`",
             ),
             (
                 r#"{"method": "rk4", "step": 1e-3, "rtol": 1e-6}"#,
-                "unknown field `rtol` for method `rk4`, expected one of `step`",
-            ),
-            (
-                r#"{"method": "sdirk4", "rtol": 1e-6, "atol": 1e-8, "atl": 1e-8}"#,
-                "at `atl`: unknown field `atl`",
+                "at `rtol`: unknown field `rtol` for method `rk4`, expected one of `step`",
             ),
             (r#"{"method": "dopri"}"#, "at `method`: unknown variant `dopri`, expected one of `dormand_prince`, `rk4`, `sdirk4`"),
             (r#"{"method": 4}"#, "at `method`: invalid type: integer `4`, expected a string"),
@@ -409,7 +462,25 @@ mod tests {
             (r#"["rk4", null, null, null, 1e-3]"#, "invalid type: sequence, expected an object of settings"),
             (r#""rk4""#, "invalid type: string \"rk4\", expected an object of settings"),
             (r#"{"method": "dormand_prince", "rtol": null, "atol": 1e-8}"#, "at `rtol`: invalid type: null, expected f64"),
-            (r#"{"method": "rk4", "step": 1e-3, "atol_rate": null}"#, "at `atol_rate`: invalid type: null, expected f64"),
+            (r#"{"method": "rk4", "step": 1e-3, "atol_rate": null}"#, "at `atol_rate`: unknown field `atol_rate` for method `rk4`, expected one of `step`"),
+            // Once the method is read, a key it does not take is refused
+            // at the key, listing the method's own keys.
+            (
+                r#"{"method": "sdirk4", "rtol": 1e-6, "atol": 1e-8, "atl": 1e-8}"#,
+                "at `atl`: unknown field `atl` for method `sdirk4`, expected one of `rtol`, `atol`, `atol_rate`",
+            ),
+            // Before the method, every method's keys are taken, and one
+            // the method turns out not to take is refused with the object.
+            (
+                r#"{"step": 1e-3, "method": "dormand_prince", "rtol": 1e-6, "atol": 1e-8}"#,
+                "at `.`: unknown field `step` for method `dormand_prince`, expected one of `rtol`, `atol`, `atol_rate`",
+            ),
+            (
+                r#"{"atl": 1e-8, "method": "sdirk4"}"#,
+                "at `atl`: unknown field `atl`, expected one of `method`, `rtol`, `atol`, `atol_rate`, `step`",
+            ),
+            (r#"{"method": "rk4", "step": 1e-3, "step": 2e-3}"#, "duplicate field `step`"),
+            (r#"{"method": "rk4", "method": "rk4", "step": 1e-3}"#, "duplicate field `method`"),
             (r#"{"rtol": 1e-6, "atol": 1e-8}"#, "missing field `method`"),
         ];
         for (json, expected) in cases {
