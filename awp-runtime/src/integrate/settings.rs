@@ -100,14 +100,17 @@ impl Integrator {
         let Some(tol) = self.tolerances() else {
             return match *self {
                 Integrator::Rk4 { step } if !(step > 0.0 && step.is_finite()) => {
-                    Err(format!("`step` must be > 0, got {step}"))
+                    Err(format!("`step` must be > 0, got {}", as_read(step)))
                 }
                 _ => Ok(()),
             };
         };
         let rtol = tol.rtol;
         if !(rtol > 0.0 && rtol < 1.0) {
-            return Err(format!("`rtol` must be between 0 and 1, got {rtol}"));
+            return Err(format!(
+                "`rtol` must be between 0 and 1, got {}",
+                as_read(rtol)
+            ));
         }
         if rtol < MIN_RTOL {
             return Err(format!(
@@ -198,11 +201,25 @@ impl Integrator {
     }
 }
 
+/// A number as it was read, for an error: a zero may have been written
+/// as a number too small for a double (`1e-400` reads as 0), which the
+/// message says, lest "got 0" contradict what the file shows.
+fn as_read(value: f64) -> String {
+    if value == 0.0 {
+        format!(
+            "0 (or a number below {:e}, which reads as 0)",
+            f64::MIN_POSITIVE * f64::EPSILON
+        )
+    } else {
+        value.to_string()
+    }
+}
+
 /// Why the absolute tolerance `name` = `value` (in `unit`) cannot work, if
 /// it cannot.
 fn check_absolute(name: &str, value: f64, unit: &str) -> Result<(), String> {
     if !(value > 0.0 && value.is_finite()) {
-        return Err(format!("`{name}` must be > 0, got {value}"));
+        return Err(format!("`{name}` must be > 0, got {}", as_read(value)));
     }
     if value < MIN_ATOL {
         return Err(format!(
@@ -523,6 +540,31 @@ mod tests {
         for (i, expected) in cases {
             assert_eq!(keys(i), expected, "{i:?}");
         }
+    }
+
+    #[test]
+    fn a_zero_says_it_may_have_been_written_too_small() {
+        for (json, key) in [
+            (
+                r#"{"method": "dormand_prince", "rtol": 1e-6, "atol": 1e-400}"#,
+                "`atol`",
+            ),
+            (
+                r#"{"method": "sdirk4", "rtol": 1e-999, "atol": 1e-8}"#,
+                "`rtol`",
+            ),
+            (r#"{"method": "rk4", "step": 0}"#, "`step`"),
+        ] {
+            let i: Integrator = serde_json::from_str(json).unwrap();
+            let e = i.check().unwrap_err();
+            assert!(e.starts_with(key), "{json}: {e}");
+            assert!(
+                e.contains("got 0 (or a number below 5e-324, which reads as 0)"),
+                "{json}: {e}"
+            );
+        }
+        let e = Integrator::Rk4 { step: -1.0 }.check().unwrap_err();
+        assert_eq!(e, "`step` must be > 0, got -1");
     }
 
     #[test]
