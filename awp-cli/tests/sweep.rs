@@ -246,7 +246,7 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
             "vary": {"speed": {"values": [1.0]}}}"#,
     );
     assert!(
-        e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0 (or a number below 5e-324, which reads as 0)"),
+        e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0 (or a number below 2.5e-324, which reads as 0)"),
         "{e}"
     );
 }

@@ -74,7 +74,9 @@ fn still_the_hull(points: &[[f64; 2]], hull: &[usize]) -> bool {
     let (mut a, mut b) = (at(n - 2), at(n - 1));
     for k in 0..n {
         let c = at(k);
-        if cross(a, b, c) <= 0.0 {
+        // Negated so that a NaN cross product refuses the hull too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(cross(a, b, c) > 0.0) {
             return false;
         }
         (a, b) = (b, c);
@@ -268,6 +270,19 @@ mod tests {
         // No load at all: undefined; a negative (numerical) force is none.
         assert_eq!(support(&RECTANGLE, &[0.0; 4]), None);
         assert_eq!(support(&RECTANGLE, &[-0.4, 0.0, 0.0, 0.0]), None);
+    }
+
+    #[test]
+    fn a_point_that_is_not_a_number_never_keeps_the_hull() {
+        let triangle = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        assert!(still_the_hull(&triangle, &[0, 1, 2]));
+        for k in 0..3 {
+            for axis in 0..2 {
+                let mut points = triangle;
+                points[k][axis] = f64::NAN;
+                assert!(!still_the_hull(&points, &[0, 1, 2]), "{points:?}");
+            }
+        }
     }
 
     #[test]

@@ -3,9 +3,12 @@
 //!
 //! They are read as one plain map of every key any method takes, so that
 //! a value of the wrong type is named by its own path
-//! (`integrator.atol_rate`), then checked against the method's keys. (Read
-//! directly as an internally tagged enum, the settings are buffered before
-//! the method is known, and a wrong value is named only as `integrator`.)
+//! (`integrator.atol_rate`). A key the method does not take is refused at
+//! the key (named by its path, the method's keys listed) once the method
+//! has been read; keys written before the method are checked against it
+//! when the object is whole. (Read directly as an internally tagged enum,
+//! the settings are buffered before the method is known, and a wrong
+//! value is named only as `integrator`.)
 
 use std::fmt;
 
@@ -206,14 +209,15 @@ impl Integrator {
 /// message says, lest "got 0" contradict what the file shows.
 fn as_read(value: f64) -> String {
     if value == 0.0 {
-        format!(
-            "0 (or a number below {:e}, which reads as 0)",
-            f64::MIN_POSITIVE * f64::EPSILON
-        )
+        format!("{value} (or a number below {SMALLEST_READ}, which reads as 0)")
     } else {
         value.to_string()
     }
 }
+
+/// About half the smallest positive double (4.9e-324), below which a
+/// number written reads as 0 (as text: it is no double itself).
+const SMALLEST_READ: &str = "2.5e-324";
 
 /// Why the absolute tolerance `name` = `value` (in `unit`) cannot work, if
 /// it cannot.
@@ -559,7 +563,7 @@ mod tests {
             let e = i.check().unwrap_err();
             assert!(e.starts_with(key), "{json}: {e}");
             assert!(
-                e.contains("got 0 (or a number below 5e-324, which reads as 0)"),
+                e.contains("got 0 (or a number below 2.5e-324, which reads as 0)"),
                 "{json}: {e}"
             );
         }
