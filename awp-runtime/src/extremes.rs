@@ -510,7 +510,8 @@ impl<const N: usize> Extremes<N> {
     /// its two neighbours and is refined by successive parabolic
     /// interpolation (one evaluation of its channel per iteration).
     pub fn finish<V: Evaluate<N>>(mut self, mut eval: V) -> Result<Vec<ChannelSummary>, V::Error> {
-        let mut sampled: Vec<(StepKey, Vec<Vec<f64>>)> = Vec::new();
+        // Each sampled step's SAMPLES + 1 rows, one after the other.
+        let mut sampled: Vec<(StepKey, Vec<f64>)> = Vec::new();
         for i in 0..self.value.len() {
             if !self.tracked[i / 2] {
                 continue;
@@ -530,20 +531,21 @@ impl<const N: usize> Extremes<N> {
                         .collect()
                 } else {
                     let key = (s.t.to_bits(), s.h.to_bits());
-                    let k =
-                        match sampled.iter().position(|(k, _)| *k == key) {
-                            Some(k) => k,
-                            None => {
-                                let rows = (0..=SAMPLES)
-                                    .map(|j| eval.row(s, at(j)))
-                                    .collect::<Result<Vec<_>, V::Error>>()?;
-                                sampled.push((key, rows));
-                                sampled.len() - 1
+                    let k = match sampled.iter().position(|(k, _)| *k == key) {
+                        Some(k) => k,
+                        None => {
+                            let mut rows = Vec::with_capacity((SAMPLES + 1) * self.width);
+                            for j in 0..=SAMPLES {
+                                eval.append_row(s, at(j), &mut rows)?;
                             }
-                        };
+                            sampled.push((key, rows));
+                            sampled.len() - 1
+                        }
+                    };
                     let rows = &sampled[k].1;
+                    let w = rows.len() / (SAMPLES + 1);
                     (0..=SAMPLES)
-                        .map(|j| (at(j), rows[j][0], rows[j][c + 1]))
+                        .map(|j| (at(j), rows[j * w], rows[j * w + c + 1]))
                         .collect()
                 };
                 let (t, v) = parabolic(sign, &samples, |theta| {
@@ -574,6 +576,18 @@ pub trait Evaluate<const N: usize> {
     type Error;
     /// The whole row at θ (the time first, then every channel).
     fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, Self::Error>;
+    /// [`Evaluate::row`] appended to `out` (every row as long): an
+    /// evaluator that keeps its row in a buffer of its own copies it
+    /// there without allocating one.
+    fn append_row(
+        &mut self,
+        step: &StepCopy<N>,
+        theta: f64,
+        out: &mut Vec<f64>,
+    ) -> Result<(), Self::Error> {
+        out.extend(self.row(step, theta)?);
+        Ok(())
+    }
     /// Channel `c` alone at θ: (t, value), the row's `c + 1`th entry.
     fn channel(
         &mut self,

@@ -106,18 +106,9 @@ struct Rows<'s, 'r, 'o, M: Model<N>, const N: usize> {
 }
 
 impl<M: Model<N>, const N: usize> Rows<'_, '_, '_, M, N> {
-    /// The state at θ of `step`, the road read on the step's own side at
-    /// its ends.
-    fn point(&mut self, step: &StepCopy<N>, theta: f64) -> (f64, State<N>) {
-        (self.ws.segment_start, self.ws.segment_end) = (step.t, step.t + step.h);
-        state_at(step, theta)
-    }
-}
-
-impl<M: Model<N>, const N: usize> Evaluate<N> for Rows<'_, '_, '_, M, N> {
-    type Error = Infallible;
-
-    fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, Infallible> {
+    /// The row at θ of `step` into the row buffer (every channel NaN if
+    /// it cannot be evaluated).
+    fn evaluate_row(&mut self, step: &StepCopy<N>, theta: f64) {
         let (t, x) = self.point(step, theta);
         let (sys, out) = (self.sys, &mut *self.out);
         match output_row(sys, self.ws, out.pins, t, &x, &step.mode, out.row) {
@@ -131,7 +122,33 @@ impl<M: Model<N>, const N: usize> Evaluate<N> for Rows<'_, '_, '_, M, N> {
                 out.row.resize(out.width, f64::NAN);
             }
         }
-        Ok(out.row.clone())
+    }
+
+    /// The state at θ of `step`, the road read on the step's own side at
+    /// its ends.
+    fn point(&mut self, step: &StepCopy<N>, theta: f64) -> (f64, State<N>) {
+        (self.ws.segment_start, self.ws.segment_end) = (step.t, step.t + step.h);
+        state_at(step, theta)
+    }
+}
+
+impl<M: Model<N>, const N: usize> Evaluate<N> for Rows<'_, '_, '_, M, N> {
+    type Error = Infallible;
+
+    fn row(&mut self, step: &StepCopy<N>, theta: f64) -> Result<Vec<f64>, Infallible> {
+        self.evaluate_row(step, theta);
+        Ok(self.out.row.clone())
+    }
+
+    fn append_row(
+        &mut self,
+        step: &StepCopy<N>,
+        theta: f64,
+        rows: &mut Vec<f64>,
+    ) -> Result<(), Infallible> {
+        self.evaluate_row(step, theta);
+        rows.extend_from_slice(self.out.row);
+        Ok(())
     }
 
     fn channel(
