@@ -44,14 +44,6 @@ const ACCURACY: f64 = 1e-4;
 /// The Python pipeline's fastest settings that meet [`ACCURACY`], as its
 /// own search (`fast_pipeline.py --accuracy 1e-4`) found them.
 const PYTHON_SETTINGS: [&str; 6] = ["--method", "LSODA", "--rtol", "1e-5", "--atol", "1e-7"];
-/// The shipped sweep's integrator settings, read from
-/// `models/medium_awp/sweep_10k.json` (their one home).
-fn sweep_settings() -> Integrator {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp/sweep_10k.json");
-    let text = std::fs::read_to_string(&path).expect("the shipped sweep");
-    let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
-    serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
-}
 
 /// The best of `n` timings of `f`.
 fn best_of(n: usize, mut f: impl FnMut()) -> Duration {
@@ -206,7 +198,7 @@ fn integration_alone(sys: &System<MediumAwp, 5>, integrator: Integrator) -> Dura
 fn targets(c: &mut Criterion) {
     let sys = tests::reference_system();
     let reference = tests::reference::reference();
-    let sweep = sweep_settings();
+    let sweep = tests::sweep_settings();
     let run_on = |integrator, sink: &mut dyn RowSink, rows: RowThread| {
         black_box(
             simulate_into_with(

@@ -5,10 +5,11 @@
 //! - `integration`: the reference curb at the default settings, its
 //!   integration alone (the steps and their events, no rows);
 //! - `run`: the same run with its rows, all on one thread;
+//! - `default`: the same run with its rows as a run computes them by
+//!   default (on a worker thread where there are cores);
 //! - `case`: one sweep case (the shipped sweep's settings, no rows).
 
 use std::hint::black_box;
-use std::path::Path;
 
 use awp_runtime::equilibrium::static_equilibrium;
 use awp_runtime::integrate::{integrate, Integrator};
@@ -18,14 +19,6 @@ use awp_runtime::system::Workspace;
 use awp_runtime::State;
 use nalgebra::SVector;
 use tests::CountRows;
-
-/// The shipped sweep's integrator settings (their one home is the file).
-fn sweep_settings() -> Integrator {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/medium_awp/sweep_10k.json");
-    let text = std::fs::read_to_string(&path).expect("the shipped sweep");
-    let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
-    serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
-}
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -57,15 +50,15 @@ fn main() {
                 black_box(run.unwrap());
             }
         }
-        "run" | "case" => {
-            let (integrator, rows) = if what == "run" {
-                (Integrator::default(), RowThread::Same)
-            } else {
-                (sweep_settings(), RowThread::Auto)
+        "run" | "default" | "case" => {
+            let (integrator, rows) = match what.as_str() {
+                "run" => (Integrator::default(), RowThread::Same),
+                "default" => (Integrator::default(), RowThread::Auto),
+                _ => (tests::sweep_settings(), RowThread::Auto),
             };
             let settings = tests::reference_settings(integrator);
             for _ in 0..n {
-                if what == "run" {
+                if what != "case" {
                     let mut sink = CountRows(0);
                     let out = simulate_into_with(&sys, &settings, &mut sink, &mut |_| {}, rows);
                     black_box(out.unwrap().rows);
@@ -76,6 +69,6 @@ fn main() {
                 }
             }
         }
-        other => panic!("unknown workload `{other}`: integration, run or case"),
+        other => panic!("unknown workload `{other}`: integration, run, default or case"),
     }
 }

@@ -137,6 +137,16 @@ pub fn reference_settings(
     }
 }
 
+/// The shipped sweep's integrator settings, read from
+/// `models/medium_awp/sweep_10k.json` (their one home).
+pub fn sweep_settings() -> awp_runtime::integrate::Integrator {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../models/medium_awp/sweep_10k.json");
+    let text = std::fs::read_to_string(&path).expect("the shipped sweep");
+    let sweep: serde_json::Value = serde_json::from_str(&text).expect("the shipped sweep's JSON");
+    serde_json::from_value(sweep["integrator"].clone()).expect("the shipped sweep's integrator")
+}
+
 /// Channels whose largest value lies on a kink or a plateau: the
 /// stability margin is the least of the distances to the support
 /// polygon's edges, flat at half the track while the centre of pressure
