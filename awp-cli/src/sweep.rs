@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use awp_runtime::integrate::Integrator;
-use awp_runtime::results::{ChannelSummary, RowSink};
+use awp_runtime::results::{csv_number, ChannelSummary, RowSink};
 use awp_runtime::simulate::{RowThread, STABILITY_CHANNELS};
 use indexmap::IndexMap;
 use rand::seq::SliceRandom;
@@ -410,7 +410,7 @@ fn check_integrators(
         let t_end = t_end_at.map(|k| values[k]).or(base_t_end);
         let named = |e: String| {
             let given: Vec<String> = (varied.iter().map(|&(k, _)| k).chain(t_end_at))
-                .map(|k| format!("`{}` {}", keys[k], values[k]))
+                .map(|k| format!("`{}` {}", keys[k], csv_number(values[k])))
                 .collect();
             let given = given.join(", ");
             app_err!("{origin}: at `vary`: case {c} ({given}) cannot run: at `integrator`: {e}")

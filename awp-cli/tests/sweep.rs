@@ -246,7 +246,7 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
             "vary": {"speed": {"values": [1.0]}}}"#,
     );
     assert!(
-        e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0 (or a number below 2.5e-324, which reads as 0)"),
+        e.ends_with("v.json: at `integrator`: `atol_rate` must be > 0, got 0 (or a number below 2.47e-324, which reads as 0)"),
         "{e}"
     );
 }
@@ -330,7 +330,7 @@ fn every_cases_integrator_is_checked_before_any_runs() {
         r#"{"base": "rk4_base.json", "vary": {"integrator.step": {"values": [1e-3, 1e-9]}, "t_end": {"values": [1.5, 2.0]}}}"#,
     );
     assert!(
-        e.contains("k.json: at `vary`: case 2 (`integrator.step` 0.000000001, `t_end` 1.5) cannot run: at `integrator`: `step` 1e-9 s takes 1500000000 steps over `t_end` 1.5 s"),
+        e.contains("k.json: at `vary`: case 2 (`integrator.step` 1e-9, `t_end` 1.5) cannot run: at `integrator`: `step` 1e-9 s takes 1500000000 steps over `t_end` 1.5 s"),
         "{e}"
     );
 }

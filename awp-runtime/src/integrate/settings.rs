@@ -204,20 +204,23 @@ impl Integrator {
     }
 }
 
-/// A number as it was read, for an error: a zero may have been written
-/// as a number too small for a double (`1e-400` reads as 0), which the
-/// message says, lest "got 0" contradict what the file shows.
+/// A number as it was read, for an error: with an exponent outside
+/// 1e-5 to 1e16 (`1e308`, not 309 digits); and a zero may have been
+/// written as a number too small for a double (`1e-400` reads as 0),
+/// which the message says, lest "got 0" contradict what the file shows.
 fn as_read(value: f64) -> String {
     if value == 0.0 {
         format!("{value} (or a number below {SMALLEST_READ}, which reads as 0)")
-    } else {
+    } else if (1e-5..1e16).contains(&value.abs()) {
         value.to_string()
+    } else {
+        format!("{value:e}")
     }
 }
 
-/// About half the smallest positive double (4.9e-324), below which a
-/// number written reads as 0 (as text: it is no double itself).
-const SMALLEST_READ: &str = "2.5e-324";
+/// Half the smallest positive double (4.94e-324), below which a number
+/// written reads as 0 (as text: it is no double itself).
+const SMALLEST_READ: &str = "2.47e-324";
 
 /// Why the absolute tolerance `name` = `value` (in `unit`) cannot work, if
 /// it cannot.
@@ -563,12 +566,26 @@ mod tests {
             let e = i.check().unwrap_err();
             assert!(e.starts_with(key), "{json}: {e}");
             assert!(
-                e.contains("got 0 (or a number below 2.5e-324, which reads as 0)"),
+                e.contains("got 0 (or a number below 2.47e-324, which reads as 0)"),
                 "{json}: {e}"
             );
         }
         let e = Integrator::Rk4 { step: -1.0 }.check().unwrap_err();
         assert_eq!(e, "`step` must be > 0, got -1");
+        // Far from 1, with an exponent rather than hundreds of digits.
+        let dp = |rtol| Integrator::DormandPrince {
+            rtol,
+            atol: 1e-8,
+            atol_rate: None,
+        };
+        assert_eq!(
+            dp(1e308).check().unwrap_err(),
+            "`rtol` must be between 0 and 1, got 1e308"
+        );
+        assert_eq!(
+            dp(-2.5e-7).check().unwrap_err(),
+            "`rtol` must be between 0 and 1, got -2.5e-7"
+        );
     }
 
     #[test]
