@@ -41,6 +41,43 @@ pub fn printable(name: &str) -> String {
         .collect()
 }
 
+/// Words of a message longer than this (a 100,000-character key echoed
+/// from a file) are shortened when it is printed.
+const MAX_PRINTED_WORD: usize = 200;
+
+/// A message as it goes to the terminal: what the files it quotes hold
+/// cannot move the cursor, recolour, reorder or hide its text (control
+/// characters but newlines and tabs, bidirectional overrides, zero-width
+/// and byte-order marks escaped as `\u{…}`), and a very long word is
+/// shortened to its start, its end and its length.
+pub fn for_terminal(message: &str) -> String {
+    let escaped: String = message
+        .chars()
+        .map(|c| match c {
+            '\n' | '\t' => c.to_string(),
+            c if c.is_control() || hides_text(c) => c.escape_unicode().to_string(),
+            c => c.to_string(),
+        })
+        .collect();
+    let words = escaped.split(' ').map(|word| {
+        let n = word.chars().count();
+        if n <= MAX_PRINTED_WORD {
+            return word.to_string();
+        }
+        let start: String = word.chars().take(MAX_PRINTED_WORD / 2).collect();
+        let end: String = word.chars().skip(n - 20).collect();
+        format!("{start}…{end} ({n} characters)")
+    });
+    words.collect::<Vec<_>>().join(" ")
+}
+
+/// Format characters that change how text around them shows: the
+/// bidirectional embeddings, overrides and isolates, zero-width spaces
+/// and joiners, the byte-order mark.
+fn hides_text(c: char) -> bool {
+    matches!(c, '\u{200B}'..='\u{200F}' | '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}' | '\u{FEFF}')
+}
+
 /// A list of names for a message, cut after the first few.
 pub fn abbreviated_list(names: &[&str]) -> String {
     const SHOWN: usize = 8;
@@ -54,4 +91,40 @@ pub fn abbreviated_list(names: &[&str]) -> String {
         s.push_str(&format!(" and {} more", names.len() - SHOWN));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_reach_the_terminal_escaped_and_shortened() {
+        let cases = [
+            (
+                "at `a`: unknown\nfield\t`b`",
+                "at `a`: unknown\nfield\t`b`".to_string(),
+            ),
+            ("key `\u{1b}[31mred`", "key `\\u{1b}[31mred`".to_string()),
+            (
+                "key `\u{202e}cba` `\u{feff}x` `a\0b`",
+                "key `\\u{202e}cba` `\\u{feff}x` `a\\u{0}b`".to_string(),
+            ),
+            ("é ü 中文 ok", "é ü 中文 ok".to_string()),
+        ];
+        for (message, printed) in cases {
+            assert_eq!(for_terminal(message), printed, "{message:?}");
+        }
+        let long = format!(
+            "unknown field `{}`, expected one of `a`",
+            "k".repeat(100_000)
+        );
+        let printed = for_terminal(&long);
+        assert!(printed.len() < 300, "{} characters", printed.len());
+        let word = format!(
+            "`{}…{}`, (100003 characters)",
+            "k".repeat(99),
+            "k".repeat(18)
+        );
+        assert_eq!(printed, format!("unknown field {word} expected one of `a`"));
+    }
 }

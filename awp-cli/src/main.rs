@@ -4,8 +4,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use awp_cli::error::abbreviated_list;
 use awp_cli::error::AppError;
+use awp_cli::error::{abbreviated_list, for_terminal};
 use awp_cli::files::{load, pretty, read_rows};
 use awp_cli::output::{remove_on_signals, write_all, Staging};
 use awp_cli::plot::{figures, render, render_sweep, Figure, FIGURE_FILES};
@@ -309,7 +309,7 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
     }
     let done = staging.commit()?;
     for w in &sim.summary.run.warnings {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", for_terminal(w));
     }
     for (p, e) in &done.not_removed {
         eprintln!(
@@ -575,11 +575,13 @@ fn run_loadcases(
             1 => "case",
             _ => "cases",
         };
+        let w = for_terminal(w);
         eprintln!("warning: {which} {}: {w}", abbreviated_list(&cases));
     }
     let failed: Vec<_> = results.iter().filter(|r| r.status != "ok").collect();
     for r in &failed {
-        eprintln!("warning: case `{}` failed: {}", r.name, r.status);
+        let status = for_terminal(&r.status.to_string());
+        eprintln!("warning: case `{}` failed: {status}", r.name);
     }
     say(&tables::envelope(&envelope, results.len(), failed.len()))
 }
@@ -680,7 +682,7 @@ fn run_sweep(
     let pool = sweep::pool(threads)?;
     let sweep = sweep::load(path)?;
     for w in sweep.warnings() {
-        eprintln!("warning: {w}");
+        eprintln!("warning: {}", for_terminal(w));
     }
     let model = sweep.base.get("model").and_then(|m| m.as_str());
     // A known model's name only: the folder name is then a plain one.
@@ -879,7 +881,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!("error: {}", for_terminal(&e.to_string()));
             ExitCode::FAILURE
         }
     }
