@@ -51,6 +51,26 @@ fn leftovers() -> MutexGuard<'static, Vec<Leftover>> {
     LEFTOVERS.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// The folders this process has committed results into, so that an
+/// interrupt after a commit (while the command prints its tables) says
+/// the results are there and whole, rather than only "interrupted".
+static COMMITTED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The message of an interrupt: what was undone, or what is in place.
+fn interrupted_message(undone: bool, committed: &[PathBuf]) -> String {
+    if undone {
+        return "awp: interrupted; the files being written were removed, earlier results are as they were".into();
+    }
+    if committed.is_empty() {
+        return "awp: interrupted".into();
+    }
+    let folders: Vec<String> = committed.iter().map(|d| d.display().to_string()).collect();
+    format!(
+        "awp: interrupted after its results were written, whole, into {}",
+        folders.join(", ")
+    )
+}
+
 /// Undoes every write in progress: temporaries removed, set-aside targets
 /// put back, new files without an old one removed; returns whether there
 /// was any. The lock stays held, so nothing is written after.
@@ -116,11 +136,8 @@ const INTERRUPTED_STATUS: i32 = 130;
 pub fn remove_on_signals() -> Result<(), AppError> {
     ctrlc::set_handler(|| {
         let (_held, any) = undo_all();
-        if any {
-            eprintln!("awp: interrupted; the files being written were removed, earlier results are as they were");
-        } else {
-            eprintln!("awp: interrupted");
-        }
+        let committed = COMMITTED.lock().unwrap_or_else(|e| e.into_inner());
+        eprintln!("{}", interrupted_message(any, &committed));
         std::process::exit(INTERRUPTED_STATUS);
     })
     .map_err(|e| app_err!("cannot install the signal handler: {e}"))
@@ -391,6 +408,12 @@ impl Staging {
                 .any(|d| *x == Leftover::CreatedDir(d.clone()))
         });
         self.created.clear();
+        // Recorded under the lock, so an interrupt after it knows.
+        let mut folders = COMMITTED.lock().unwrap_or_else(|e| e.into_inner());
+        if !folders.contains(&self.dir) {
+            folders.push(self.dir.clone());
+        }
+        drop(folders);
         let mut committed = Committed {
             written: staged.into_iter().map(|(_, t)| t).collect(),
             ..Committed::default()
@@ -523,6 +546,20 @@ pub fn write_all(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<Vec<PathBuf>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_interrupt_says_what_is_on_disk() {
+        let committed = [PathBuf::from("results/a"), PathBuf::from("results/b")];
+        assert_eq!(
+            interrupted_message(true, &committed),
+            "awp: interrupted; the files being written were removed, earlier results are as they were"
+        );
+        assert_eq!(interrupted_message(false, &[]), "awp: interrupted");
+        assert_eq!(
+            interrupted_message(false, &committed),
+            "awp: interrupted after its results were written, whole, into results/a, results/b"
+        );
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("awp-output-{name}-{}", std::process::id()));
