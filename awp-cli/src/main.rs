@@ -281,6 +281,12 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
     let csv = BackgroundSink::new(CsvRows::new(staging.create("timeseries.csv")?))
         .map_err(|e| app_err!("cannot start the thread that writes timeseries.csv: {e}"))?;
     let mut rows = (csv, (!no_plots).then(Traces::default));
+    // Loose settings are said before the run (a loose atol can make it
+    // grind), and not again after it; summary.json keeps them.
+    let said_before = s.file.integrator.unwrap_or_default().looseness();
+    for w in &said_before {
+        eprintln!("warning: {}", for_terminal(w));
+    }
     let progress = SimulationProgress::new(s.file.t_end);
     let result = runner.simulate(&s, &mut rows, &mut |t| progress.at(t), RowThread::Auto);
     progress.finish();
@@ -308,7 +314,13 @@ fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(),
         staging.remove(&compare_name(f));
     }
     let done = staging.commit()?;
-    for w in &sim.summary.run.warnings {
+    for w in sim
+        .summary
+        .run
+        .warnings
+        .iter()
+        .filter(|w| !said_before.contains(w))
+    {
         eprintln!("warning: {}", for_terminal(w));
     }
     for (p, e) in &done.not_removed {

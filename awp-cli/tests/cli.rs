@@ -707,6 +707,9 @@ fn a_loose_tolerance_is_warned_of() {
         "{}",
         stderr(&o)
     );
+    // Said once (before the run), not again after it.
+    let e = stderr(&o);
+    assert_eq!(e.matches("is loose").count(), 1, "{e}");
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("loose/summary.json")).unwrap())
             .unwrap();
