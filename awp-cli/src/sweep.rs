@@ -422,6 +422,19 @@ fn check_integrators(
     Ok(loose.warnings(origin))
 }
 
+/// That the base scenario's integrator, which the sweep's replaces, is
+/// one (read and in range; the base's file named if not).
+fn check_replaced_integrator(base: &Value, base_path: &Path) -> Result<(), AppError> {
+    let Some(own) = base.get("integrator").filter(|v| !v.is_null()) else {
+        return Ok(());
+    };
+    let origin = base_path.display().to_string();
+    let read: IntegratorOf = from_value(&serde_json::json!({ "integrator": own }), &origin)?;
+    read.integrator
+        .check()
+        .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))
+}
+
 /// Why `integrator` cannot run to `t_end` (s, where known), if it cannot.
 fn check_one(integrator: &Integrator, t_end: Option<f64>) -> Result<(), String> {
     integrator.check()?;
@@ -540,6 +553,9 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
     let base_path = base_dir.join(&sweep.base);
     let mut base = base_scenario(&base_path, &origin)?;
     if let Some(integrator) = raw.get("integrator").filter(|_| sweep.integrator.is_some()) {
+        // The base's own, which no case runs, is still its file's: a
+        // mistake in it is named rather than passed over.
+        check_replaced_integrator(&base, &base_path)?;
         // The sweep's integrator (as written, already checked as typed
         // settings) replaces the base's in the base itself, so that a
         // varied `integrator.…` path varies it.

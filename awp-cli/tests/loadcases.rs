@@ -115,6 +115,61 @@ fn a_case_may_switch_the_integrators_method_or_change_one_setting() {
 }
 
 #[test]
+fn a_null_kind_is_refused_at_its_path_and_the_bases_mistakes_name_the_base() {
+    let d = scratch("lc-null-kind");
+    // `"method": null` would leave the integrator as it was, unseen; a
+    // null road `type` would merge the profile key by key.
+    std::fs::write(
+        d.join("lc.json"),
+        r#"{"base": "curb.json", "cases": {"ok": {"t_end": 0.2},
+            "m": {"integrator": {"method": null}},
+            "r": {"road": {"left": {"type": null, "H": 0.2}}}}}"#,
+    )
+    .unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("case `m` failed: lc.json: case `m`: at `cases.m.integrator.method`: expected the integration method (one of `dormand_prince`, `rk4`, `sdirk4`), found null"),
+        "{e}"
+    );
+    assert!(
+        e.contains("case `r` failed: lc.json: case `r`: at `cases.r.road.left.type`: expected the road profile's type, found null"),
+        "{e}"
+    );
+    // A mistake of the base scenario is its file's, before any case runs.
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let typo = curb.replace("\"speed\"", "\"sped\"");
+    assert_ne!(typo, curb);
+    std::fs::write(d.join("typo.json"), typo).unwrap();
+    std::fs::write(
+        d.join("lc2.json"),
+        r#"{"base": "typo.json", "cases": {"a": {"t_end": 0.2}}}"#,
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "lc2.json", "--out", "o2"], &d),
+        &["typo.json: at `sped`: unknown field `sped`"],
+    );
+    let loose = curb.replace(
+        "\"t_end\": 5.0,",
+        r#""t_end": 5.0, "integrator": {"method": "rk4", "step": -1},"#,
+    );
+    assert_ne!(loose, curb);
+    std::fs::write(d.join("neg.json"), loose).unwrap();
+    std::fs::write(
+        d.join("lc3.json"),
+        r#"{"base": "neg.json", "cases": {"a": {"integrator": {"method": "rk4", "step": 1e-3}}}}"#,
+    )
+    .unwrap();
+    assert_clean_error(
+        &awp(&["loadcases", "lc3.json", "--out", "o3"], &d),
+        &["neg.json: at `integrator`: `step` must be > 0, got -1"],
+    );
+    assert!(!d.join("o2").exists() && !d.join("o3").exists());
+}
+
+#[test]
 fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     let d = scratch("lc-fail");
     std::fs::write(

@@ -238,6 +238,25 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
         e.contains("at `vary.integrator.atol_rate`: no key `integrator.atol_rate` in the sweep's `integrator`"),
         "{e}"
     );
+    // The base's integrator that the sweep's replaces is still checked,
+    // named by the base's file.
+    let broken = std::fs::read_to_string(d.join("curb.json"))
+        .unwrap()
+        .replace(
+            "\"t_end\": 1.5,",
+            r#""t_end": 1.5, "integrator": {"method": "dormand_prince", "rtol": 2, "atol": 1e-8},"#,
+        );
+    write(&d, "broken.json", &broken);
+    let e = refused(
+        &d,
+        "w.json",
+        r#"{"base": "broken.json", "integrator": {"method": "dormand_prince", "rtol": 1e-5, "atol": 1e-7},
+            "vary": {"speed": {"values": [1.5]}}}"#,
+    );
+    assert!(
+        e.contains("broken.json: at `integrator`: `rtol` must be between 0 and 1, got 2"),
+        "{e}"
+    );
     // Settings every case would fail on are refused before any runs.
     let e = refused(
         &d,

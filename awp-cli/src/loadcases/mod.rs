@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use awp_runtime::integrate::METHOD_NAMES;
 use awp_runtime::results::{ChannelSummary, Discard};
 use awp_runtime::simulate::RowThread;
 use indexmap::IndexMap;
@@ -74,8 +75,12 @@ fn overridden(base: &mut Value, top: Value) {
 /// Whether an override replaces the object below whole: a road profile
 /// (`type`) or an integrator (`method`).
 fn whole(t: &serde_json::Map<String, Value>) -> bool {
-    t.contains_key("type") || t.contains_key("method")
+    WHOLE_KINDS.iter().any(|k| t.contains_key(*k))
 }
+
+/// The keys that make an override replace the object below whole: a road
+/// profile's `type`, an integrator's `method`.
+const WHOLE_KINDS: [&str; 2] = ["type", "method"];
 
 /// `top` without the `null`s of the objects that replace the one below
 /// whole: a `null` there removed a key of the one below (the way to
@@ -95,6 +100,46 @@ fn without_nulls_where_whole(top: Value) -> Value {
         }
         v => v,
     }
+}
+
+/// That the base scenario is one on its own, its mistakes named by its
+/// own file before any case runs: a case's error is then its overrides'.
+fn check_base(base: &Value, base_path: &Path) -> Result<(), AppError> {
+    let origin = base_path.display().to_string();
+    let f = from_value::<ScenarioFile>(base, &origin)?;
+    if let Some(i) = &f.integrator {
+        i.check()
+            .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))?;
+    }
+    Ok(())
+}
+
+/// That no object of the overrides `top` (the layer at `at`) has a `null`
+/// `method` or `type`: that key names the kind of an object that replaces
+/// the one below whole, and it cannot be removed (the nulls of its other
+/// keys are dropped, [`without_nulls_where_whole`], so that a `null` kind
+/// would leave the override changing nothing, or merging key by key).
+fn kinds_named(top: &Value, at: &str) -> Result<(), String> {
+    let Value::Object(map) = top else {
+        return Ok(());
+    };
+    for (k, v) in map {
+        let here = format!("{at}.{k}");
+        if v.is_null() && WHOLE_KINDS.contains(&k.as_str()) {
+            let kind = match k.as_str() {
+                "method" => format!(
+                    "integration method (one of `{}`)",
+                    METHOD_NAMES.join("`, `")
+                ),
+                _ => "road profile's type".to_string(),
+            };
+            return Err(format!(
+                "at `{here}`: expected the {kind}, found null: an object with a `{k}` replaces the one below whole; leave `{k}` out to change only some of the keys below, or write null for the whole object to remove it"
+            ));
+        }
+        kinds_named(v, &here)?;
+    }
+    Ok(())
 }
 
 /// Reads a load-case file, its base scenario, and every layer of its
@@ -118,10 +163,15 @@ pub fn load(path: &Path) -> Result<LoadCases, AppError> {
             base_path.display()
         ));
     }
+    check_base(&base, &base_path)?;
     let layers = plan
         .layers
         .iter()
-        .map(|(at, layer)| matrix::prepare(layer, at, &origin, &dir))
+        .map(|(at, layer)| {
+            let prepared = matrix::prepare(layer, at, &origin, &dir)?;
+            kinds_named(&prepared.overrides, at).map_err(|e| app_err!("{origin}: {e}"))?;
+            Ok(prepared)
+        })
         .collect();
     Ok(LoadCases {
         file,
@@ -274,6 +324,36 @@ impl LoadCases {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_null_kind_is_refused_wherever_it_is_and_other_nulls_are_not() {
+        let cases = [
+            (
+                r#"{"integrator": {"method": null}}"#,
+                Some("at `l.integrator.method`: expected the integration method"),
+            ),
+            (
+                r#"{"road": {"right": {"type": null}}}"#,
+                Some("at `l.road.right.type`: expected the road profile's type"),
+            ),
+            (
+                r#"{"integrator": {"method": "rk4", "step": 1e-3, "rtol": null}}"#,
+                None,
+            ),
+            (r#"{"integrator": null, "road": {"left": null}}"#, None),
+            (r#"{"speed": 1.0}"#, None),
+        ];
+        for (json, expected) in cases {
+            let got = kinds_named(&serde_json::from_str(json).unwrap(), "l").err();
+            match expected {
+                Some(start) => assert!(
+                    got.as_deref().unwrap_or("").starts_with(start),
+                    "{json}: {got:?}"
+                ),
+                None => assert_eq!(got, None, "{json}"),
+            }
+        }
+    }
 
     #[test]
     fn overrides_merge_groups_and_replace_a_road_profile_whole() {

@@ -42,8 +42,8 @@ pub use rk4::Rk4;
 pub use schedule::{Monitor, OutputTimes, StepSpan};
 pub use sdirk4::Sdirk4;
 pub use settings::{
-    Integrator, DEFAULT_ATOL, DEFAULT_RTOL, LOOSE_ATOL, LOOSE_ATOL_RATE, LOOSE_RTOL, MIN_ATOL,
-    MIN_RTOL, RATE_ATOL_PER_ATOL,
+    Integrator, DEFAULT_ATOL, DEFAULT_RTOL, LOOSE_ATOL, LOOSE_ATOL_RATE, LOOSE_RTOL, METHOD_NAMES,
+    MIN_ATOL, MIN_RTOL, RATE_ATOL_PER_ATOL,
 };
 pub use stepper::{Attempt, Point, StepResult, Stepper, Tolerances};
 

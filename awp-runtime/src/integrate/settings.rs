@@ -254,8 +254,8 @@ enum Method {
     Sdirk4,
 }
 
-/// Every method's written name.
-const METHOD_NAMES: [&str; 3] = ["dormand_prince", "rk4", "sdirk4"];
+/// Every method's written name (a scenario's `integrator.method`).
+pub const METHOD_NAMES: [&str; 3] = ["dormand_prince", "rk4", "sdirk4"];
 
 impl Method {
     /// The written name.
