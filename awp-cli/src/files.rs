@@ -159,12 +159,32 @@ pub fn from_value<T: DeserializeOwned>(
 
 fn path_error<E: std::fmt::Display>(origin: &str, e: &serde_path_to_error::Error<E>) -> AppError {
     let path = e.path().to_string();
-    let inner = strip_position(&e.inner().to_string());
+    let inner = in_plain_words(&strip_position(&e.inner().to_string()));
     if path == "." || path.is_empty() {
         app_err!("{origin}: {inner}")
     } else {
         app_err!("{origin}: at `{path}`: {inner}")
     }
+}
+
+/// serde's names of the number types a file's values are read as, and
+/// what a user reads instead.
+const NUMBER_TYPES: [(&str, &str); 6] = [
+    ("expected f64", "expected a number"),
+    ("expected f32", "expected a number"),
+    ("expected usize", "expected a whole number ≥ 0"),
+    ("expected u64", "expected a whole number ≥ 0"),
+    ("expected u32", "expected a whole number ≥ 0"),
+    ("expected i64", "expected a whole number"),
+];
+
+/// A reading error with serde's type names (`expected f64`) in words.
+fn in_plain_words(message: &str) -> String {
+    NUMBER_TYPES
+        .iter()
+        .fold(message.to_string(), |m, (rust, plain)| {
+            m.replace(rust, plain)
+        })
 }
 
 fn strip_position(s: &str) -> String {

@@ -148,7 +148,7 @@ fn a_key_given_twice_names_line_and_column() {
     .unwrap();
     assert_clean_error(
         &awp(&["simulate", "i.json"], &d),
-        &["i.json: at `integrator.atol`: invalid type: string \"tight\", expected f64"],
+        &["i.json: at `integrator.atol`: invalid type: string \"tight\", expected a number"],
     );
     // An array of the values is not the object of settings.
     let array = r#""integrator": ["rk4", null, null, null, 1e-3],"#;
@@ -227,7 +227,7 @@ fn wrong_or_missing_keys_name_the_json_path() {
     .unwrap();
     assert_clean_error(
         &awp(&["simulate", "a.json"], &d),
-        &["a.json: at `road.left`: `H`: invalid type: string \"high\", expected f64"],
+        &["a.json: at `road.left`: `H`: invalid type: string \"high\", expected a number"],
     );
     std::fs::write(
         d.join("k.json"),
@@ -258,7 +258,7 @@ fn wrong_or_missing_keys_name_the_json_path() {
     .unwrap();
     assert_clean_error(
         &awp(&["simulate", "curb.json"], &d),
-        &["medium_awp.json: at `tyre.k_t`", "expected f64"],
+        &["medium_awp.json: at `tyre.k_t`", "expected a number"],
     );
 }
 

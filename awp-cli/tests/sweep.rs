@@ -152,6 +152,16 @@ fn absurd_case_counts_are_refused_before_any_work() {
         e.contains("samples`: must be from 1 to 1e6, got 1000000000"),
         "{e}"
     );
+    // serde's type names in words a designer reads.
+    let e = refused(
+        &d,
+        "half.json",
+        r#"{"base": "curb.json", "vary": {"speed": {"range": [1.0, 2.0], "steps": 2.5}}}"#,
+    );
+    assert!(
+        e.contains("at `vary.speed.steps`: invalid type: floating point `2.5`, expected a whole number ≥ 0"),
+        "{e}"
+    );
     // At the limit itself a grid is fine.
     assert_eq!(
         sweep::cases(
@@ -293,7 +303,7 @@ fn every_cases_integrator_is_checked_before_any_runs() {
     );
     assert!(
         e.ends_with(
-            "bad_base.json: at `integrator.rtol`: invalid type: string \"tight\", expected f64"
+            "bad_base.json: at `integrator.rtol`: invalid type: string \"tight\", expected a number"
         ),
         "{e}"
     );
