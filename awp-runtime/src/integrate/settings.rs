@@ -386,7 +386,12 @@ impl<'de> Visitor<'de> for AnObject {
                 Key::Value(k) => values[k] = Some(map.next_value::<f64>()?),
             }
         }
-        let method = method.ok_or_else(|| de::Error::missing_field("method"))?;
+        let method = method.ok_or_else(|| {
+            de::Error::custom(format!(
+                "missing field `method`, one of `{}`",
+                METHOD_NAMES.join("`, `")
+            ))
+        })?;
         let [rtol, atol, atol_rate, step] = values;
         Ok(Written(Keys {
             method,
@@ -505,7 +510,10 @@ mod tests {
             ),
             (r#"{"method": "rk4", "step": 1e-3, "step": 2e-3}"#, "duplicate field `step`"),
             (r#"{"method": "rk4", "method": "rk4", "step": 1e-3}"#, "duplicate field `method`"),
-            (r#"{"rtol": 1e-6, "atol": 1e-8}"#, "missing field `method`"),
+            (
+                r#"{"rtol": 1e-6, "atol": 1e-8}"#,
+                "missing field `method`, one of `dormand_prince`, `rk4`, `sdirk4`",
+            ),
         ];
         for (json, expected) in cases {
             let got = error(json);
