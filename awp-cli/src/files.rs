@@ -2,7 +2,7 @@
 //! file and the line and column (malformed JSON) or the JSON path and what
 //! was expected; CSV time series read line by line.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use awp_runtime::results::{RowSink, TimeSeries};
 use serde::de::DeserializeOwned;
@@ -15,10 +15,30 @@ use crate::error::AppError;
 /// until memory runs out. (Result series, read line by line, have no cap.)
 pub const MAX_INPUT_BYTES: u64 = 256 << 20;
 
+thread_local! {
+    /// The files [`read`] on this thread while [`reading`] collects them.
+    static READ: std::cell::RefCell<Option<Vec<PathBuf>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// `f()`, and every file [`read`] on this thread while it ran: the inputs
+/// a command's files name (scenario, parameter files and those they
+/// extend, sweep and load-case files), which its results must not replace.
+pub fn reading<T>(f: impl FnOnce() -> T) -> (T, Vec<PathBuf>) {
+    let before = READ.with(|r| r.borrow_mut().replace(Vec::new()));
+    let out = f();
+    let read = READ.with(|r| std::mem::replace(&mut *r.borrow_mut(), before));
+    (out, read.unwrap_or_default())
+}
+
 /// Reads a text file, naming it in the error; a UTF-8 byte-order mark is
 /// dropped.
 pub fn read(path: &Path) -> Result<String, AppError> {
     use std::io::Read;
+    READ.with(|r| {
+        if let Some(read) = r.borrow_mut().as_mut() {
+            read.push(path.to_path_buf());
+        }
+    });
     let name = path.display();
     let file = std::fs::File::open(path).map_err(|e| app_err!("cannot read {name}: {e}"))?;
     let too_large = || {

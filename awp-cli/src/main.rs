@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use awp_cli::error::AppError;
 use awp_cli::error::{abbreviated_list, for_terminal};
-use awp_cli::files::{load, pretty, read_rows};
-use awp_cli::output::{remove_on_signals, write_all, Staging};
+use awp_cli::files::{load, pretty, read_rows, reading};
+use awp_cli::output::{refuse_inputs, remove_on_signals, write_all, Staging};
 use awp_cli::plot::{figures, render, render_sweep, Figure, FIGURE_FILES};
 use awp_cli::progress::{SimulationProgress, SweepProgress};
 use awp_cli::report::{SavedSummary, SweepResults};
@@ -268,13 +268,21 @@ fn compare_name(file: &str) -> String {
 /// them with `--no-plots`) are removed, so no stale figure stays beside
 /// new results.
 fn simulate(scenario: &Path, out: Option<PathBuf>, no_plots: bool) -> Result<(), AppError> {
-    let s = load_scenario(scenario)?;
+    let (s, mut inputs) = reading(|| load_scenario(scenario));
+    let s = s?;
+    inputs.extend(s.file.road.files(&s.base));
     let runner = runner::named_in(&s.file.model, &scenario.display().to_string())?;
     let out = out.unwrap_or_else(|| default_out(&s.file.model, scenario, "run"));
     let mut targets = vec!["timeseries.csv".to_string(), "summary.json".to_string()];
     if !no_plots {
         targets.extend(FIGURE_FILES.iter().map(|f| f.to_string()));
     }
+    // Every file the run writes or removes (figures of an earlier run).
+    let touched: Vec<String> = (targets.iter().cloned())
+        .chain(FIGURE_FILES.iter().map(|f| f.to_string()))
+        .chain(FIGURE_FILES.iter().map(|f| compare_name(f)))
+        .collect();
+    refuse_inputs(&out, &touched, &inputs)?;
     let mut staging = Staging::new(&out, &targets)?;
     // The plots' traces only when there are plots to draw.
     // The CSV text is written on a thread of its own, beside the run.
@@ -453,11 +461,12 @@ fn compare_runs(
         Some(o) => o,
         None => default_out_beside(run, "compare")?,
     };
-    let inputs: Vec<&Path> = [Some(run), Some(reference), map]
+    let inputs: Vec<PathBuf> = [Some(run), Some(reference), map]
         .into_iter()
         .flatten()
+        .map(Path::to_path_buf)
         .collect();
-    not_an_input(&out, &files, &inputs)?;
+    refuse_inputs(&out, &names_of(&files), &inputs)?;
     // Overlays of an earlier comparison in `out` that this one does not
     // replace would sit beside results they are not part of.
     let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
@@ -477,25 +486,9 @@ fn compare_runs(
     print_removed(&done.removed)
 }
 
-/// Refuses to write a result over one of the inputs (a reference CSV
-/// saved as `out/compare.csv`).
-fn not_an_input(out: &Path, files: &[(String, Vec<u8>)], inputs: &[&Path]) -> Result<(), AppError> {
-    let inputs: Vec<PathBuf> = inputs
-        .iter()
-        .filter_map(|p| std::fs::canonicalize(p).ok())
-        .collect();
-    for (name, _) in files {
-        let target = out.join(name);
-        if let Ok(t) = std::fs::canonicalize(&target) {
-            if inputs.contains(&t) {
-                return Err(app_err!(
-                    "{} is one of the inputs: writing the results there would replace it; choose another --out",
-                    target.display()
-                ));
-            }
-        }
-    }
-    Ok(())
+/// The names of files to write.
+fn names_of(files: &[(String, Vec<u8>)]) -> Vec<String> {
+    files.iter().map(|(n, _)| n.clone()).collect()
 }
 
 /// Writes `files` through `staging` all or nothing, removing those of `stale`
@@ -525,7 +518,9 @@ fn run_loadcases(
     no_plots: bool,
 ) -> Result<(), AppError> {
     let pool = sweep::pool(threads)?;
-    let cases = awp_cli::loadcases::load(file)?;
+    let (cases, mut inputs) = reading(|| awp_cli::loadcases::load(file));
+    let cases = cases?;
+    inputs.extend(cases.road_files());
     let model = cases.model();
     let out = out
         .unwrap_or_else(|| default_out(model.as_deref().unwrap_or("loadcases"), file, "loadcases"));
@@ -533,6 +528,8 @@ fn run_loadcases(
     let fixed: Vec<String> = ["cases.csv", "envelope.json", "envelope.csv"]
         .map(String::from)
         .to_vec();
+    let mut stale = awp_cli::loadcases::chart::existing(&out);
+    refuse_inputs(&out, &[&fixed[..], &stale[..]].concat(), &inputs)?;
     let staging = Staging::new(&out, &fixed)?;
     let results = pool.install(|| cases.run());
     let Some(envelope) = awp_cli::loadcases::envelope(&results) else {
@@ -566,8 +563,8 @@ fn run_loadcases(
     }
     // An earlier run's envelope and charts that this one does not replace
     // would sit beside results they are not part of.
-    let mut stale = awp_cli::loadcases::chart::existing(&out);
     stale.extend(fixed);
+    refuse_inputs(&out, &names_of(&files), &inputs)?;
     let done = write_replacing(staging, &files, &stale)?;
     print_written(&done.written)?;
     print_removed(&done.removed)?;
@@ -637,7 +634,7 @@ fn fatigue_spectra(
         Some(o) => o,
         None => default_out_beside(input, "fatigue")?,
     };
-    not_an_input(&out, &files, &[input])?;
+    refuse_inputs(&out, &names_of(&files), &[input.to_path_buf()])?;
     let written = write_all(&out, &files)?;
     say(&tables::fatigue(&spectra, &table.origin, options))?;
     print_written(&written)
@@ -673,6 +670,9 @@ fn parse_shard(s: &str) -> Result<(usize, usize), AppError> {
     Ok((k, n))
 }
 
+/// The files a sweep writes.
+const SWEEP_FILES: [&str; 3] = ["sweep.csv", "sweep.json", "sweep.png"];
+
 /// sweep.csv and sweep.json of some results.
 fn sweep_files(results: &SweepResults) -> Result<Vec<(String, Vec<u8>)>, AppError> {
     Ok(vec![
@@ -692,7 +692,9 @@ fn run_sweep(
         None => (0, 1),
     };
     let pool = sweep::pool(threads)?;
-    let sweep = sweep::load(path)?;
+    let (sweep, mut inputs) = reading(|| sweep::load(path));
+    let sweep = sweep?;
+    inputs.extend(sweep.road_files());
     for w in sweep.warnings() {
         eprintln!("warning: {}", for_terminal(w));
     }
@@ -700,6 +702,10 @@ fn run_sweep(
     // A known model's name only: the folder name is then a plain one.
     let model = model.filter(|m| runner::find(m).is_ok());
     let out = out.unwrap_or_else(|| default_out(model.unwrap_or("sweeps"), path, "sweep"));
+    // The output folder is checked before the cases run, not after.
+    let names: Vec<String> = SWEEP_FILES.map(String::from).to_vec();
+    refuse_inputs(&out, &names, &inputs)?;
+    drop(Staging::new(&out, &names)?);
     let progress = SweepProgress::new(sweep.shard(shard).len());
     let started = std::time::Instant::now();
     let results = pool.install(|| sweep.run(shard, &|| progress.case_done()));

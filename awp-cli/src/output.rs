@@ -303,7 +303,24 @@ impl Staging {
                 ));
             }
         }
+        staging.probe()?;
         Ok(staging)
+    }
+
+    /// That files can be created in the folder, before any work (a sweep
+    /// into a read-only folder would otherwise run every case first).
+    fn probe(&self) -> Result<(), AppError> {
+        let probe = self.dir.join(temporary_name("probe", std::process::id()));
+        match File::create(&probe) {
+            Ok(_) => {
+                let _ = std::fs::remove_file(&probe);
+                Ok(())
+            }
+            Err(e) => Err(app_err!(
+                "cannot write into {}: {e}; nothing was written",
+                self.dir.display()
+            )),
+        }
     }
 
     /// A new temporary for `name`, registered and created under the lock.
@@ -510,6 +527,30 @@ impl Drop for Staging {
             held.retain(|x| *x != l);
         }
     }
+}
+
+/// Refuses to write or remove `names` in `dir` where one is an input the
+/// command read (`inputs`): a scenario named `summary.json`, a road file
+/// `timeseries.csv`, a sweep file in its own output folder. Paths are
+/// compared canonical (`./a/../a`, links); inputs that no longer exist
+/// cannot be replaced.
+pub fn refuse_inputs(dir: &Path, names: &[String], inputs: &[PathBuf]) -> Result<(), AppError> {
+    let inputs: Vec<PathBuf> = inputs
+        .iter()
+        .filter_map(|p| std::fs::canonicalize(p).ok())
+        .collect();
+    for name in names {
+        let target = dir.join(name);
+        if let Ok(t) = std::fs::canonicalize(&target) {
+            if inputs.contains(&t) {
+                return Err(app_err!(
+                    "{} is one of the inputs: writing the results there would replace it; choose another --out",
+                    target.display()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn write_error(target: &Path, e: &std::io::Error) -> AppError {

@@ -59,6 +59,23 @@ pub struct RoadSpec {
     pub wheels: BTreeMap<String, WheelSpec>,
 }
 
+impl RoadSpec {
+    /// The files the road reads (measured profiles, time histories),
+    /// relative to `base`, the scenario's folder.
+    pub fn files(&self, base: &Path) -> Vec<PathBuf> {
+        let sides = [&self.left, &self.right]
+            .into_iter()
+            .filter_map(|p| match p {
+                ProfileSpec::Measured(m) => Some(base.join(&m.file)),
+                _ => None,
+            });
+        let wheels = self.wheels.values().map(|w| match w {
+            WheelSpec::TimeHistory { file } => base.join(file),
+        });
+        sides.chain(wheels).collect()
+    }
+}
+
 /// A scenario file.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -22,7 +22,7 @@ use crate::fatigue::{check_equivalent_cycles, check_slopes, StreamingSpectra};
 use crate::files::{from_value, load_referenced, parse_json, read};
 use crate::report::{CaseRow, Layout, SimOutput, SweepResults};
 use crate::runner;
-use crate::scenario::{Scenario, ScenarioFile};
+use crate::scenario::{RoadSpec, Scenario, ScenarioFile};
 
 /// How one parameter varies.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -435,6 +435,16 @@ fn check_replaced_integrator(base: &Value, base_path: &Path) -> Result<(), AppEr
         .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))
 }
 
+/// The files the `road` of a scenario (or of overrides of one) reads,
+/// relative to `dir`; none where it cannot be read as a road.
+pub fn road_files_of(scenario: &Value, dir: &Path) -> Vec<PathBuf> {
+    scenario
+        .get("road")
+        .and_then(|r| serde_json::from_value::<RoadSpec>(r.clone()).ok())
+        .map(|r| r.files(dir))
+        .unwrap_or_default()
+}
+
 /// Why `integrator` cannot run to `t_end` (s, where known), if it cannot.
 fn check_one(integrator: &Integrator, t_end: Option<f64>) -> Result<(), String> {
     integrator.check()?;
@@ -632,6 +642,13 @@ impl Sweep {
                 names.join(", ")
             ))
         }
+    }
+
+    /// The files the base scenario's road reads (no varied value names a
+    /// file); a road that cannot be read names none (its cases fail).
+    pub fn road_files(&self) -> Vec<PathBuf> {
+        let dir = self.base_path.parent().unwrap_or(Path::new(""));
+        road_files_of(&self.base, dir)
     }
 
     /// The indices of the cases of shard `(k, n)`: `index % n == k`.

@@ -366,6 +366,85 @@ fn unwritable_output_directory() {
 }
 
 #[test]
+fn results_never_replace_the_files_a_run_reads() {
+    let d = scratch("inputs");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let short = curb.replace("\"t_end\": 5.0", "\"t_end\": 0.2");
+    // A scenario named as a result, a road file named as one, a sweep
+    // and a load-case file in their own output folder.
+    std::fs::write(d.join("summary.json"), &short).unwrap();
+    let mut measured: serde_json::Value = serde_json::from_str(&short).unwrap();
+    measured["road"]["right"] = serde_json::json!({"type": "measured", "file": "timeseries.csv"});
+    std::fs::write(d.join("m.json"), measured.to_string()).unwrap();
+    std::fs::write(d.join("timeseries.csv"), "x,h\n-50,0\n0,0\n50,0.01\n").unwrap();
+    std::fs::write(d.join("short.json"), &short).unwrap();
+    std::fs::write(
+        d.join("sweep.json"),
+        r#"{"base": "short.json", "vary": {"speed": {"values": [1.0]}}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("cases.csv"),
+        r#"{"base": "short.json", "cases": {"a": {}}}"#,
+    )
+    .unwrap();
+    let before = |f: &str| std::fs::read(d.join(f)).unwrap();
+    let kept: Vec<(&str, Vec<u8>)> = ["summary.json", "timeseries.csv", "sweep.json", "cases.csv"]
+        .into_iter()
+        .map(|f| (f, before(f)))
+        .collect();
+    for (args, input) in [
+        (
+            &["simulate", "summary.json", "--out", "."][..],
+            "summary.json",
+        ),
+        (
+            &["simulate", "m.json", "--out", ".", "--no-plots"][..],
+            "timeseries.csv",
+        ),
+        (&["sweep", "sweep.json", "--out", "."][..], "sweep.json"),
+        (&["loadcases", "cases.csv", "--out", "."][..], "cases.csv"),
+    ] {
+        assert_clean_error(
+            &awp(args, &d),
+            &[&format!("./{input} is one of the inputs: writing the results there would replace it; choose another --out")],
+        );
+    }
+    for (f, contents) in kept {
+        assert_eq!(before(f), contents, "{f}");
+    }
+    // Elsewhere the same runs write their results.
+    let o = awp(&["simulate", "m.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_folder_that_cannot_be_written_is_refused_before_any_case_runs() {
+    let d = scratch("read-only");
+    let ro = d.join("ro");
+    std::fs::create_dir(&ro).unwrap();
+    let mut perms = std::fs::metadata(&ro).unwrap().permissions();
+    std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o555);
+    std::fs::set_permissions(&ro, perms).unwrap();
+    if std::fs::write(ro.join("x"), "").is_ok() {
+        eprintln!("skipped: this user writes into a read-only folder (root)");
+        return;
+    }
+    std::fs::write(
+        d.join("s.json"),
+        r#"{"base": "curb.json", "vary": {"speed": {"values": [1.0, 1.5]}}}"#,
+    )
+    .unwrap();
+    let started = std::time::Instant::now();
+    assert_clean_error(
+        &awp(&["sweep", "s.json", "--out", "ro"], &d),
+        &["cannot write into ro: Permission denied"],
+    );
+    // Two 5-s curb cases take far longer than refusing them.
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+}
+
+#[test]
 fn inspect_state_with_the_wrong_size() {
     let d = scratch("state");
     std::fs::write(d.join("state.json"), r#"{"t": 0.0, "q": [0, 0, 0]}"#).unwrap();

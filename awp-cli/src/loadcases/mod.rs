@@ -20,7 +20,7 @@ use crate::files::{from_value, parse_json, read};
 use crate::report::SimOutput;
 use crate::runner;
 use crate::scenario::{Scenario, ScenarioFile};
-use crate::sweep::{base_scenario, figures, FatigueSpec};
+use crate::sweep::{base_scenario, figures, road_files_of, FatigueSpec};
 
 mod case;
 pub mod chart;
@@ -184,6 +184,16 @@ pub fn load(path: &Path) -> Result<LoadCases, AppError> {
 }
 
 impl LoadCases {
+    /// The files the base's road and every layer's road read: a case's
+    /// road files are found from the base scenario's folder.
+    pub fn road_files(&self) -> Vec<PathBuf> {
+        let dir = self.base_path.parent().unwrap_or(Path::new(""));
+        let layers = self.layers.iter().flatten();
+        let mut files = road_files_of(&self.base, dir);
+        files.extend(layers.flat_map(|l| road_files_of(&l.overrides, dir)));
+        files
+    }
+
     /// The number of cases.
     pub fn len(&self) -> usize {
         self.cases.len()
