@@ -472,6 +472,9 @@ fn compare_runs(
     let names: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
     let staging = Staging::new(&out, &names)?;
     let done = write_replacing(staging, &files, &compare::overlay::existing(&out))?;
+    for why in &result.left_out {
+        eprintln!("note: not compared: {}", for_terminal(why));
+    }
     for (name, c) in &result.channels {
         for n in &c.notes {
             eprintln!("note: {name}: {n}");
@@ -636,6 +639,9 @@ fn fatigue_spectra(
     };
     refuse_inputs(&out, &names_of(&files), &[input.to_path_buf()])?;
     let written = write_all(&out, &files)?;
+    for why in &spectra.left_out {
+        eprintln!("note: not counted: {}", for_terminal(why));
+    }
     say(&tables::fatigue(&spectra, &table.origin, options))?;
     print_written(&written)
 }

@@ -1,6 +1,8 @@
 //! A time series read whole from a results folder or a CSV file whose
 //! first column is the time: what `awp compare` and `awp fatigue` read,
-//! every value checked finite and the times increasing.
+//! every value checked finite or undefined (an empty cell: only a channel
+//! compared or counted must have a value at every time) and the times
+//! increasing.
 
 use std::path::Path;
 
@@ -52,9 +54,12 @@ impl RowSink for Table {
 }
 
 impl Table {
-    /// Every value finite, the time after the row before's.
+    /// Every value finite or undefined (NaN: an empty cell, awp's own
+    /// centre of pressure while no tyre carries load), the time finite
+    /// and after the row before's.
     fn check_row(&self, row: &[f64]) -> Result<(), String> {
-        if let Some((k, v)) = row.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        let wrong = |(k, v): &(usize, &f64)| v.is_infinite() || (*k == 0 && v.is_nan());
+        if let Some((k, v)) = row.iter().enumerate().find(wrong) {
             let name = if k == 0 {
                 "the time"
             } else {
@@ -134,5 +139,22 @@ impl Table {
     pub fn column(&self, name: &str) -> Option<&[f64]> {
         let k = self.names.iter().position(|n| n == name)?;
         Some(&self.columns[k])
+    }
+
+    /// Why channel `name` cannot be compared or counted, if it cannot: a
+    /// row without its value (an empty cell or NaN), named with how many
+    /// such rows there are.
+    pub fn undefined(&self, name: &str) -> Option<String> {
+        let values = self.column(name)?;
+        let first = values.iter().position(|v| v.is_nan())?;
+        let rows = values.iter().filter(|v| v.is_nan()).count();
+        Some(format!(
+            "{}: {} has no value in {rows} of its {} rows (an empty cell or NaN; the first at data row {}, t = {})",
+            self.origin,
+            abbreviated(name),
+            values.len(),
+            first + 1,
+            self.time[first]
+        ))
     }
 }

@@ -82,6 +82,57 @@ fn a_run_against_itself_has_no_error_and_rates_one() {
 }
 
 #[test]
+fn a_run_off_the_ground_is_compared_and_counted_without_its_undefined_channels() {
+    let d = scratch("cmp-drop");
+    // Dropped from 0.3 m: no tyre carries load at first, so the centre of
+    // pressure and the stability margin are empty cells there.
+    let s = std::fs::read_to_string(d.join("curb.json"))
+        .unwrap()
+        .replace("\"t_end\": 5.0", "\"t_end\": 1.0")
+        .replace(
+            "\"start\": \"static_equilibrium\"",
+            r#""start": {"q": [0.3, 0, 0, 0, 0], "q_dot": [0, 0, 0, 0, 0]}"#,
+        );
+    std::fs::write(d.join("drop.json"), s).unwrap();
+    let o = awp(
+        &["simulate", "drop.json", "--out", "drop", "--no-plots"],
+        &d,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c = compared(&d, &["drop", "drop/timeseries.csv"], "c");
+    assert!(
+        c.get("F_fl").is_some() && c.get("pin_f_Fy").is_some(),
+        "{c}"
+    );
+    assert!(
+        c.get("cop_x").is_none() && c.get("stability_margin").is_none(),
+        "{c}"
+    );
+    let o = awp(
+        &["compare", "drop", "drop/timeseries.csv", "--out", "c2"],
+        &d,
+    );
+    assert!(
+        stderr(&o).contains("note: not compared: drop/timeseries.csv: cop_x has no value in"),
+        "{}",
+        stderr(&o)
+    );
+    let o = awp(&["fatigue", "drop", "--out", "f"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o)
+        .contains("note: not counted: drop/timeseries.csv: stability_margin has no value in"));
+    let f: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("f/fatigue.json")).unwrap()).unwrap();
+    assert!(f.get("F_fl").is_some() && f.get("cop_z").is_none(), "{f}");
+    // Asked for by name, such a channel is an error that says why.
+    refused(
+        &d,
+        &["drop", "drop/timeseries.csv", "--channels", "cop_x"],
+        &["--channels: drop/timeseries.csv: cop_x has no value in"],
+    );
+}
+
+#[test]
 fn a_scaled_copy_has_sprague_geers_m_of_a_tenth_and_no_phase_error() {
     let d = scratch("cmp-scaled");
     curb_run(&d, "1.5");
@@ -229,7 +280,12 @@ fn every_mistake_in_a_file_is_a_clean_error_and_writes_nothing() {
     std::fs::write(d.join("nan.csv"), "t,F_fl\n0,1\n0.1,NaN\n").unwrap();
     bad(
         &["run", "nan.csv"],
-        &["nan.csv, line 3: F_fl is NaN: every value must be a finite number"],
+        &["no channel in both has a value at every time: nan.csv: F_fl has no value in 1 of its 2 rows (an empty cell or NaN; the first at data row 2, t = 0.1)"],
+    );
+    std::fs::write(d.join("inf.csv"), "t,F_fl\n0,1\n0.1,inf\n").unwrap();
+    bad(
+        &["run", "inf.csv"],
+        &["inf.csv, line 3: F_fl is inf: every value must be a finite number"],
     );
     std::fs::write(d.join("back.csv"), "t,F_fl\n0,1\n0.2,1\n0.1,1\n").unwrap();
     bad(

@@ -166,7 +166,16 @@ fn mistakes_are_clean_errors() {
     );
     bad(&["missing.csv"], &["cannot read missing.csv"]);
     std::fs::write(d.join("nan.csv"), "t,x\n0,1\n1,nan\n").unwrap();
-    bad(&["nan.csv"], &["nan.csv, line 3: x is NaN"]);
+    bad(
+        &["nan.csv"],
+        &["no channel has a value at every time: nan.csv: x has no value in 1 of its 2 rows"],
+    );
+    bad(
+        &["nan.csv", "--channels", "x"],
+        &["--channels: nan.csv: x has no value in 1 of its 2 rows (an empty cell or NaN; the first at data row 2, t = 1)"],
+    );
+    std::fs::write(d.join("inf.csv"), "t,x\n0,1\n1,-inf\n").unwrap();
+    bad(&["inf.csv"], &["inf.csv, line 3: x is -inf"]);
     // Never over an input.
     std::fs::create_dir_all(d.join("o")).unwrap();
     std::fs::copy(d.join("a.csv"), d.join("o/fatigue.csv")).unwrap();

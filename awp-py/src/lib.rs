@@ -268,6 +268,15 @@ fn compare<'py>(
             comparison::compare_mapped(&run, reference, map, &options)
         })
         .map_err(failed)?;
+    for why in &result.left_out {
+        let text = std::ffi::CString::new(format!("not compared: {why}"))?;
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &text,
+            1,
+        )?;
+    }
     for (name, c) in &result.channels {
         for n in &c.notes {
             let text = std::ffi::CString::new(format!("{name}: {n}"))?;
@@ -319,6 +328,15 @@ fn fatigue<'py>(
                     .replace("--channels: ", "channels: ")
             ))
         })?;
+    for why in &spectra.left_out {
+        let text = std::ffi::CString::new(format!("not counted: {why}"))?;
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &text,
+            1,
+        )?;
+    }
     to_python(py, &spectra)
 }
 

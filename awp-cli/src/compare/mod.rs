@@ -226,6 +226,11 @@ pub struct ChannelComparison {
 #[serde(transparent)]
 pub struct Comparison {
     pub channels: IndexMap<String, ChannelComparison>,
+    /// The channels in both that are not compared, each with why (a row
+    /// without its value): said on the terminal, not a part of
+    /// compare.json (the compared channels by name).
+    #[serde(skip)]
+    pub left_out: Vec<String>,
 }
 
 impl Comparison {
@@ -276,15 +281,21 @@ fn overlap(run: &Table, reference: &Table) -> Result<[f64; 2], AppError> {
     Ok(o)
 }
 
-/// The channels to compare: those asked for (each in both), or every
-/// channel of the run that the reference has too.
-fn selected(run: &Table, reference: &Table, options: &Options) -> Result<Vec<String>, AppError> {
+/// The channels to compare: those asked for (each in both, with a value
+/// at every time), or every channel of the run that the reference has
+/// too, but those without a value somewhere, left out with why.
+fn selected(
+    run: &Table,
+    reference: &Table,
+    options: &Options,
+) -> Result<(Vec<String>, Vec<String>), AppError> {
     let common: Vec<&str> = run
         .names
         .iter()
         .filter(|n| reference.names.contains(n))
         .map(|n| n.as_str())
         .collect();
+    let undefined = |c: &str| run.undefined(c).or_else(|| reference.undefined(c));
     let Some(asked) = &options.channels else {
         if common.is_empty() {
             return Err(app_err!(
@@ -295,7 +306,21 @@ fn selected(run: &Table, reference: &Table, options: &Options) -> Result<Vec<Str
                 abbreviated_list(&names_of(reference))
             ));
         }
-        return Ok(common.iter().map(|s| s.to_string()).collect());
+        // Every common channel that has a value at every time; the others
+        // (a run's centre of pressure while it is off the ground) said.
+        let (defined, left_out): (Vec<&str>, Vec<&str>) =
+            common.iter().partition(|c| undefined(c).is_none());
+        let Some(first) = left_out.first() else {
+            return Ok((common.iter().map(|s| s.to_string()).collect(), Vec::new()));
+        };
+        if defined.is_empty() {
+            return Err(app_err!(
+                "no channel in both has a value at every time: {}",
+                undefined(first).unwrap_or_default()
+            ));
+        }
+        let why = left_out.iter().filter_map(|c| undefined(c)).collect();
+        return Ok((defined.iter().map(|s| s.to_string()).collect(), why));
     };
     for c in asked {
         if !common.contains(&c.as_str()) {
@@ -310,8 +335,11 @@ fn selected(run: &Table, reference: &Table, options: &Options) -> Result<Vec<Str
                 abbreviated_list(&common)
             ));
         }
+        if let Some(why) = undefined(c) {
+            return Err(app_err!("--channels: {why}"));
+        }
     }
-    Ok(asked.clone())
+    Ok((asked.clone(), Vec::new()))
 }
 
 fn names_of(t: &Table) -> Vec<&str> {
@@ -338,7 +366,7 @@ pub fn compare_mapped(
 pub fn compare(run: &Table, reference: &Table, options: &Options) -> Result<Comparison, AppError> {
     let interval = overlap(run, reference)?;
     let rate = rating_rate(options.rating_rate_hz, interval)?;
-    let names = selected(run, reference, options)?;
+    let (names, left_out) = selected(run, reference, options)?;
     let inside = |t: &[f64]| {
         t.partition_point(|x| *x < interval[0])..t.partition_point(|x| *x <= interval[1])
     };
@@ -378,6 +406,7 @@ pub fn compare(run: &Table, reference: &Table, options: &Options) -> Result<Comp
     channels.sort_by(|a, b| worse_first(&a.1, &b.1));
     Ok(Comparison {
         channels: channels.into_iter().collect(),
+        left_out,
     })
 }
 

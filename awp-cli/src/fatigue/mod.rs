@@ -71,6 +71,10 @@ pub struct ChannelFatigue {
 #[serde(transparent)]
 pub struct Spectra {
     pub channels: IndexMap<String, ChannelFatigue>,
+    /// The channels not counted, each with why (a row without its value):
+    /// said on the terminal, not a part of fatigue.json.
+    #[serde(skip)]
+    pub left_out: Vec<String>,
 }
 
 /// The name of slope `m` in `del`: `3` for 3.0, `3.5` for 3.5.
@@ -225,8 +229,22 @@ impl awp_runtime::results::RowSink for StreamingSpectra {
 /// The spectra of every selected channel of `table`.
 pub fn spectra(table: &Table, options: &Options) -> Result<Spectra, AppError> {
     check(options)?;
-    let names = match &options.channels {
-        None => table.names.clone(),
+    let (names, left_out) = match &options.channels {
+        None => {
+            // Every channel with a value at every time; the others (a
+            // run's centre of pressure while it is off the ground) said.
+            let (counted, left_out): (Vec<&String>, Vec<&String>) = table
+                .names
+                .iter()
+                .partition(|c| table.undefined(c).is_none());
+            if counted.is_empty() {
+                if let Some(why) = left_out.first().and_then(|c| table.undefined(c)) {
+                    return Err(app_err!("no channel has a value at every time: {why}"));
+                }
+            }
+            let why = left_out.iter().filter_map(|c| table.undefined(c)).collect();
+            (counted.into_iter().cloned().collect(), why)
+        }
         Some(asked) => {
             for c in asked {
                 if table.column(c).is_none() {
@@ -238,8 +256,11 @@ pub fn spectra(table: &Table, options: &Options) -> Result<Spectra, AppError> {
                         abbreviated_list(&names)
                     ));
                 }
+                if let Some(why) = table.undefined(c) {
+                    return Err(app_err!("--channels: {why}"));
+                }
             }
-            asked.clone()
+            (asked.clone(), Vec::new())
         }
     };
     let channels = names
@@ -251,7 +272,7 @@ pub fn spectra(table: &Table, options: &Options) -> Result<Spectra, AppError> {
             )
         })
         .collect();
-    Ok(Spectra { channels })
+    Ok(Spectra { channels, left_out })
 }
 
 impl Spectra {
