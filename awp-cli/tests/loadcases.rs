@@ -104,6 +104,29 @@ fn a_case_may_switch_the_integrators_method_or_change_one_setting() {
     let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stderr(&o).contains("failed"), "{}", stderr(&o));
+    // Over a base without an integrator, one setting changes the default's.
+    // (Over the front wheels' curb: at rest before it, every setting gives
+    // the same figures.)
+    let short = curb.replace("\"t_end\": 5.0,", "\"t_end\": 2.5,");
+    std::fs::write(d.join("plain.json"), short).unwrap();
+    std::fs::write(
+        d.join("lc2.json"),
+        r#"{"base": "plain.json", "cases": {"tight": {"integrator": {"rtol": 1e-8}}, "default": {}}}"#,
+    )
+    .unwrap();
+    let o = awp(&["loadcases", "lc2.json", "--out", "o2", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("failed"), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(d.join("o2/cases.csv")).unwrap();
+    let figures = |case: &str| {
+        let row = csv
+            .lines()
+            .find(|l| l.starts_with(&format!("{case},")))
+            .unwrap();
+        row[case.len()..].to_string()
+    };
+    // The tighter run's figures differ from the default's in their digits.
+    assert_ne!(figures("tight"), figures("default"), "{csv}");
     // The nulls that switched the method while it merged key by key
     // remove nothing from a whole integrator.
     let csv = std::fs::read_to_string(d.join("o/cases.csv")).unwrap();

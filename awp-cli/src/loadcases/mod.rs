@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use awp_runtime::integrate::METHOD_NAMES;
+use awp_runtime::integrate::{Integrator, METHOD_NAMES};
 use awp_runtime::results::{ChannelSummary, Discard};
 use awp_runtime::simulate::RowThread;
 use indexmap::IndexMap;
@@ -70,6 +70,16 @@ pub struct LoadCases {
 /// replaces the one below whole: its keys are those of its kind.
 fn overridden(base: &mut Value, top: Value) {
     crate::extends::merge_where(base, without_nulls_where_whole(top), &|t| !whole(t));
+}
+
+/// Whether `top` changes some keys of an integrator (an object without
+/// `method`) that `base` leaves to the default (none, or `null`).
+fn changes_the_default_integrator(base: &Value, top: &Value) -> bool {
+    let some_keys = top
+        .get("integrator")
+        .and_then(Value::as_object)
+        .is_some_and(|i| !i.contains_key("method"));
+    some_keys && base.get("integrator").is_none_or(Value::is_null)
 }
 
 /// Whether an override replaces the object below whole: a road profile
@@ -235,6 +245,12 @@ impl LoadCases {
             }
             if layer.overrides.get("parameters").is_some() {
                 changed = Some(&layer.at);
+            }
+            if changes_the_default_integrator(&v, &layer.overrides) {
+                // The base runs at the default settings: an override of
+                // some of their keys changes those.
+                v["integrator"] = serde_json::to_value(Integrator::default())
+                    .map_err(|e| app_err!("{case_origin}: {e}"))?;
             }
             overridden(&mut v, layer.overrides.clone());
         }
