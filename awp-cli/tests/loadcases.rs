@@ -193,6 +193,34 @@ fn a_null_kind_is_refused_at_its_path_and_the_bases_mistakes_name_the_base() {
 }
 
 #[test]
+fn a_cases_road_file_is_found_beside_the_load_case_file_as_its_parameter_files_are() {
+    let d = scratch("lc-road-file");
+    std::fs::create_dir_all(d.join("sub")).unwrap();
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let base = curb
+        .replace("\"t_end\": 5.0,", "\"t_end\": 0.5,")
+        .replace("\"medium_awp.json\"", "\"../medium_awp.json\"");
+    std::fs::write(d.join("sub/base.json"), base).unwrap();
+    std::fs::write(d.join("prof.csv"), "x,h\n-50,0\n0,0\n50,0.02\n").unwrap();
+    std::fs::write(
+        d.join("lc.json"),
+        r#"{"base": "sub/base.json", "cases": {"measured": {"road": {"left": {"type": "measured", "file": "prof.csv"}}}}}"#,
+    )
+    .unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("failed"), "{}", stderr(&o));
+    // Named beside the base instead, it is not found, and the case says so.
+    std::fs::rename(d.join("prof.csv"), d.join("sub/prof.csv")).unwrap();
+    let o = awp(&["loadcases", "lc.json", "--out", "o2", "--no-plots"], &d);
+    assert!(
+        stderr(&o).contains("prof.csv: No such file"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn a_failing_case_is_recorded_and_every_case_failing_is_an_error() {
     let d = scratch("lc-fail");
     std::fs::write(

@@ -143,6 +143,30 @@ pub struct Prepared {
     pub parameters: Option<(Value, String)>,
 }
 
+/// The road files a layer's `road` names (a measured profile's, a time
+/// history's), relative to the load-case file's folder `dir` as its
+/// parameter files are, made absolute: the case's scenario reads them
+/// from the base scenario's folder otherwise.
+fn anchor_road_files(road: &mut Value, dir: &Path) {
+    let anchor = |profile: &mut Value| {
+        let Some(Value::String(file)) = profile.get_mut("file") else {
+            return;
+        };
+        // (An absolute path joined to `dir` stays itself.)
+        if let Ok(p) = std::path::absolute(dir.join(&*file)) {
+            *file = p.display().to_string();
+        }
+    };
+    for side in ["left", "right"] {
+        if let Some(p) = road.get_mut(side) {
+            anchor(p);
+        }
+    }
+    if let Some(Value::Object(wheels)) = road.get_mut("wheels") {
+        wheels.values_mut().for_each(anchor);
+    }
+}
+
 /// `layer`, written at `at` of `origin`, with a parameter file it names
 /// read (relative to the load-case file's folder `dir`) and its `extends`
 /// applied.
@@ -177,6 +201,9 @@ pub fn prepare(layer: &Value, at: &str, origin: &str, dir: &Path) -> Result<Prep
     };
     if parameters.is_some() {
         overrides.remove("parameters");
+    }
+    if let Some(road) = overrides.get_mut("road") {
+        anchor_road_files(road, dir);
     }
     Ok(Prepared {
         at: at.to_string(),
