@@ -145,7 +145,8 @@ fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
         };
         match spec {
             WheelSpec::TimeHistory { file } => {
-                let h = TimeHistory::load(&s.base.join(file)).map_err(AppError)?;
+                let h = TimeHistory::load(&s.base.join(file))
+                    .map_err(|e| app_err!("{origin}: at `road.wheels.{name}`: {e}"))?;
                 let (_, last) = h.span();
                 if last < s.file.t_end {
                     return Err(app_err!(

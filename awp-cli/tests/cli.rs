@@ -351,7 +351,13 @@ fn bad_road_csv_names_file_and_line() {
     std::fs::write(d.join("t.json"), s).unwrap();
     assert_clean_error(
         &awp(&["simulate", "t.json"], &d),
-        &["fl.csv, line 3: expected numbers"],
+        &["t.json: at `road.wheels.F_fl`: fl.csv, line 3: expected numbers"],
+    );
+    // A missing one is named with the scenario and the key that names it.
+    std::fs::remove_file(d.join("fl.csv")).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "t.json"], &d),
+        &["t.json: at `road.wheels.F_fl`: fl.csv: No such file"],
     );
 }
 
