@@ -351,7 +351,7 @@ fn fingerprint(parts: &[&str]) -> String {
 #[derive(Clone, Debug)]
 pub struct Sweep {
     pub file: SweepFile,
-    /// Of the sweep file, the base with its parameters, and awp's version.
+    /// Of the sweep file, the base with its parameters, its road files' contents and awp's version.
     pub fingerprint: String,
     /// The base scenario's path, which names every case in messages.
     pub base_path: PathBuf,
@@ -433,6 +433,12 @@ fn check_replaced_integrator(base: &Value, base_path: &Path) -> Result<(), AppEr
     read.integrator
         .check()
         .map_err(|e| app_err!("{origin}: at `integrator`: {e}"))
+}
+
+/// The folder of the base scenario `path`, which its road files are
+/// relative to.
+fn base_dir_of(path: &Path) -> PathBuf {
+    path.parent().map(Path::to_path_buf).unwrap_or_default()
 }
 
 /// The files the `road` of a scenario (or of overrides of one) reads,
@@ -605,11 +611,21 @@ pub fn from_json(raw: Value, path: &Path) -> Result<Sweep, AppError> {
             ));
         }
     }
-    let fingerprint = fingerprint(&[
-        &raw.to_string(),
-        &base.to_string(),
-        env!("CARGO_PKG_VERSION"),
-    ]);
+    // The road's files too: shards run on different road data differ.
+    let roads: Vec<String> = road_files_of(&base, &base_dir_of(&base_path))
+        .iter()
+        .map(|f| match std::fs::read(f) {
+            Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+            Err(e) => format!("{}: {e}", f.display()),
+        })
+        .collect();
+    let mut parts = vec![
+        raw.to_string(),
+        base.to_string(),
+        env!("CARGO_PKG_VERSION").into(),
+    ];
+    parts.extend(roads);
+    let fingerprint = fingerprint(&parts.iter().map(String::as_str).collect::<Vec<_>>());
     let sweep = Sweep {
         file: sweep,
         fingerprint,
@@ -647,8 +663,7 @@ impl Sweep {
     /// The files the base scenario's road reads (no varied value names a
     /// file); a road that cannot be read names none (its cases fail).
     pub fn road_files(&self) -> Vec<PathBuf> {
-        let dir = self.base_path.parent().unwrap_or(Path::new(""));
-        road_files_of(&self.base, dir)
+        road_files_of(&self.base, &base_dir_of(&self.base_path))
     }
 
     /// The indices of the cases of shard `(k, n)`: `index % n == k`.

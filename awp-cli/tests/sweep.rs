@@ -458,6 +458,21 @@ fn merging_checks_every_case_once_from_one_sweep_and_spares_the_shards() {
         .0;
     assert!(e.contains("the shards are of different sweeps"), "{e}");
     assert_eq!(SweepResults::merge(parts.clone()).unwrap().rows.len(), 3);
+    // So is a shard run on another measured road: same files, new data.
+    let measured = std::fs::read_to_string(d.join("curb.json"))
+        .unwrap()
+        .replace(
+            r#""right": { "type": "flat" }"#,
+            r#""right": { "type": "measured", "file": "road.csv" }"#,
+        );
+    write(&d, "m.json", &measured);
+    let on_road = |heights: &str| {
+        write(&d, "road.csv", &format!("x,h\n-50,0\n0,0\n50,{heights}\n"));
+        let m = write(&d, "ms.json", &text.replace("curb.json", "m.json"));
+        sweep::load(&m).unwrap().run((0, 3), &|| {})
+    };
+    let (a, b) = (on_road("0.01"), on_road("0.02"));
+    assert_ne!(a.fingerprint, b.fingerprint);
     // --out naming a shard would overwrite it: refused, the shard intact.
     let awp = env!("CARGO_BIN_EXE_awp");
     for k in 0..3 {
