@@ -329,6 +329,17 @@ fn every_mistake_in_the_options_or_the_map_is_a_clean_error_and_writes_nothing()
     );
     std::fs::write(d.join("map.json"), r#"{"F_fl": {"sclae": 2}}"#).unwrap();
     bad(&["run", "ok.csv", "--map", "map.json"], &["map.json: at `F_fl.sclae`: unknown field `sclae`, expected one of `channel`, `scale`, `offset`"]);
+    // The time's own keys are named by their paths.
+    std::fs::write(d.join("map.json"), r#"{"t": {"scale": -0.001}}"#).unwrap();
+    bad(
+        &["run", "ok.csv", "--map", "map.json"],
+        &["map.json: at `t.scale`: a negative time scale turns time back"],
+    );
+    std::fs::write(d.join("map.json"), r#"{"t": {"channel": "F_fl"}}"#).unwrap();
+    bad(
+        &["run", "ok.csv", "--map", "map.json"],
+        &["map.json: at `t.channel`: the time column is not compared with a channel"],
+    );
     std::fs::write(d.join("dup.csv"), "t,F_fl\n0,1\n0.2,1\n0.2,2\n").unwrap();
     bad(
         &["run", "dup.csv"],

@@ -81,7 +81,7 @@ pub fn mapped(reference: &Table, map: &Map, map_origin: &str) -> Result<Table, A
             ));
         }
         if *key == reference.time_name {
-            map_time(&mut out, m, &at("channel"))?;
+            map_time(&mut out, m, &at)?;
             continue;
         }
         let Some(k) = reference.names.iter().position(|n| n == key) else {
@@ -126,14 +126,19 @@ pub fn mapped(reference: &Table, map: &Map, map_origin: &str) -> Result<Table, A
     out.checked(&format!("after the map {map_origin}"))
 }
 
-fn map_time(out: &mut Table, m: &Mapping, at: &str) -> Result<(), AppError> {
+/// The time mapped by `m`; `at(key)` names a key of its entry in messages.
+fn map_time(out: &mut Table, m: &Mapping, at: &dyn Fn(&str) -> String) -> Result<(), AppError> {
     if m.channel.is_some() {
         return Err(app_err!(
-            "{at}: the time column is not compared with a channel"
+            "{}: the time column is not compared with a channel",
+            at("channel")
         ));
     }
     if m.scale < 0.0 {
-        return Err(app_err!("{at}: a negative time scale turns time back"));
+        return Err(app_err!(
+            "{}: a negative time scale turns time back",
+            at("scale")
+        ));
     }
     for t in &mut out.time {
         *t = m.scale * *t + m.offset;
