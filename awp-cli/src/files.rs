@@ -264,11 +264,12 @@ pub fn read_table(
     let (_, header) = lines.next().ok_or_else(|| app_err!("{name}: empty file"))?;
     let header = header.map_err(|e| app_err!("cannot read {name}: {e}"))?;
     let header = header.strip_prefix('\u{feff}').unwrap_or(&header);
-    let carriage_returns = if header.contains('\r') {
-        separator_hint(header)
-    } else {
-        ""
-    };
+    // A line read keeps no line feed nor the carriage return before one:
+    // a carriage return left inside ends lines alone, and the whole file
+    // is this one line.
+    if header.contains('\r') {
+        return Err(app_err!("{name}: line 1: {LONE_CARRIAGE_RETURNS}"));
+    }
     let channels: Vec<String> = header
         .split(',')
         .map(|s| s.trim().trim_matches('"').trim().to_string())
@@ -321,20 +322,19 @@ pub fn read_table(
         rows += 1;
     }
     if rows == 0 {
-        return Err(app_err!(
-            "{name}: a header but no rows of values{}",
-            carriage_returns
-        ));
+        return Err(app_err!("{name}: a header but no rows of values"));
     }
     Ok(rows)
 }
 
 /// What a one-column header suggests went wrong: another separator, or
 /// line breaks of a single carriage return.
+/// What a file whose lines end with a carriage return alone is told.
+const LONE_CARRIAGE_RETURNS: &str =
+    "its lines end with a carriage return alone: awp reads lines ended by a line feed (\\n or \\r\\n)";
+
 fn separator_hint(header: &str) -> &'static str {
-    if header.contains('\r') {
-        " (its lines end with a carriage return alone: awp reads line feeds)"
-    } else if header.contains(';') {
+    if header.contains(';') {
         " (it looks separated by `;`: awp reads comma-separated values)"
     } else if header.contains('\t') {
         " (it looks separated by tabs: awp reads comma-separated values)"

@@ -350,6 +350,15 @@ fn every_mistake_in_the_options_or_the_map_is_a_clean_error_and_writes_nothing()
         &["run", "twice.csv"],
         &["twice.csv: line 1: `F_fl` is the name of columns 2 and 3"],
     );
+    // Lines ended by a carriage return alone read as one line.
+    std::fs::write(d.join("cr.csv"), "t,F_fl\r0,1\r0.5,1\r").unwrap();
+    bad(
+        &["run", "cr.csv"],
+        &["cr.csv: line 1: its lines end with a carriage return alone: awp reads lines ended by a line feed (\\n or \\r\\n)"],
+    );
+    std::fs::write(d.join("crlf.csv"), "t,F_fl\r\n0,1\r\n0.5,1\r\n").unwrap();
+    let o = awp(&["compare", "run", "crlf.csv", "--out", "crlf"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(d.join("semi.csv"), "t;F_fl\n0;1\n").unwrap();
     bad(&["run", "semi.csv"], &["it looks separated by `;`"]);
     std::fs::write(d.join("map.json"), r#"{"F_fl": {"scale": 1e308}}"#).unwrap();
