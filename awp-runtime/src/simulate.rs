@@ -109,7 +109,9 @@ impl OutputGrid {
             rate,
             t_end,
             on_grid: n + 1,
-            end_after: (t_end - n as f64 / rate) * rate > OUTPUT_COUNT_SLACK,
+            // With no grid time but 0, t_end (> 0) is a row of its own
+            // however small it is against the grid's spacing.
+            end_after: n == 0 || (t_end - n as f64 / rate) * rate > OUTPUT_COUNT_SLACK,
         }
     }
 

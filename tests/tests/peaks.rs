@@ -61,6 +61,9 @@ fn the_end_time_is_always_an_output() {
     // Not one: t_end is added (t_end · rate < 1 used to give t = 0 alone).
     assert_eq!(output_times(0.0005, 1000.0), vec![0.0, 0.0005]);
     assert_eq!(output_times(0.6, 4.0), vec![0.0, 0.25, 0.5, 0.6]);
+    // However small t_end · rate is (it was dropped below 1e-9).
+    assert_eq!(output_times(1e-12, 100.0), vec![0.0, 1e-12]);
+    assert_eq!(output_times(2.0, 1e-9), vec![0.0, 2.0]);
     // Rounding does not add a near-duplicate.
     assert_eq!(output_times(0.3, 10.0).len(), 4);
 }
