@@ -198,13 +198,33 @@ const NUMBER_TYPES: [(&str, &str); 6] = [
     ("expected i64", "expected a whole number"),
 ];
 
-/// A reading error with serde's type names (`expected f64`) in words.
+/// A reading error with serde's type names (`expected f64`, `expected
+/// struct MediumAwpParamsTyre`) in words.
 fn in_plain_words(message: &str) -> String {
-    NUMBER_TYPES
+    let m = NUMBER_TYPES
         .iter()
         .fold(message.to_string(), |m, (rust, plain)| {
             m.replace(rust, plain)
-        })
+        });
+    without_struct_names(&m)
+}
+
+/// `expected struct Name` (a Rust type of awp's) as `expected an object`.
+fn without_struct_names(message: &str) -> String {
+    const STRUCT: &str = "expected struct ";
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(k) = rest.find(STRUCT) {
+        out.push_str(&rest[..k]);
+        out.push_str("expected an object");
+        let after = &rest[k + STRUCT.len()..];
+        let name_end = after
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(after.len());
+        rest = &after[name_end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn strip_position(s: &str) -> String {
@@ -367,5 +387,39 @@ pub fn json_kind(v: &serde_json::Value) -> &'static str {
         serde_json::Value::String(_) => "a string",
         serde_json::Value::Array(_) => "an array",
         serde_json::Value::Object(_) => "an object",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serdes_type_names_are_put_in_words() {
+        let cases = [
+            (
+                "invalid type: string \"x\", expected f64",
+                "invalid type: string \"x\", expected a number",
+            ),
+            (
+                "invalid type: floating point `2.5`, expected usize",
+                "invalid type: floating point `2.5`, expected a whole number ≥ 0",
+            ),
+            (
+                "invalid type: integer `5`, expected struct MediumAwpParamsTyre",
+                "invalid type: integer `5`, expected an object",
+            ),
+            (
+                "expected struct A or expected struct B_2!",
+                "expected an object or expected an object!",
+            ),
+            (
+                "unknown field `x`, expected one of `a`, `b`",
+                "unknown field `x`, expected one of `a`, `b`",
+            ),
+        ];
+        for (serde, plain) in cases {
+            assert_eq!(in_plain_words(serde), plain);
+        }
     }
 }
