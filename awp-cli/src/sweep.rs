@@ -34,9 +34,25 @@ pub struct Variation {
     /// `[low, high]`: for a grid with `steps` points (default 5), or the
     /// interval a Latin hypercube samples.
     #[serde(default)]
-    pub range: Option<[f64; 2]>,
+    pub range: Option<Vec<f64>>,
     #[serde(default)]
     pub steps: Option<usize>,
+}
+
+impl Variation {
+    /// The range's two ends, if it has a range; one of another length is
+    /// refused (of parameter `name`, in `origin`).
+    fn ends(&self, name: &str, origin: &str) -> Result<Option<[f64; 2]>, AppError> {
+        match self.range.as_deref() {
+            None => Ok(None),
+            Some(&[a, b]) => Ok(Some([a, b])),
+            Some(other) => Err(app_err!(
+                "{origin}: at `vary.{name}.range`: expected [low, high], found {} number{}",
+                other.len(),
+                if other.len() == 1 { "" } else { "s" }
+            )),
+        }
+    }
 }
 
 /// How the cases are chosen.
@@ -133,7 +149,10 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
         ));
     }
     let axis = |name: &str, v: &Variation| -> Result<Vec<f64>, AppError> {
-        match (&v.values, &v.range) {
+        match (&v.values, v.ends(name, origin)?) {
+            (Some(_), None) if v.steps.is_some() => Err(app_err!(
+                "{origin}: at `vary.{name}.steps`: `steps` divides a `range`; `values` are the points themselves"
+            )),
             (Some(values), None) if !values.is_empty() => Ok(values.clone()),
             (None, Some([a, b])) => {
                 let n = v.steps.unwrap_or(5);
@@ -174,11 +193,16 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(*seed);
             let mut columns = Vec::new();
             for (name, v) in &sweep.vary {
-                let Some([a, b]) = v.range else {
+                let Some([a, b]) = v.ends(name, origin)? else {
                     return Err(app_err!(
                         "{origin}: at `vary.{name}`: a Latin hypercube needs a `range`"
                     ));
                 };
+                if v.steps.is_some() {
+                    return Err(app_err!(
+                        "{origin}: at `vary.{name}.steps`: a Latin hypercube draws `samples` points in the range; `steps` is a grid's"
+                    ));
+                }
                 let mut strata: Vec<usize> = (0..*samples).collect();
                 strata.shuffle(&mut rng);
                 let col: Vec<f64> = strata
@@ -198,6 +222,11 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
 fn set_path(v: &mut Value, path: &str, x: f64) -> Result<(), String> {
     let mut cur = v;
     let parts: Vec<&str> = path.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!(
+            "`{path}` has an empty key (a dot at an end, or two together): a path is keys joined by single dots, e.g. `road.left.H`"
+        ));
+    }
     for (k, part) in parts.iter().enumerate() {
         let obj = cur
             .as_object_mut()

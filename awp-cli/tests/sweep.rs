@@ -248,6 +248,38 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
         e.contains("at `vary.integrator.atol_rate`: no key `integrator.atol_rate` in the sweep's `integrator`"),
         "{e}"
     );
+    // A range is two numbers; `steps` goes with a grid's range only.
+    for (text, says) in [
+        (
+            r#"{"base": "curb.json", "vary": {"speed": {"range": [1, 2, 3]}}}"#,
+            "at `vary.speed.range`: expected [low, high], found 3 numbers",
+        ),
+        (
+            r#"{"base": "curb.json", "vary": {"speed": {"range": [1]}}}"#,
+            "at `vary.speed.range`: expected [low, high], found 1 number",
+        ),
+        (
+            r#"{"base": "curb.json", "vary": {"speed": {"values": [1, 2], "steps": 3}}}"#,
+            "at `vary.speed.steps`: `steps` divides a `range`; `values` are the points themselves",
+        ),
+        (
+            r#"{"base": "curb.json", "vary": {"speed": {"range": [1, 2], "steps": 3}}, "design": {"latin_hypercube": {"samples": 4, "seed": 1}}}"#,
+            "at `vary.speed.steps`: a Latin hypercube draws `samples` points in the range; `steps` is a grid's",
+        ),
+    ] {
+        let e = refused(&d, "axis.json", text);
+        assert!(e.contains(says), "{e}");
+    }
+    // A path with an empty key is refused as such.
+    let e = refused(
+        &d,
+        "dots.json",
+        r#"{"base": "curb.json", "vary": {"road..left.H": {"values": [0.1]}}}"#,
+    );
+    assert!(
+        e.contains("at `vary.road..left.H`: `road..left.H` has an empty key (a dot at an end, or two together)"),
+        "{e}"
+    );
     // The base's integrator that the sweep's replaces is still checked,
     // named by the base's file.
     let broken = std::fs::read_to_string(d.join("curb.json"))
