@@ -93,7 +93,14 @@ pub fn damage_equivalent_load(cycles: &[Cycle], m: f64, equivalent_cycles: f64) 
         .iter()
         .map(|c| c.count * (c.range / top).powf(m))
         .sum();
-    top * (sum / equivalent_cycles).powf(1.0 / m)
+    let ratio = sum / equivalent_cycles;
+    if ratio.is_finite() {
+        top * ratio.powf(1.0 / m)
+    } else {
+        // A tiny equivalent count (1e-320) overflows the ratio, not its
+        // m-th root: taken in logarithms.
+        top * ((sum.ln() - equivalent_cycles.ln()) / m).exp()
+    }
 }
 
 fn histogram(cycles: &[Cycle], max_range: f64) -> Histogram {

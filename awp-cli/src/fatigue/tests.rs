@@ -31,6 +31,15 @@ fn the_damage_equivalent_load_by_hand() {
     // A large slope does not overflow: the largest range dominates.
     let big = damage_equivalent_load(&cycles, 400.0, 0.5);
     assert!((big - 4.0).abs() < 1e-9, "{big}");
+    // Nor a tiny equivalent count: 4·(0.625 / n)^(1/3) with n = 1e-320
+    // (0.625 = 1·(2/4)³ + 0.5·1), about 3.4e106, taken in decimal logs.
+    let n = 1e-320;
+    let tiny = damage_equivalent_load(&cycles, 3.0, n);
+    let want = 4.0 * 10f64.powf((0.625f64.log10() - n.log10()) / 3.0);
+    assert!(
+        ((tiny - want) / want).abs() < 1e-12,
+        "{tiny} against {want}"
+    );
 }
 
 #[test]
