@@ -129,7 +129,8 @@ fn build_road(s: &Scenario, wheels: &[Wheel]) -> Result<Road, AppError> {
     }
     if speed.abs() > MAX_SPEED {
         return Err(app_err!(
-            "{origin}: at `speed`: {speed} m/s is faster than the {MAX_SPEED} m/s any work platform drives (a road feature would pass between two steps unseen)"
+            "{origin}: at `speed`: {} m/s is faster than the {MAX_SPEED} m/s any work platform drives (a road feature would pass between two steps unseen)",
+            awp_runtime::results::csv_number(speed)
         ));
     }
     for (side, profile) in [(Side::Left, &left), (Side::Right, &right)] {

@@ -13,6 +13,7 @@ pub mod overlay;
 
 use std::path::Path;
 
+use awp_runtime::results::csv_number;
 use indexmap::IndexMap;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -172,20 +173,25 @@ fn rating_rate(asked: Option<f64>, interval: [f64; 2]) -> Result<f64, AppError> 
     let span = interval[1] - interval[0];
     let most = (MAX_RATING_SAMPLES - 1) as f64 / span;
     let least = (MIN_RATING_SAMPLES - 1) as f64 / span;
+    // Numbers far from 1 with an exponent (1e-300, not 300 digits).
+    let (shown, span_shown) = (csv_number, csv_number(span));
     match asked {
         Some(rate) if !(rate.is_finite() && rate > 0.0) => Err(app_err!(
-            "the rating's sampling rate must be a positive number of Hz, found {rate}"
+            "the rating's sampling rate must be a positive number of Hz, found {}",
+            shown(rate)
         )),
         Some(rate) if rate > most => Err(app_err!(
-            "a rating at {rate} Hz over the {span} s the runs share takes more than {MAX_RATING_SAMPLES} samples; at most {} Hz does",
+            "a rating at {} Hz over the {span_shown} s the runs share takes more than {MAX_RATING_SAMPLES} samples; at most {} Hz does",
+            shown(rate),
             whole_below(most)
         )),
         _ if !least.is_finite() => Err(app_err!(
-            "the runs share {span} s only: too short to rate"
+            "the runs share {span_shown} s only: too short to rate"
         )),
         Some(rate) if rate * span * (1.0 + GRID_ROUNDING) < least * span => Err(app_err!(
-            "a rating at {rate} Hz over the {span} s the runs share has fewer than {MIN_RATING_SAMPLES} samples; at least {} Hz is needed",
-            least
+            "a rating at {} Hz over the {span_shown} s the runs share has fewer than {MIN_RATING_SAMPLES} samples; at least {} Hz is needed",
+            shown(rate),
+            shown(least)
         )),
         Some(rate) => Ok(rate),
         None if iso18571::STANDARD_RATE_HZ > most => Ok(whole_below(most)),
