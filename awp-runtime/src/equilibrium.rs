@@ -63,6 +63,12 @@ pub enum EquilibriumError {
         /// Channels of the wheels off the ground there.
         off_ground: Vec<String>,
     },
+    #[error("no static equilibrium can be resolved: the stiffest force law (max |∂Q/∂q| = {stiffness:.3e} N/m or N·m/rad) is so stiff that a position known to double precision leaves a force residual of {floor:.3e}, more than {MAX_ROUNDING_FRACTION:e} of the machine's weight terms ({scale:.3e}); check the stiffnesses (a tyre's k_t is 1e5 to 1e7 N/m)")]
+    TooStiff {
+        stiffness: f64,
+        floor: f64,
+        scale: f64,
+    },
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
 }
@@ -113,6 +119,10 @@ const RESIDUAL_TOL: f64 = 1e-10;
 const ROUNDING_FLOOR: f64 = 100.0;
 /// The length scale of the rounding floor (m): a machine's size.
 const ROUNDING_LENGTH: f64 = 1.0;
+/// The largest rounding floor, as a fraction of the weight terms: above
+/// it a residual "of rounding" could hide a machine that is not at rest
+/// at all (k_t 1e18 N/m left a residual of its whole weight accepted).
+const MAX_ROUNDING_FRACTION: f64 = 1e-4;
 /// Newton iterations at most.
 const MAX_ITERATIONS: usize = 100;
 /// Singular values below this fraction of the largest are dropped from a
@@ -443,8 +453,19 @@ fn newton<M: Model<N>, const N: usize>(
         }
         let (step, stiffness) = newton_step(sys, &mut ws, t, &q, &r)?;
         // Very stiff laws (k_t 1e11 N/m) leave a residual of rounding:
-        // eps · stiffness · length, which no iteration removes.
-        tol = tol.max(ROUNDING_FLOOR * f64::EPSILON * stiffness * ROUNDING_LENGTH);
+        // eps · stiffness · length, which no iteration removes; beyond a
+        // millionth of the weight nothing is resolved.
+        let floor = ROUNDING_FLOOR * f64::EPSILON * stiffness * ROUNDING_LENGTH;
+        // Negated so that a NaN floor is refused too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        if !(floor <= MAX_ROUNDING_FRACTION * scale) {
+            return Err(EquilibriumError::TooStiff {
+                stiffness,
+                floor,
+                scale,
+            });
+        }
+        tol = tol.max(floor);
         let alpha;
         (q, r, alpha) = line_search(sys, &mut ws, t, &q, &step, norm)?;
         if step.abs().max() * alpha < STAGNATION * (1.0 + q.abs().max()) && r.abs().max() > tol {
@@ -487,6 +508,11 @@ fn newton_step<M: Model<N>, const N: usize>(
     let (k, _) = sys.stiffness_and_damping(ws, t, &x, &SVector::zeros(), &mode);
     let jac = DMatrix::from_iterator(N, N, (-k).iter().copied());
     let stiffness = jac.abs().max();
+    if !stiffness.is_finite() {
+        // No step: the caller refuses a stiffness beyond resolving (and
+        // nalgebra's SVD of a matrix with an inf or a NaN never ends).
+        return Ok((SVector::zeros(), f64::INFINITY));
+    }
     let rhs = DVector::from_iterator(N, r.iter().map(|v| -v));
     let step = match jac.clone().lu().solve(&rhs) {
         Some(s) if s.iter().all(|v| v.is_finite()) => s,

@@ -188,6 +188,25 @@ fn an_unstable_equilibrium_is_refused_and_its_modes_say_so() {
 }
 
 #[test]
+fn a_stiffness_beyond_double_precision_is_refused_not_taken_for_rest() {
+    // k_t 1e18 N/m: the rounding floor (eps · k · 1 m) was the whole
+    // weight, and a residual of the weight was accepted as converged;
+    // 1e30 floated the machine with every tyre unloaded; 1e308 hung in
+    // the SVD of an infinite Jacobian.
+    for k_t in [1e16, 1e18, 1e30, 1e308] {
+        let mut p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+        p.tyre.k_t = k_t;
+        let sys = System::<MediumAwp, 5>::for_machine(p).unwrap();
+        match static_equilibrium(&sys, 0.0, SVector::zeros()) {
+            Err(e @ EquilibriumError::TooStiff { .. }) => {
+                assert!(e.to_string().contains("is so stiff that"), "{e}")
+            }
+            other => panic!("k_t {k_t}: {other:?}"),
+        }
+    }
+}
+
+#[test]
 fn very_stiff_but_valid_laws_still_have_an_equilibrium() {
     // k_t 1e11 N/m used to be refused: its residual of rounding (eps · k ·
     // 1 m ≈ 2e-5 N) is above a tolerance scaled by the weight alone.
