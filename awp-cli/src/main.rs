@@ -489,6 +489,26 @@ fn compare_runs(
     print_removed(&done.removed)
 }
 
+/// What `load` gives, with every file it read and those its result names
+/// (`also`: road files): the inputs no result may replace.
+fn with_inputs<T>(
+    load: impl FnOnce() -> Result<T, AppError>,
+    also: impl Fn(&T) -> Vec<PathBuf>,
+) -> Result<(T, Vec<PathBuf>), AppError> {
+    let (loaded, mut inputs) = reading(load);
+    let loaded = loaded?;
+    inputs.extend(also(&loaded));
+    Ok((loaded, inputs))
+}
+
+/// That `names` can be written into `out` before any work: none is an
+/// input, and the folder takes new files.
+fn writable_beside(out: &Path, names: &[String], inputs: &[PathBuf]) -> Result<(), AppError> {
+    refuse_inputs(out, names, inputs)?;
+    drop(Staging::new(out, names)?);
+    Ok(())
+}
+
 /// The names of files to write.
 fn names_of(files: &[(String, Vec<u8>)]) -> Vec<String> {
     files.iter().map(|(n, _)| n.clone()).collect()
@@ -521,9 +541,7 @@ fn run_loadcases(
     no_plots: bool,
 ) -> Result<(), AppError> {
     let pool = sweep::pool(threads)?;
-    let (cases, mut inputs) = reading(|| awp_cli::loadcases::load(file));
-    let cases = cases?;
-    inputs.extend(cases.road_files());
+    let (cases, inputs) = with_inputs(|| awp_cli::loadcases::load(file), |c| c.road_files())?;
     let model = cases.model();
     let out = out
         .unwrap_or_else(|| default_out(model.as_deref().unwrap_or("loadcases"), file, "loadcases"));
@@ -538,20 +556,7 @@ fn run_loadcases(
     let Some(envelope) = awp_cli::loadcases::envelope(&results) else {
         // Nothing to show but the errors: an earlier run's envelope in
         // `out` is not replaced by a table of them.
-        let failures: Vec<String> = results
-            .iter()
-            .map(|r| format!("case `{}` failed: {}", r.name, r.status))
-            .collect();
-        let first = results
-            .first()
-            .map(|r| format!("; `{}`: {}", r.name, r.status));
-        return Err(app_err!(
-            "{}: every case failed{}; nothing was written ({} keeps what it had){}",
-            file.display(),
-            first.unwrap_or_default(),
-            out.display(),
-            other_failures(failures.get(1..).unwrap_or_default())
-        ));
+        return Err(every_case_failed(file, &out, &results));
     };
     let mut files = vec![(
         "cases.csv".to_string(),
@@ -596,6 +601,29 @@ fn run_loadcases(
         eprintln!("warning: case `{}` failed: {status}", r.name);
     }
     say(&tables::envelope(&envelope, results.len(), failed.len()))
+}
+
+/// The error of load cases that all failed: the first one's, then the
+/// others'.
+fn every_case_failed(
+    file: &Path,
+    out: &Path,
+    results: &[awp_cli::loadcases::CaseResult],
+) -> AppError {
+    let failures: Vec<String> = results
+        .iter()
+        .map(|r| format!("case `{}` failed: {}", r.name, r.status))
+        .collect();
+    let first = results
+        .first()
+        .map(|r| format!("; `{}`: {}", r.name, r.status));
+    app_err!(
+        "{}: every case failed{}; nothing was written ({} keeps what it had){}",
+        file.display(),
+        first.unwrap_or_default(),
+        out.display(),
+        other_failures(failures.get(1..).unwrap_or_default())
+    )
 }
 
 /// The failures beyond the first of a run whose every case failed, as
@@ -698,9 +726,7 @@ fn run_sweep(
         None => (0, 1),
     };
     let pool = sweep::pool(threads)?;
-    let (sweep, mut inputs) = reading(|| sweep::load(path));
-    let sweep = sweep?;
-    inputs.extend(sweep.road_files());
+    let (sweep, inputs) = with_inputs(|| sweep::load(path), |s| s.road_files())?;
     for w in sweep.warnings() {
         eprintln!("warning: {}", for_terminal(w));
     }
@@ -710,8 +736,7 @@ fn run_sweep(
     let out = out.unwrap_or_else(|| default_out(model.unwrap_or("sweeps"), path, "sweep"));
     // The output folder is checked before the cases run, not after.
     let names: Vec<String> = SWEEP_FILES.map(String::from).to_vec();
-    refuse_inputs(&out, &names, &inputs)?;
-    drop(Staging::new(&out, &names)?);
+    writable_beside(&out, &names, &inputs)?;
     let progress = SweepProgress::new(sweep.shard(shard).len());
     let started = std::time::Instant::now();
     let results = pool.install(|| sweep.run(shard, &|| progress.case_done()));

@@ -771,6 +771,31 @@ fn a_tyre_deflected_beyond_its_radius_is_warned_of() {
 }
 
 #[test]
+fn a_tyre_force_below_zero_is_warned_of() {
+    let d = scratch("pull");
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    // A coarse RK4 step locates the front left tyre's clamp only to its
+    // own accuracy: the frozen branch pulls about 6 N at the switch.
+    let coarse = curb.replace(
+        "\"t_end\": 5.0",
+        r#""t_end": 2.0, "integrator": {"method": "rk4", "step": 0.01}"#,
+    );
+    std::fs::write(d.join("rk.json"), coarse).unwrap();
+    let o = awp(&["simulate", "rk.json", "--out", "rk", "--no-plots"], &d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("warning: `F_fl`: the tyre pulls -5.9") && e.contains("where a tyre only pushes"),
+        "{e}"
+    );
+    // At the default settings the same curb leaves no pull to warn of.
+    let fine = curb.replace("\"t_end\": 5.0", "\"t_end\": 2.0");
+    std::fs::write(d.join("dp.json"), fine).unwrap();
+    let o = awp(&["simulate", "dp.json", "--out", "dp", "--no-plots"], &d);
+    assert!(!stderr(&o).contains("pulls"), "{}", stderr(&o));
+}
+
+#[test]
 fn a_loose_tolerance_is_warned_of() {
     let d = scratch("loose");
     let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();

@@ -12,7 +12,7 @@ use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
 use crate::integrate::{integrate, Event, Integrator, OutputTimes, Run, Statistics};
 use crate::pins::pin_channels;
 use crate::refine::{refine_extremes, Refined, Threads};
-use crate::results::{ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
+use crate::results::{csv_number, ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
 pub use crate::rows::{channel_value, output_row, RowThread};
 use crate::rows::{record_rows, Delivery, Recorder, RowMaker};
 use crate::stability::Support;
@@ -233,6 +233,7 @@ pub fn simulate_into_with<M: Model<N>, S: RowSink, const N: usize>(
     summary.write_time_s = sink_time.as_secs_f64();
     summary.compute_time_s = summary.wall_time_s - summary.write_time_s;
     summary.warnings = deflection_warnings(sys, &deepest);
+    summary.warnings.extend(pull_warnings(&summary, &tyres));
     summary.warnings.extend(settings.integrator.looseness());
     let weight = equilibrium
         .as_ref()
@@ -478,6 +479,26 @@ fn tyres_off_the_ground<M: Model<N>, const N: usize>(
         .enumerate()
         .filter(|(e, _)| !sys.element_mode(*e, &mode)[Tyre::CONTACT])
         .map(|(_, w)| w.channel.clone())
+        .collect()
+}
+
+/// A warning for each tyre whose force went below zero (its channel reads
+/// 0 within the pull a switch located to the event tolerance leaves): a
+/// tyre only pushes, and such a pull is the frozen branch's past a switch
+/// the integrator located only coarsely (a large RK4 step, a road
+/// feature far shorter than a step).
+fn pull_warnings(summary: &Summary, tyres: &[String]) -> Vec<String> {
+    tyres
+        .iter()
+        .filter_map(|t| Some((t, summary.channels.get(t)?)))
+        .filter(|(_, c)| c.min < 0.0)
+        .map(|(t, c)| {
+            format!(
+                "`{t}`: the tyre pulls {} N at t = {:.4} s, where a tyre only pushes: the switch there is located only as closely as the integrator resolves it; a tighter tolerance (or a smaller RK4 step) moves it to zero",
+                csv_number(c.min),
+                c.t_min
+            )
+        })
         .collect()
 }
 
