@@ -785,8 +785,20 @@ fn a_tyre_force_below_zero_is_warned_of() {
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("warning: `F_fl`: the tyre pulls -5.9") && e.contains("where a tyre only pushes"),
+        e.contains("warning: `F_fl`: the tyre pulls -5.9")
+            && e.contains("where a tyre only pushes"),
         "{e}"
+    );
+    // A step beyond RK4's stability for the modes at rest is refused
+    // before the run, naming the mode and the longest stable step.
+    let unstable = curb.replace(
+        "\"t_end\": 5.0",
+        r#""t_end": 2.0, "integrator": {"method": "rk4", "step": 0.05}"#,
+    );
+    std::fs::write(d.join("rk5.json"), unstable).unwrap();
+    assert_clean_error(
+        &awp(&["simulate", "rk5.json", "--out", "rk5"], &d),
+        &["rk5.json: invalid settings: at `integrator`: RK4's `step` 5e-2 s is unstable for the machine's mode at rest of 35.9888 Hz (damping ratio 0.180)", "a step of at most 1.305e-2 s keeps every mode at rest stable"],
     );
     // At the default settings the same curb leaves no pull to warn of.
     let fine = curb.replace("\"t_end\": 5.0", "\"t_end\": 2.0");

@@ -4,12 +4,14 @@
 use std::time::{Duration, Instant};
 
 use indexmap::IndexMap;
-use nalgebra::SVector;
+use nalgebra::{Complex, SVector};
 
 use crate::checks::count_text;
 use crate::elements::Tyre;
 use crate::equilibrium::{static_equilibrium, Equilibrium, EquilibriumError};
+use crate::integrate::rk4::{amplification, largest_stable_step, stable};
 use crate::integrate::{integrate, Event, Integrator, OutputTimes, Run, Statistics};
+use crate::linear::{linearize, modes, DampedMode};
 use crate::pins::pin_channels;
 use crate::refine::{refine_extremes, Refined, Threads};
 use crate::results::{csv_number, ChannelSummary, RowSink, StabilitySummary, Summary, TimeSeries};
@@ -204,6 +206,9 @@ pub fn simulate_into_with<M: Model<N>, S: RowSink, const N: usize>(
     let wall = Instant::now();
     check_settings(sys, settings)?;
     let (x0, equilibrium) = start_state(sys, &settings.start)?;
+    if let Some(eq) = &equilibrium {
+        check_rk4_stability(sys, &settings.integrator, eq)?;
+    }
     let mut ws = sys.workspace();
     let Recorded {
         series,
@@ -318,6 +323,56 @@ fn start_state<M: Model<N>, const N: usize>(
         }
         Start::State(x) => (*x, None),
     })
+}
+
+/// That RK4's fixed step keeps every mode of the machine at rest from
+/// growing: |R(h·λ)| ≤ 1 for each eigenvalue λ of the linearisation at
+/// the equilibrium. A step beyond it grows the solution without bound
+/// from the first steps on, with no road input (a 0.1 s step on the
+/// curb's flat stretch: a front tyre's force 18.8 → 138 kN). Where the
+/// modes cannot be found the run goes on unchecked.
+fn check_rk4_stability<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    integrator: &Integrator,
+    eq: &Equilibrium<N>,
+) -> Result<(), SimulationError> {
+    let Integrator::Rk4 { step } = *integrator else {
+        return Ok(());
+    };
+    let Ok(found) = linearize(sys, 0.0, &eq.q).map(|l| modes(&l)) else {
+        return Ok(());
+    };
+    let Ok(found) = found else {
+        return Ok(());
+    };
+    // The modes that do not grow by themselves (an unstable rest is the
+    // equilibrium's to refuse), with their eigenvalues.
+    let decaying: Vec<(&DampedMode, Complex<f64>)> = (found.damped.iter())
+        .filter(|m| m.real <= 0.0)
+        .map(|m| (m, Complex::new(m.real, m.imag)))
+        .collect();
+    let eigenvalues: Vec<Complex<f64>> = decaying.iter().map(|&(_, l)| l).collect();
+    if stable(step, &eigenvalues) {
+        return Ok(());
+    }
+    let growing = (decaying.iter())
+        .map(|&(m, l)| (m, amplification(l * step).norm()))
+        .fold(
+            None,
+            |worst: Option<(&DampedMode, f64)>, (m, r)| match worst {
+                Some((_, w)) if w >= r => worst,
+                _ => Some((m, r)),
+            },
+        );
+    let Some((mode, r)) = growing else {
+        return Ok(());
+    };
+    Err(SimulationError::Settings(format!(
+        "at `integrator`: RK4's `step` {step:e} s is unstable for the machine's mode at rest of {:.4} Hz (damping ratio {:.3}): |R(h·λ)| = {r:.4} > 1, so the solution grows without bound; a step of at most {:.3e} s keeps every mode at rest stable (an adaptive method chooses its own)",
+        mode.natural_frequency_hz,
+        mode.damping_ratio,
+        largest_stable_step(step, &eigenvalues)
+    )))
 }
 
 /// Integrates from `x0`, recording every output row; also the extremes of

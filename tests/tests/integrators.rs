@@ -572,12 +572,42 @@ fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
     // flips at one instant; this used to be reported as chattering.
     use awp_runtime::simulate::{simulate, Settings, SimulationError, Start};
     let sys = tests::reference_system();
-    let settings = Settings {
+    let mut settings = Settings {
         start: Start::StaticEquilibrium,
         t_end: 5.0,
         output_rate_hz: 10.0,
         integrator: Integrator::Rk4 { step: 1.0 },
     };
+    // From rest, refused before the run: the step against the modes at rest
+    // (the 36 Hz axle mode, ζ = 0.18, allows 13 ms).
+    match simulate(&sys, &settings) {
+        Err(SimulationError::Settings(text)) => {
+            assert!(
+                text.contains(
+                    "RK4's `step` 1e0 s is unstable for the machine's mode at rest of 35.98"
+                ),
+                "{text}"
+            );
+            assert!(
+                text.contains("a step of at most 1.305e-2 s keeps every mode at rest stable"),
+                "{text}"
+            );
+        }
+        other => panic!("{:?}", other.map(|s| s.statistics)),
+    }
+    let ok = Settings {
+        integrator: Integrator::Rk4 { step: 1.3e-2 },
+        t_end: 0.5,
+        ..settings
+    };
+    assert!(simulate(&sys, &ok).is_ok());
+    // From a state the modes are not looked for: the run finds it out.
+    let eq = awp_runtime::equilibrium::static_equilibrium(&sys, 0.0, nalgebra::SVector::zeros())
+        .unwrap();
+    settings.start = Start::State(awp_runtime::State {
+        q: eq.q,
+        qd: nalgebra::SVector::zeros(),
+    });
     match simulate(&sys, &settings) {
         // Whether a law flips at one instant first or the state overflows
         // first depends on rounding; either is named as the step's fault.
