@@ -103,12 +103,7 @@ fn simulate(
     }
     let out = result.map_err(failed)?;
     for w in &out.summary.run.warnings {
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &std::ffi::CString::new(w.as_str())?,
-            1,
-        )?;
+        user_warning(py, w)?;
     }
     Run::new(py, &out, columns)
 }
@@ -195,12 +190,7 @@ fn sweep<'py>(
     .map_err(failed)?;
     // A loose integrator once for the whole sweep, as the command line.
     for w in loaded.warnings() {
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &std::ffi::CString::new(w.as_str())?,
-            1,
-        )?;
+        user_warning(py, w)?;
     }
     let pool = sweeps::pool(threads).map_err(failed)?;
     let results = py.detach(|| pool.install(|| loaded.run((0, 1), &|| {})));
@@ -215,6 +205,18 @@ fn sweep<'py>(
         )));
     }
     sweep_figures(py, &results)
+}
+
+/// `text` as a Python `UserWarning` (what the command line prints as
+/// `warning:`), raised from the caller's line.
+fn user_warning(py: Python<'_>, text: &str) -> PyResult<()> {
+    let text = std::ffi::CString::new(text)?;
+    PyErr::warn(
+        py,
+        &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+        &text,
+        1,
+    )
 }
 
 /// `threads` as a count of worker threads, 1 to `MAX_THREADS`.
@@ -269,23 +271,11 @@ fn compare<'py>(
         })
         .map_err(failed)?;
     for why in &result.left_out {
-        let text = std::ffi::CString::new(format!("not compared: {why}"))?;
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &text,
-            1,
-        )?;
+        user_warning(py, &format!("not compared: {why}"))?;
     }
     for (name, c) in &result.channels {
         for n in &c.notes {
-            let text = std::ffi::CString::new(format!("{name}: {n}"))?;
-            PyErr::warn(
-                py,
-                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-                &text,
-                1,
-            )?;
+            user_warning(py, &format!("{name}: {n}"))?;
         }
     }
     to_python(py, &result)
@@ -329,13 +319,7 @@ fn fatigue<'py>(
             ))
         })?;
     for why in &spectra.left_out {
-        let text = std::ffi::CString::new(format!("not counted: {why}"))?;
-        PyErr::warn(
-            py,
-            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
-            &text,
-            1,
-        )?;
+        user_warning(py, &format!("not counted: {why}"))?;
     }
     to_python(py, &spectra)
 }
