@@ -63,6 +63,15 @@ pub enum EquilibriumError {
         /// Channels of the wheels off the ground there.
         off_ground: Vec<String>,
     },
+    #[error("the machine cannot rest on its tyres: at the rest found `{tyre}` deflects by {deflection:.4e} m, more than its unloaded radius R0 = {r0} m (the rim on the road, where the tyre model does not hold); its stiffness k_t cannot carry its share of the weight")]
+    Bottomed {
+        /// The tyre's channel.
+        tyre: String,
+        /// Its deflection (m).
+        deflection: f64,
+        /// Its unloaded radius (m).
+        r0: f64,
+    },
     #[error("no static equilibrium can be resolved: the stiffest force law (max |∂Q/∂q| = {stiffness:.3e} N/m or N·m/rad) is so stiff that a position known to double precision leaves a force residual of {floor:.3e}, more than {MAX_ROUNDING_FRACTION:e} of the machine's weight terms ({scale:.3e}); check the stiffnesses (a tyre's k_t is 1e5 to 1e7 N/m)")]
     TooStiff {
         stiffness: f64,
@@ -147,7 +156,39 @@ pub fn static_equilibrium<M: Model<N>, const N: usize>(
     q0: SVector<f64, N>,
 ) -> Result<Equilibrium<N>, EquilibriumError> {
     let eq = settle(sys, t, q0).map_err(|e| name_wheels_off(sys, t, e))?;
+    check_on_its_tyres(sys, t, &eq)?;
     check_stable(sys, t, eq)
+}
+
+/// That no tyre at the rest `eq` deflects by more than its unloaded
+/// radius: the rim would be on the road, where the tyre model does not
+/// hold (k_t 1 N/m "rested" 21 km below the road, then was called
+/// unstable).
+fn check_on_its_tyres<M: Model<N>, const N: usize>(
+    sys: &System<M, N>,
+    t: f64,
+    eq: &Equilibrium<N>,
+) -> Result<(), EquilibriumError> {
+    let mut ws = sys.workspace();
+    let x = State {
+        q: eq.q,
+        qd: SVector::zeros(),
+    };
+    let mut deflections = Vec::new();
+    sys.tyre_deflections(&mut ws, t, &x, &mut deflections);
+    let bottomed = sys
+        .wheels
+        .iter()
+        .zip(&deflections)
+        .find(|(w, d)| **d > w.tyre.r0);
+    match bottomed {
+        Some((w, &d)) => Err(EquilibriumError::Bottomed {
+            tyre: w.channel.clone(),
+            deflection: d,
+            r0: w.tyre.r0,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// Newton on level ground first; then, when every wheel's road is above

@@ -207,6 +207,28 @@ fn a_stiffness_beyond_double_precision_is_refused_not_taken_for_rest() {
 }
 
 #[test]
+fn tyres_too_soft_to_carry_the_machine_are_named_not_called_unstable() {
+    // Each tyre carries about 21.8 kN: at k_t 3e4 N/m it would deflect by
+    // 0.73 m (less the cylinders' share), more than R0 = 0.5 m; at 1 N/m
+    // the machine "rested" 21 km down and was then called unstable.
+    for k_t in [1.0, 3e4] {
+        let mut p: MediumAwpParams = serde_json::from_str(MEDIUM_AWP_JSON).unwrap();
+        p.tyre.k_t = k_t;
+        let sys = System::<MediumAwp, 5>::for_machine(p).unwrap();
+        match static_equilibrium(&sys, 0.0, SVector::zeros()) {
+            Err(e @ EquilibriumError::Bottomed { .. }) => {
+                let text = e.to_string();
+                assert!(
+                    text.contains("more than its unloaded radius R0 = 0.5 m"),
+                    "{text}"
+                );
+            }
+            other => panic!("k_t {k_t}: {other:?}"),
+        }
+    }
+}
+
+#[test]
 fn very_stiff_but_valid_laws_still_have_an_equilibrium() {
     // k_t 1e11 N/m used to be refused: its residual of rounding (eps · k ·
     // 1 m ≈ 2e-5 N) is above a tolerance scaled by the weight alone.
