@@ -218,8 +218,10 @@ fn without_struct_names(message: &str) -> String {
         out.push_str(&rest[..k]);
         out.push_str("expected an object");
         let after = &rest[k + STRUCT.len()..];
+        // `struct variant Design::LatinHypercube` as well.
+        let after = after.strip_prefix("variant ").unwrap_or(after);
         let name_end = after
-            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .find(|c: char| !(c.is_alphanumeric() || c == '_' || c == ':'))
             .unwrap_or(after.len());
         rest = &after[name_end..];
     }
@@ -287,7 +289,7 @@ pub fn read_table(
     // A line read keeps no line feed nor the carriage return before one:
     // a carriage return left inside ends lines alone, and the whole file
     // is this one line.
-    if header.contains('\r') {
+    if header.trim_end().contains('\r') {
         return Err(app_err!("{name}: line 1: {LONE_CARRIAGE_RETURNS}"));
     }
     let channels: Vec<String> = header
@@ -412,6 +414,10 @@ mod tests {
             (
                 "expected struct A or expected struct B_2!",
                 "expected an object or expected an object!",
+            ),
+            (
+                "invalid type: integer `5`, expected struct variant Design::LatinHypercube",
+                "invalid type: integer `5`, expected an object",
             ),
             (
                 "unknown field `x`, expected one of `a`, `b`",

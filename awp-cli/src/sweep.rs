@@ -22,7 +22,7 @@ use crate::fatigue::{check_equivalent_cycles, check_slopes, StreamingSpectra};
 use crate::files::{from_value, load_referenced, parse_json, read};
 use crate::report::{CaseRow, Layout, SimOutput, SweepResults};
 use crate::runner;
-use crate::scenario::{RoadSpec, Scenario, ScenarioFile};
+use crate::scenario::{Scenario, ScenarioFile};
 
 /// How one parameter varies.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -201,6 +201,11 @@ pub fn cases(sweep: &SweepFile, origin: &str) -> Result<Vec<Vec<f64>>, AppError>
                 if v.steps.is_some() {
                     return Err(app_err!(
                         "{origin}: at `vary.{name}.steps`: a Latin hypercube draws `samples` points in the range; `steps` is a grid's"
+                    ));
+                }
+                if v.values.is_some() {
+                    return Err(app_err!(
+                        "{origin}: at `vary.{name}.values`: a Latin hypercube draws its points in the `range`; `values` are a grid's"
                     ));
                 }
                 let mut strata: Vec<usize> = (0..*samples).collect();
@@ -473,11 +478,22 @@ fn base_dir_of(path: &Path) -> PathBuf {
 /// The files the `road` of a scenario (or of overrides of one) reads,
 /// relative to `dir`; none where it cannot be read as a road.
 pub fn road_files_of(scenario: &Value, dir: &Path) -> Vec<PathBuf> {
-    scenario
-        .get("road")
-        .and_then(|r| serde_json::from_value::<RoadSpec>(r.clone()).ok())
-        .map(|r| r.files(dir))
-        .unwrap_or_default()
+    let Some(road) = scenario.get("road") else {
+        return Vec::new();
+    };
+    // From the JSON rather than a parsed road: an override may change a
+    // profile's `file` alone, without its `type`.
+    let sides = ["left", "right"].into_iter().filter_map(|s| road.get(s));
+    let wheels = road
+        .get("wheels")
+        .and_then(Value::as_object)
+        .into_iter()
+        .flat_map(|w| w.values());
+    sides
+        .chain(wheels)
+        .filter_map(|p| p.get("file")?.as_str())
+        .map(|f| dir.join(f))
+        .collect()
 }
 
 /// Why `integrator` cannot run to `t_end` (s, where known), if it cannot.

@@ -66,7 +66,7 @@ impl Table {
                 &self.names[k - 1]
             };
             return Err(format!(
-                "{name} is {v}: every value must be a finite number"
+                "{name} is {v}: every value must be a finite number or an empty cell"
             ));
         }
         match self.time.last() {

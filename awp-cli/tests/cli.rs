@@ -424,6 +424,7 @@ fn results_never_replace_the_files_a_run_reads() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+#[cfg(unix)]
 #[test]
 fn a_folder_that_cannot_be_written_is_refused_before_any_case_runs() {
     let d = scratch("read-only");
@@ -441,13 +442,11 @@ fn a_folder_that_cannot_be_written_is_refused_before_any_case_runs() {
         r#"{"base": "curb.json", "vary": {"speed": {"values": [1.0, 1.5]}}}"#,
     )
     .unwrap();
-    let started = std::time::Instant::now();
-    assert_clean_error(
-        &awp(&["sweep", "s.json", "--out", "ro"], &d),
-        &["cannot write into ro: Permission denied"],
-    );
-    // Two 5-s curb cases take far longer than refusing them.
-    assert!(started.elapsed().as_secs_f64() < 5.0);
+    // Refused by the folder's check before the cases: no case's progress
+    // or count is printed.
+    let o = awp(&["sweep", "s.json", "--out", "ro"], &d);
+    assert_clean_error(&o, &["cannot write into ro: Permission denied"]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("cases/s"));
 }
 
 #[test]

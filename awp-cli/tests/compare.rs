@@ -285,7 +285,7 @@ fn every_mistake_in_a_file_is_a_clean_error_and_writes_nothing() {
     std::fs::write(d.join("inf.csv"), "t,F_fl\n0,1\n0.1,inf\n").unwrap();
     bad(
         &["run", "inf.csv"],
-        &["inf.csv, line 3: F_fl is inf: every value must be a finite number"],
+        &["inf.csv, line 3: F_fl is inf: every value must be a finite number or an empty cell"],
     );
     std::fs::write(d.join("back.csv"), "t,F_fl\n0,1\n0.2,1\n0.1,1\n").unwrap();
     bad(

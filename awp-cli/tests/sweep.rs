@@ -266,6 +266,10 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
             r#"{"base": "curb.json", "vary": {"speed": {"range": [1, 2], "steps": 3}}, "design": {"latin_hypercube": {"samples": 4, "seed": 1}}}"#,
             "at `vary.speed.steps`: a Latin hypercube draws `samples` points in the range; `steps` is a grid's",
         ),
+        (
+            r#"{"base": "curb.json", "vary": {"speed": {"range": [1, 2], "values": [1.5]}}, "design": {"latin_hypercube": {"samples": 4, "seed": 1}}}"#,
+            "at `vary.speed.values`: a Latin hypercube draws its points in the `range`; `values` are a grid's",
+        ),
     ] {
         let e = refused(&d, "axis.json", text);
         assert!(e.contains(says), "{e}");

@@ -494,8 +494,8 @@ fn newton<M: Model<N>, const N: usize>(
         }
         let (step, stiffness) = newton_step(sys, &mut ws, t, &q, &r)?;
         // Very stiff laws (k_t 1e11 N/m) leave a residual of rounding:
-        // eps · stiffness · length, which no iteration removes; beyond a
-        // millionth of the weight nothing is resolved.
+        // eps · stiffness · length, which no iteration removes; beyond
+        // MAX_ROUNDING_FRACTION of the weight nothing is resolved.
         let floor = ROUNDING_FLOOR * f64::EPSILON * stiffness * ROUNDING_LENGTH;
         // Negated so that a NaN floor is refused too.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -549,7 +549,7 @@ fn newton_step<M: Model<N>, const N: usize>(
     let (k, _) = sys.stiffness_and_damping(ws, t, &x, &SVector::zeros(), &mode);
     let jac = DMatrix::from_iterator(N, N, (-k).iter().copied());
     let stiffness = jac.abs().max();
-    if !stiffness.is_finite() {
+    if !jac.iter().all(|v| v.is_finite()) {
         // No step: the caller refuses a stiffness beyond resolving (and
         // nalgebra's SVD of a matrix with an inf or a NaN never ends).
         return Ok((SVector::zeros(), f64::INFINITY));

@@ -348,7 +348,7 @@ fn check_rk4_stability<M: Model<N>, const N: usize>(
     // The modes that do not grow by themselves (an unstable rest is the
     // equilibrium's to refuse), with their eigenvalues.
     let decaying: Vec<(&DampedMode, Complex<f64>)> = (found.damped.iter())
-        .filter(|m| m.real <= 0.0)
+        .filter(|m| m.real <= 0.0 && m.imag.is_finite())
         .map(|m| (m, Complex::new(m.real, m.imag)))
         .collect();
     let eigenvalues: Vec<Complex<f64>> = decaying.iter().map(|&(_, l)| l).collect();
@@ -368,11 +368,21 @@ fn check_rk4_stability<M: Model<N>, const N: usize>(
         return Ok(());
     };
     Err(SimulationError::Settings(format!(
-        "at `integrator`: RK4's `step` {step:e} s is unstable for the machine's mode at rest of {:.4} Hz (damping ratio {:.3}): |R(h·λ)| = {r:.4} > 1, so the solution grows without bound; a step of at most {:.3e} s keeps every mode at rest stable (an adaptive method chooses its own)",
+        "at `integrator`: RK4's `step` {step:e} s is unstable for the machine's mode at rest of {:.4} Hz (damping ratio {:.3}): |R(h·λ)| = {r:.4} > 1, so the solution grows without bound; a step of at most {:e} s keeps every mode at rest stable (an adaptive method chooses its own)",
         mode.natural_frequency_hz,
         mode.damping_ratio,
-        largest_stable_step(step, &eigenvalues)
+        rounded_down(largest_stable_step(step, &eigenvalues), STEP_DIGITS)
     )))
+}
+
+/// Significant digits of the longest stable step a refusal suggests.
+const STEP_DIGITS: i32 = 4;
+
+/// `x` (> 0) rounded down to `digits` significant digits: a step
+/// suggested as stable stays so when it is copied.
+fn rounded_down(x: f64, digits: i32) -> f64 {
+    let scale = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    (x * scale).floor() / scale
 }
 
 /// Integrates from `x0`, recording every output row; also the extremes of

@@ -580,7 +580,7 @@ fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
     };
     // From rest, refused before the run: the step against the modes at rest
     // (the 36 Hz axle mode, ζ = 0.18, allows 13 ms).
-    match simulate(&sys, &settings) {
+    let suggested = match simulate(&sys, &settings) {
         Err(SimulationError::Settings(text)) => {
             assert!(
                 text.contains(
@@ -592,15 +592,23 @@ fn a_fixed_step_too_large_for_the_machine_is_named_as_such() {
                 text.contains("a step of at most 1.305e-2 s keeps every mode at rest stable"),
                 "{text}"
             );
+            let at_most = text.split("at most ").nth(1).unwrap();
+            at_most.split(' ').next().unwrap().parse::<f64>().unwrap()
         }
         other => panic!("{:?}", other.map(|s| s.statistics)),
-    }
-    let ok = Settings {
-        integrator: Integrator::Rk4 { step: 1.3e-2 },
-        t_end: 0.5,
-        ..settings
     };
-    assert!(simulate(&sys, &ok).is_ok());
+    // The step suggested, as printed, is accepted and runs; a hair more
+    // than the longest stable one is not.
+    let at = |step: f64| Settings {
+        integrator: Integrator::Rk4 { step },
+        t_end: 0.5,
+        ..settings.clone()
+    };
+    assert!(simulate(&sys, &at(suggested)).is_ok());
+    assert!(matches!(
+        simulate(&sys, &at(1.306e-2)),
+        Err(SimulationError::Settings(_))
+    ));
     // From a state the modes are not looked for: the run finds it out.
     let eq = awp_runtime::equilibrium::static_equilibrium(&sys, 0.0, nalgebra::SVector::zeros())
         .unwrap();

@@ -63,7 +63,7 @@ fn the_end_time_is_always_an_output() {
     assert_eq!(output_times(0.6, 4.0), vec![0.0, 0.25, 0.5, 0.6]);
     // However small t_end · rate is (it was dropped below 1e-9).
     assert_eq!(output_times(1e-12, 100.0), vec![0.0, 1e-12]);
-    assert_eq!(output_times(2.0, 1e-9), vec![0.0, 2.0]);
+    assert_eq!(output_times(1.0, 1e-10), vec![0.0, 1.0]);
     // Rounding does not add a near-duplicate.
     assert_eq!(output_times(0.3, 10.0).len(), 4);
 }
