@@ -59,6 +59,30 @@ pub struct RoadSpec {
     pub wheels: BTreeMap<String, WheelSpec>,
 }
 
+/// The `file` of every side's profile and wheel input of a road as
+/// written (JSON), whole or an override's part of one (a `file` without
+/// its `type`): where a road names the files it reads.
+pub fn road_file_entries(road: &mut serde_json::Value) -> Vec<&mut String> {
+    let Some(road) = road.as_object_mut() else {
+        return Vec::new();
+    };
+    let mut inputs: Vec<&mut serde_json::Value> = Vec::new();
+    for (key, v) in road.iter_mut() {
+        match (key.as_str(), v) {
+            ("left" | "right", v) => inputs.push(v),
+            ("wheels", serde_json::Value::Object(wheels)) => inputs.extend(wheels.values_mut()),
+            _ => {}
+        }
+    }
+    inputs
+        .into_iter()
+        .filter_map(|i| match i.get_mut("file") {
+            Some(serde_json::Value::String(f)) => Some(f),
+            _ => None,
+        })
+        .collect()
+}
+
 impl RoadSpec {
     /// The files the road reads (measured profiles, time histories),
     /// relative to `base`, the scenario's folder.

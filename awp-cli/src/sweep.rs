@@ -22,7 +22,7 @@ use crate::fatigue::{check_equivalent_cycles, check_slopes, StreamingSpectra};
 use crate::files::{from_value, load_referenced, parse_json, read};
 use crate::report::{CaseRow, Layout, SimOutput, SweepResults};
 use crate::runner;
-use crate::scenario::{Scenario, ScenarioFile};
+use crate::scenario::{road_file_entries, Scenario, ScenarioFile};
 
 /// How one parameter varies.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -478,21 +478,14 @@ fn base_dir_of(path: &Path) -> PathBuf {
 /// The files the `road` of a scenario (or of overrides of one) reads,
 /// relative to `dir`; none where it cannot be read as a road.
 pub fn road_files_of(scenario: &Value, dir: &Path) -> Vec<PathBuf> {
-    let Some(road) = scenario.get("road") else {
-        return Vec::new();
-    };
     // From the JSON rather than a parsed road: an override may change a
     // profile's `file` alone, without its `type`.
-    let sides = ["left", "right"].into_iter().filter_map(|s| road.get(s));
-    let wheels = road
-        .get("wheels")
-        .and_then(Value::as_object)
+    let Some(mut road) = scenario.get("road").cloned() else {
+        return Vec::new();
+    };
+    road_file_entries(&mut road)
         .into_iter()
-        .flat_map(|w| w.values());
-    sides
-        .chain(wheels)
-        .filter_map(|p| p.get("file")?.as_str())
-        .map(|f| dir.join(f))
+        .map(|f| dir.join(f.as_str()))
         .collect()
 }
 

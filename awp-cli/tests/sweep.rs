@@ -41,6 +41,17 @@ fn refused(d: &Path, name: &str, text: &str) -> String {
     sweep::load(&write(d, name, text)).unwrap_err().0
 }
 
+/// `d/name`: the short curb of [`dir`] with `integrator` (JSON) in it.
+fn base_with(d: &Path, name: &str, integrator: &str) -> PathBuf {
+    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
+    let text = curb.replace(
+        "\"t_end\": 1.5,",
+        &format!("\"t_end\": 1.5, \"integrator\": {integrator},"),
+    );
+    assert_ne!(text, curb);
+    write(d, name, &text)
+}
+
 fn write(d: &Path, name: &str, text: &str) -> PathBuf {
     let p = d.join(name);
     std::fs::write(&p, text).unwrap();
@@ -286,13 +297,11 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
     );
     // The base's integrator that the sweep's replaces is still checked,
     // named by the base's file.
-    let broken = std::fs::read_to_string(d.join("curb.json"))
-        .unwrap()
-        .replace(
-            "\"t_end\": 1.5,",
-            r#""t_end": 1.5, "integrator": {"method": "dormand_prince", "rtol": 2, "atol": 1e-8},"#,
-        );
-    write(&d, "broken.json", &broken);
+    base_with(
+        &d,
+        "broken.json",
+        r#"{"method": "dormand_prince", "rtol": 2, "atol": 1e-8}"#,
+    );
     let e = refused(
         &d,
         "w.json",
@@ -319,14 +328,7 @@ fn the_sweeps_integrator_replaces_the_bases_and_can_itself_be_varied() {
 #[test]
 fn every_cases_integrator_is_checked_before_any_runs() {
     let d = dir("integrators");
-    let curb = std::fs::read_to_string(d.join("curb.json")).unwrap();
-    let base_with = |name: &str, integrator: &str| {
-        let text = curb.replace(
-            "\"t_end\": 1.5,",
-            &format!("\"t_end\": 1.5, \"integrator\": {integrator},"),
-        );
-        write(&d, name, &text);
-    };
+    let base_with = |name: &str, integrator: &str| base_with(&d, name, integrator);
     // So are the base's, named by the base's file and the key's path.
     base_with(
         "bad_base.json",
@@ -719,13 +721,11 @@ fn a_loose_integrator_is_warned_of_once_for_the_whole_sweep() {
         "{e}"
     );
     // The base's own integrator when the sweep gives none.
-    let base = std::fs::read_to_string(d.join("curb.json"))
-        .unwrap()
-        .replace(
-            "\"t_end\": 1.5,",
-            r#""t_end": 1.5, "integrator": {"method": "sdirk4", "rtol": 1e-6, "atol": 1e-3},"#,
-        );
-    write(&d, "loose_base.json", &base);
+    base_with(
+        &d,
+        "loose_base.json",
+        r#"{"method": "sdirk4", "rtol": 1e-6, "atol": 1e-3}"#,
+    );
     let p = write(
         &d,
         "b.json",

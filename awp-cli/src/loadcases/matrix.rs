@@ -148,22 +148,11 @@ pub struct Prepared {
 /// parameter files are, made absolute: the case's scenario reads them
 /// from the base scenario's folder otherwise.
 fn anchor_road_files(road: &mut Value, dir: &Path) {
-    let anchor = |profile: &mut Value| {
-        let Some(Value::String(file)) = profile.get_mut("file") else {
-            return;
-        };
+    for file in crate::scenario::road_file_entries(road) {
         // (An absolute path joined to `dir` stays itself.)
         if let Ok(p) = std::path::absolute(dir.join(&*file)) {
             *file = p.display().to_string();
         }
-    };
-    for side in ["left", "right"] {
-        if let Some(p) = road.get_mut(side) {
-            anchor(p);
-        }
-    }
-    if let Some(Value::Object(wheels)) = road.get_mut("wheels") {
-        wheels.values_mut().for_each(anchor);
     }
 }
 
