@@ -433,20 +433,26 @@ fn a_folder_that_cannot_be_written_is_refused_before_any_case_runs() {
     let mut perms = std::fs::metadata(&ro).unwrap().permissions();
     std::os::unix::fs::PermissionsExt::set_mode(&mut perms, 0o555);
     std::fs::set_permissions(&ro, perms).unwrap();
-    if std::fs::write(ro.join("x"), "").is_ok() {
-        eprintln!("skipped: this user writes into a read-only folder (root)");
-        return;
-    }
+    // Root writes into a read-only folder: sysfs's top refuses even root.
+    let out = match std::fs::write(ro.join("x"), "").is_ok() {
+        false => "ro",
+        true if std::path::Path::new("/sys").is_dir() => "/sys",
+        true => {
+            eprintln!("skipped: this user writes into a read-only folder, and there is no /sys");
+            return;
+        }
+    };
     std::fs::write(
         d.join("s.json"),
-        r#"{"base": "curb.json", "vary": {"speed": {"values": [1.0, 1.5]}}}"#,
+        r#"{"base": "curb.json", "vary": {"speed": {"values": [150.0, 200.0]}}}"#,
     )
     .unwrap();
-    // Refused by the folder's check before the cases: no case's progress
-    // or count is printed.
-    let o = awp(&["sweep", "s.json", "--out", "ro"], &d);
-    assert_clean_error(&o, &["cannot write into ro: Permission denied"]);
-    assert!(!String::from_utf8_lossy(&o.stdout).contains("cases/s"));
+    // Refused by the folder's check before the cases run: every case
+    // would fail (no machine drives at 150 m/s), and that would be the
+    // error had they run first.
+    let o = awp(&["sweep", "s.json", "--out", out], &d);
+    assert_clean_error(&o, &[&format!("cannot write into {out}: ")]);
+    assert!(!stderr(&o).contains("every case failed"), "{}", stderr(&o));
 }
 
 #[test]
